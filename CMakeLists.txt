@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.18)
+project(granseg VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(GS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+add_compile_options(-Wall -Wextra -pedantic -Wshadow -Wstrict-prototypes
+                    -Wmissing-prototypes)
+add_compile_definitions(_POSIX_C_SOURCE=200809L)
+if(GS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(OpenMP COMPONENTS C)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
+
+add_library(granseg STATIC src/flow.c src/grid.c src/segdiff.c src/sim.c
+                           src/params.c)
+target_include_directories(granseg PUBLIC include PRIVATE src)
+target_link_libraries(granseg PUBLIC m)
+if(OpenMP_C_FOUND)
+  target_link_libraries(granseg PUBLIC OpenMP::OpenMP_C)
+endif()
+
+add_executable(granseg_cli tools/granseg/main.c tools/granseg/cli.c
+                           tools/granseg/output.c)
+set_target_properties(granseg_cli PROPERTIES OUTPUT_NAME granseg)
+target_include_directories(granseg_cli PRIVATE tools/granseg ${HDF5_C_INCLUDE_DIRS})
+target_link_libraries(granseg_cli PRIVATE granseg ${HDF5_C_LIBRARIES} PkgConfig::CJSON)
+
+enable_testing()
+add_subdirectory(tests)
+add_subdirectory(bench)

@@ -1,0 +1,182 @@
+/*
+ * granseg.h -- bidisperse size segregation in a half-full quasi-2D circular
+ * tumbler (Schlick, Fan, Isner, Umbanhowar, Ottino & Lueptow, J. Fluid Mech.
+ * 2015).  The one public header of libgranseg.
+ *
+ * The model (dimensionless: lengths by R0, time by 1/omega, one rotation is
+ * t = 2 pi), for the small-particle concentration c in the lower half disk:
+ *
+ *   dc/dt + u.grad c - Lambda eps d/dz [c (1 - c)] = (eps^2 / Pe) d2c/dz2
+ *
+ * with segregation and diffusion only in the flowing layer
+ * -eps sqrt(1 - x^2) < z < 0 and no-flux conditions at its top and bottom.
+ * See docs/method.md for the discretisation.
+ *
+ * Usage (plan once, step many times):
+ *
+ *   gs_params p;  gs_params_default(&p);  p.lambda = 1; p.pe = 5;
+ *   gs_sim *s;    if (gs_sim_new(&p, &s) != GS_OK) ...;
+ *   gs_sim_run_to(s, 8 * 2 * M_PI);
+ *   gs_diag d;    gs_sim_diag(s, &d);
+ *   gs_sim_free(s);
+ *
+ * The library never prints and never exits.  Every pointer it returns is
+ * owned by the simulation handle and stays valid until gs_sim_free().
+ */
+#ifndef GRANSEG_H
+#define GRANSEG_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define GS_VERSION "0.1.0"
+
+/* One error enum for the whole library. */
+typedef enum {
+    GS_OK = 0,
+    GS_EINVAL,   /* a parameter or argument is out of range */
+    GS_ENOMEM,   /* allocation failed */
+    GS_EIO,      /* a file could not be written or read */
+    GS_ENUMERIC, /* NaN/Inf or concentration outside [0, 1] */
+    GS_ECONV     /* the nonlinear column solve did not converge */
+} gs_status;
+
+/* A static English description of a status code. */
+const char *gs_strerror(gs_status st);
+
+/* The version string of the library (GS_VERSION). */
+const char *gs_version(void);
+
+/*
+ * Parameters.  Fill with gs_params_default(), change what you need, and the
+ * solver validates everything in gs_sim_new() (or call gs_params_check()).
+ */
+typedef struct {
+    /* physics (dimensionless) */
+    double lambda; /* segregation / advection, >= 0                   [1]   */
+    double pe;     /* advection / diffusion Peclet number, > 0        [5]   */
+    double eps;    /* flowing-layer depth delta0 / R0, in (0, 0.5]    [0.1] */
+    double mean;   /* mean small-particle concentration, in (0, 1)    [0.5] */
+    /* resolution */
+    int cells;              /* streamline bands = cells across delta0 at x = 0 */
+    int columns;            /* flowing-layer columns along x (cosine spaced)   */
+    int steps_per_rotation; /* time steps per rotation (dt = 2 pi / M)         */
+    int bed_cells_per_step; /* bed cells along a streamline per time step      */
+    int quad_nodes;         /* Gauss nodes per piece for the exact remap       */
+    int max_substeps;       /* cap on column sub-steps per segregation step    */
+    int threads;            /* OpenMP threads for building (0 = default)       */
+} gs_params;
+
+/* Fill *p with the defaults (bracketed above and in docs/method.md). */
+void gs_params_default(gs_params *p);
+
+/*
+ * Check every field of *p.  On failure returns GS_EINVAL and, when msg is not
+ * NULL, writes a one-line message naming the field, its value and the
+ * accepted range into msg (at most len bytes, NUL-terminated).
+ */
+gs_status gs_params_check(const gs_params *p, char *msg, size_t len);
+
+/* Diagnostics of the current state. */
+typedef struct {
+    double t;            /* dimensionless time (rotations = t / 2 pi)        */
+    double id;           /* intensity of segregation, eq. 5.1                */
+    double mass_rel_err; /* (mass - initial mass) / initial mass             */
+    double c_min, c_max; /* extreme cell concentrations                      */
+} gs_diag;
+
+/* Build statistics. */
+typedef struct {
+    size_t ncells;       /* all cells                                        */
+    size_t nlayer;       /* cells in the flowing layer                       */
+    size_t nnz;          /* non-zeros of the advection matrix                */
+    double build_seconds;/* wall time to build grid and matrix               */
+    double area_rel_err; /* (sum of cell areas - pi/2) / (pi/2)              */
+    double dt;           /* time step                                        */
+} gs_stats;
+
+typedef struct gs_sim gs_sim;
+
+/*
+ * Create a simulation: validates *p, builds the streamline grid and the
+ * advection matrix, sets c = p->mean everywhere, t = 0.  On failure *out is
+ * NULL and nothing is leaked.
+ */
+gs_status gs_sim_new(const gs_params *p, gs_sim **out);
+
+/* Free a simulation; gs_sim_free(NULL) is a no-op. */
+void gs_sim_free(gs_sim *s);
+
+/* One Strang step: segregation dt/2, advection dt, segregation dt/2. */
+gs_status gs_sim_step(gs_sim *s);
+
+/*
+ * Step until the time reaches the step nearest to t (t >= current time).
+ * Returns GS_ENUMERIC if the field becomes invalid; the last valid field is
+ * then kept in the handle.
+ */
+gs_status gs_sim_run_to(gs_sim *s, double t);
+
+/* Current time, number of steps taken, the parameters in use. */
+double gs_sim_time(const gs_sim *s);
+long gs_sim_steps(const gs_sim *s);
+const gs_params *gs_sim_params(const gs_sim *s);
+
+/* Number of cells, and read-only per-cell arrays of length ncells. */
+size_t gs_sim_ncells(const gs_sim *s);
+const double *gs_sim_conc(const gs_sim *s);  /* small-particle concentration */
+const double *gs_sim_area(const gs_sim *s);  /* cell areas (units of R0^2)   */
+const double *gs_sim_xc(const gs_sim *s);    /* cell centroid x / R0         */
+const double *gs_sim_zc(const gs_sim *s);    /* cell centroid z / R0         */
+const unsigned char *gs_sim_layer(const gs_sim *s); /* 1 in flowing layer */
+const int *gs_sim_band(const gs_sim *s);     /* streamline band, 0 = inner   */
+
+/* Replace the field (length ncells, values in [0, 1]); resets t and mass. */
+gs_status gs_sim_set_conc(gs_sim *s, const double *c);
+
+/* Diagnostics and build statistics. */
+void gs_sim_diag(const gs_sim *s, gs_diag *d);
+void gs_sim_stats(const gs_sim *s, gs_stats *st);
+
+/* Index of the cell holding point (x, z), or -1 outside the half disk. */
+long gs_sim_locate(const gs_sim *s, double x, double z);
+
+/*
+ * Sample the field on an nx-by-nz raster covering [-1, 1] x [-1, 0]
+ * (row-major, row 0 at z = 0, column 0 at x = -1); NaN outside the drum.
+ */
+void gs_sim_raster(const gs_sim *s, int nx, int nz, double *out);
+
+/* ---- Flow kinematics (eq. 2.1, dimensionless) ---------------------------- */
+
+/* Velocity (u, w) at (x, z) for layer depth eps. */
+void gs_flow_velocity(double eps, double x, double z, double *u, double *w);
+
+/* Exact position after time t of the point starting at (x, z). */
+void gs_flow_advance(double eps, double x, double z, double t, double *xo,
+                     double *zo);
+
+/* Exact time to cross the flowing layer, pi eps / (1 - eps^2). */
+double gs_flow_layer_time(double eps);
+
+/* ---- One column of the segregation/diffusion step (for tests, tools) ----- */
+
+/*
+ * Advance a uniform column -1 < z' < 0 of n cells (z' = z / eps, cell 0 at
+ * the bottom) by time t with the same scheme as the solver: conservative
+ * finite volumes, theta-scheme (Crank-Nicolson where positivity allows),
+ * Newton on the c(1 - c) flux, no-flux ends.
+ */
+gs_status gs_column_advance(int n, double lambda, double pe, double t,
+                            int max_substeps, double *c);
+
+/* Steady logistic profile of MODEL.md s.8 at z' for k = Lambda Pe, mean cbar. */
+double gs_column_logistic(double zp, double k, double cbar);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

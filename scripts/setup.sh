@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Install what granseg needs to build on Debian 12 (as root, or with sudo),
+# skipping the apt step when everything is already there.
+set -euo pipefail
+pkgs=(gcc make cmake pkg-config libhdf5-dev libcjson-dev)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  echo "setup: installing ${missing[*]}"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
+fi

@@ -1,0 +1,434 @@
+/*
+ * grid.c -- the streamline grid and the exact-area advection matrix.
+ *
+ * Grid.  The particle-filled half disk is cut into nb streamline bands
+ * X in [k/nb, (k+1)/nb) (uniform in X, so uniform in depth on the centre line
+ * x = 0 of the layer, where the band at X lies at height eps X above the
+ * layer bottom).  Each band is a closed ring; it is cut into
+ *   - layer cells: the band inside layer column [xe_i, xe_i+1], with
+ *     cosine-spaced column edges xe_i = -cos(pi i / ncol), and
+ *   - bed cells: equal intervals db = dt / m of the time s spent in the bed,
+ *     so that a step of dt moves every whole bed cell exactly m cells on.
+ * Cells cut by the layer bottom or the wall are the true pieces of the band.
+ *
+ * Matrix.  In (psi, s) coordinates the flow map is a shift of s by dt within
+ * each band (gs_internal.h), so a band never exchanges mass with another:
+ * advection causes no smearing across streamlines.  At fixed X a band is a
+ * ring of consecutive s-intervals, one per cell; the image of each interval
+ * under the shift is exact, and its overlaps with the destination intervals
+ * are exact lengths.  Integrating overlaps over X with Gauss-Legendre nodes
+ * (tracer lines advanced by the exact flow map; the pieces are split at every
+ * X where a cell boundary appears, with u^2 substitution after the
+ * square-root points where a column edge meets the layer bottom) gives
+ *
+ *     O_ij = area of (image of cell j) inside cell i,   A_i = sum_j O_ij,
+ *     P_ij = O_ij / A_i   (row-stochastic: a uniform field stays uniform)
+ *
+ * and sum_i O_ij = A_j for the same nodes, so P moves cell masses A_j c_j and
+ * conserves total mass to round-off.  Cell areas are the same quadrature.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gs_internal.h"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+/* Gauss-Legendre nodes and weights on [0, 1] by Newton on P_n. */
+static void gauss_legendre(int n, double *x, double *w)
+{
+    for (int i = 0; i < n; i++) {
+        double t = cos(M_PI * (i + 0.75) / (n + 0.5)), dp = 0;
+        for (int it = 0; it < 100; it++) {
+            double p0 = 1, p1 = t;
+            for (int k = 2; k <= n; k++) {
+                double p2 = ((2 * k - 1) * t * p1 - (k - 1) * p0) / k;
+                p0 = p1;
+                p1 = p2;
+            }
+            if (n == 1) { p1 = t; p0 = 1; }
+            dp = n * (t * p1 - p0) / (t * t - 1);
+            double dt = p1 / dp;
+            t -= dt;
+            if (fabs(dt) < 1e-16) break;
+        }
+        x[i] = 0.5 * (1 - t);
+        w[i] = 1.0 / ((1 - t * t) * dp * dp);
+    }
+}
+
+typedef struct { long src; double v; } entry;
+typedef struct { entry *e; int n, cap; } elist;
+
+/* Everything one band produces; assembled into the global grid later. */
+typedef struct {
+    int nloc;          /* candidate cells: ncand_col layer then nbed bed */
+    int *col;          /* layer candidate -> column */
+    int ncolc, nbed;
+    double *area, *xs, *zs;
+    elist *rows;       /* per destination local cell */
+    int fail;
+} band_out;
+
+static int elist_add(elist *l, long src, double v)
+{
+    for (int i = 0; i < l->n; i++)
+        if (l->e[i].src == src) { l->e[i].v += v; return 0; }
+    if (l->n == l->cap) {
+        int cap = l->cap ? 2 * l->cap : 8;
+        entry *e = realloc(l->e, (size_t)cap * sizeof *e);
+        if (!e) return -1;
+        l->e = e;
+        l->cap = cap;
+    }
+    l->e[l->n].src = src;
+    l->e[l->n].v = v;
+    l->n++;
+    return 0;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* s of the layer point at abscissa x on streamline X (|x| <= X). */
+static double s_of_x(const gs_flow *f, double X, double x)
+{
+    if (x <= -X) return 0;
+    if (x >= X) return f->tl;
+    double q = -x / X;
+    return acos(q) / f->omega_l;
+}
+
+/* The ring of cell intervals of band b at abscissa X: bounds[0..nq], ids. */
+static int ring_at(const gs_grid *g, const band_out *bo, double X,
+                   double *bounds, int *ids)
+{
+    const gs_flow *f = &g->flow;
+    int nq = 0;
+    for (int q = 0; q < bo->ncolc; q++) {
+        int i = bo->col[q];
+        double a = g->xe[i], b = g->xe[i + 1];
+        if (a >= X || b <= -X) continue;
+        double lo = s_of_x(f, X, a), hi = s_of_x(f, X, b);
+        if (hi <= lo) continue;
+        bounds[nq] = lo;
+        ids[nq++] = q;
+        bounds[nq] = hi;
+    }
+    double tb = gs_flow_tbed(f, X);
+    for (int j = 0; j < bo->nbed; j++) {
+        double lo = j * g->db, hi = (j + 1) * g->db;
+        if (lo >= tb) break;
+        if (hi > tb) hi = tb;
+        bounds[nq] = f->tl + lo;
+        ids[nq++] = bo->ncolc + j;
+        bounds[nq] = f->tl + hi;
+    }
+    return nq;
+}
+
+static void band_work(const gs_grid *g, int b, int qn, const double *gx,
+                      const double *gw, band_out *bo)
+{
+    const gs_flow *f = &g->flow;
+    double X0 = g->Xe[b], X1 = g->Xe[b + 1];
+    memset(bo, 0, sizeof *bo);
+    /* candidate cells */
+    bo->col = malloc((size_t)g->ncol * sizeof *bo->col);
+    if (!bo->col) { bo->fail = 1; return; }
+    for (int i = 0; i < g->ncol; i++)
+        if (g->xe[i] < X1 && g->xe[i + 1] > -X1) bo->col[bo->ncolc++] = i;
+    double tb1 = gs_flow_tbed(f, X1);
+    bo->nbed = (int)ceil(tb1 / g->db - 1e-12);
+    if (bo->nbed < 1) bo->nbed = 1;
+    bo->nloc = bo->ncolc + bo->nbed;
+    int n = bo->nloc;
+    bo->area = calloc((size_t)n, sizeof(double));
+    bo->xs = calloc((size_t)n, sizeof(double));
+    bo->zs = calloc((size_t)n, sizeof(double));
+    bo->rows = calloc((size_t)n, sizeof(elist));
+    /* split points of the X integration */
+    int maxs = 2 + g->ncol + 1 + bo->nbed + 1;
+    double *sp = malloc((size_t)maxs * sizeof *sp);
+    unsigned char *sq = malloc((size_t)maxs);
+    double *bounds = malloc((size_t)(n + 1) * sizeof *bounds);
+    int *ids = malloc((size_t)n * sizeof *ids);
+    if (!bo->area || !bo->xs || !bo->zs || !bo->rows || !sp || !sq || !bounds ||
+        !ids) {
+        bo->fail = 1;
+        goto done;
+    }
+    int ns = 0;
+    sp[ns++] = X0;
+    sp[ns++] = X1;
+    for (int i = 0; i <= g->ncol; i++) {
+        double a = fabs(g->xe[i]);
+        if (a > X0 && a < X1) sp[ns++] = a;
+    }
+    for (int j = 1; j <= bo->nbed; j++) {
+        double a = gs_flow_X_of_tbed(f, j * g->db);
+        if (a > X0 && a < X1) sp[ns++] = a;
+    }
+    qsort(sp, (size_t)ns, sizeof *sp, cmp_double);
+    /* which split points are column edges (square-root points) */
+    for (int k = 0; k < ns; k++) {
+        sq[k] = 0;
+        for (int i = 0; i <= g->ncol; i++)
+            if (fabs(fabs(g->xe[i]) - sp[k]) <= 1e-15) { sq[k] = 1; break; }
+    }
+    for (int k = 0; k + 1 < ns; k++) {
+        double a = sp[k], len = sp[k + 1] - a;
+        if (len <= 1e-15) continue;
+        for (int p = 0; p < qn; p++) {
+            double X, jac;
+            if (sq[k]) {
+                double u = gx[p];
+                X = a + len * u * u;
+                jac = 2 * len * u;
+            } else {
+                X = a + len * gx[p];
+                jac = len;
+            }
+            double w = gw[p] * jac * (1 - f->eps * f->eps) * X;
+            if (w <= 0) continue;
+            int nq = ring_at(g, bo, X, bounds, ids);
+            if (nq == 0) continue;
+            double T = bounds[nq];
+            double sh = fmod(g->dt, T);
+            for (int q = 0; q < nq; q++) {
+                double lo = bounds[q], hi = bounds[q + 1], L = hi - lo;
+                int c = ids[q];
+                bo->area[c] += w * L;
+                double xa, za, xm, zm, xb, zb;
+                gs_flow_point(f, X, lo, &xa, &za);
+                gs_flow_point(f, X, 0.5 * (lo + hi), &xm, &zm);
+                gs_flow_point(f, X, hi - 1e-14 * L, &xb, &zb);
+                bo->xs[c] += w * L * (xa + 4 * xm + xb) / 6;
+                bo->zs[c] += w * L * (za + 4 * zm + zb) / 6;
+                /* image [lo + sh, hi + sh) mod T, walked through the ring */
+                double pos = lo + sh;
+                if (pos >= T) pos -= T;
+                int d0 = 0, d1 = nq;
+                while (d1 - d0 > 1) {
+                    int mid = (d0 + d1) / 2;
+                    if (bounds[mid] <= pos) d0 = mid; else d1 = mid;
+                }
+                double rem = L;
+                for (int guard = 0; rem > 0 && guard < 2 * nq + 2; guard++) {
+                    double seg = bounds[d0 + 1] - pos;
+                    if (seg > rem) seg = rem;
+                    if (seg > 0 && elist_add(&bo->rows[ids[d0]], c, w * seg)) {
+                        bo->fail = 1;
+                        goto done;
+                    }
+                    if (seg > 0) rem -= seg;
+                    pos = bounds[d0 + 1];
+                    if (++d0 == nq) { d0 = 0; pos = 0; }
+                }
+            }
+        }
+    }
+done:
+    free(sp);
+    free(sq);
+    free(bounds);
+    free(ids);
+}
+
+static void band_out_free(band_out *bo)
+{
+    free(bo->col);
+    free(bo->area);
+    free(bo->xs);
+    free(bo->zs);
+    if (bo->rows)
+        for (int i = 0; i < bo->nloc; i++) free(bo->rows[i].e);
+    free(bo->rows);
+}
+
+void gs_grid_free(gs_grid *g)
+{
+    if (!g) return;
+    free(g->Xe);
+    free(g->xe);
+    free(g->band_start);
+    free(g->band);
+    free(g->kind);
+    free(g->area);
+    free(g->xc);
+    free(g->zc);
+    free(g->layer);
+    if (g->col_cell)
+        for (int b = 0; b < g->nb; b++) free(g->col_cell[b]);
+    if (g->bed_cell)
+        for (int b = 0; b < g->nb; b++) free(g->bed_cell[b]);
+    free(g->col_cell);
+    free(g->bed_cell);
+    free(g->nbed);
+    free(g->rowptr);
+    free(g->colidx);
+    free(g->val);
+    memset(g, 0, sizeof *g);
+}
+
+/* Assemble the bands' pieces into global cell arrays and the CSR matrix. */
+static gs_status assemble(gs_grid *g, band_out *bo)
+{
+    int nb = g->nb;
+    long **map = calloc((size_t)nb, sizeof *map);
+    g->band_start = calloc((size_t)nb + 1, sizeof(long));
+    g->col_cell = calloc((size_t)nb, sizeof(long *));
+    g->bed_cell = calloc((size_t)nb, sizeof(long *));
+    g->nbed = calloc((size_t)nb, sizeof(int));
+    if (!map || !g->band_start || !g->col_cell || !g->bed_cell || !g->nbed) {
+        free(map);
+        return GS_ENOMEM;
+    }
+    gs_status st = GS_OK;
+    long nc = 0, nnz = 0;
+    for (int b = 0; b < nb; b++) {
+        g->band_start[b] = nc;
+        map[b] = malloc((size_t)bo[b].nloc * sizeof(long));
+        g->col_cell[b] = malloc((size_t)g->ncol * sizeof(long));
+        g->bed_cell[b] = malloc((size_t)bo[b].nbed * sizeof(long));
+        if (!map[b] || !g->col_cell[b] || !g->bed_cell[b]) { st = GS_ENOMEM; goto out; }
+        g->nbed[b] = bo[b].nbed;
+        for (int i = 0; i < g->ncol; i++) g->col_cell[b][i] = -1;
+        for (int q = 0; q < bo[b].nloc; q++) {
+            double rs = 0;
+            for (int e = 0; e < bo[b].rows[q].n; e++) rs += bo[b].rows[q].e[e].v;
+            map[b][q] = (bo[b].area[q] > 0 && rs > 0) ? nc++ : -1;
+            if (map[b][q] >= 0) nnz += bo[b].rows[q].n;
+            if (q < bo[b].ncolc) g->col_cell[b][bo[b].col[q]] = map[b][q];
+            else g->bed_cell[b][q - bo[b].ncolc] = map[b][q];
+        }
+    }
+    g->band_start[nb] = nc;
+    g->ncells = nc;
+    g->band = malloc((size_t)nc * sizeof(int));
+    g->kind = malloc((size_t)nc * sizeof(int));
+    g->area = malloc((size_t)nc * sizeof(double));
+    g->xc = malloc((size_t)nc * sizeof(double));
+    g->zc = malloc((size_t)nc * sizeof(double));
+    g->layer = malloc((size_t)nc);
+    g->rowptr = malloc((size_t)(nc + 1) * sizeof(long));
+    g->colidx = malloc((size_t)nnz * sizeof(long));
+    g->val = malloc((size_t)nnz * sizeof(double));
+    if (!g->band || !g->kind || !g->area || !g->xc || !g->zc || !g->layer ||
+        !g->rowptr || !g->colidx || !g->val) { st = GS_ENOMEM; goto out; }
+    long k = 0;
+    g->rowptr[0] = 0;
+    for (int b = 0; b < nb; b++) {
+        for (int q = 0; q < bo[b].nloc; q++) {
+            long i = map[b][q];
+            if (i < 0) continue;
+            const elist *r = &bo[b].rows[q];
+            double rs = 0;
+            for (int e = 0; e < r->n; e++) rs += r->e[e].v;
+            g->band[i] = b;
+            g->kind[i] = q < bo[b].ncolc ? bo[b].col[q] : -(1 + (q - bo[b].ncolc));
+            g->layer[i] = q < bo[b].ncolc;
+            g->area[i] = rs;
+            g->xc[i] = bo[b].xs[q] / bo[b].area[q];
+            g->zc[i] = bo[b].zs[q] / bo[b].area[q];
+            for (int e = 0; e < r->n; e++) {
+                long j = map[b][r->e[e].src];
+                if (j < 0) continue; /* a zero-area source carries no mass */
+                g->colidx[k] = j;
+                g->val[k++] = r->e[e].v / rs;
+            }
+            g->rowptr[i + 1] = k;
+        }
+    }
+    g->nnz = k;
+out:
+    if (map)
+        for (int b = 0; b < nb; b++) free(map[b]);
+    free(map);
+    return st;
+}
+
+gs_status gs_grid_build(gs_grid *g, const gs_params *p, double dt)
+{
+    memset(g, 0, sizeof *g);
+    gs_flow_init(&g->flow, p->eps);
+    g->nb = p->cells;
+    g->ncol = p->columns;
+    g->dt = dt;
+    g->db = dt / p->bed_cells_per_step;
+    g->Xe = malloc((size_t)(g->nb + 1) * sizeof(double));
+    g->xe = malloc((size_t)(g->ncol + 1) * sizeof(double));
+    int qn = p->quad_nodes;
+    double *gx = malloc((size_t)qn * sizeof(double));
+    double *gw = malloc((size_t)qn * sizeof(double));
+    band_out *bo = calloc((size_t)g->nb, sizeof *bo);
+    if (!g->Xe || !g->xe || !gx || !gw || !bo) {
+        free(gx); free(gw); free(bo); gs_grid_free(g);
+        return GS_ENOMEM;
+    }
+    for (int k = 0; k <= g->nb; k++) g->Xe[k] = (double)k / g->nb;
+    for (int i = 0; i <= g->ncol; i++) g->xe[i] = -cos(M_PI * i / g->ncol);
+    g->xe[0] = -1;
+    g->xe[g->ncol] = 1;
+    if (g->ncol % 2 == 0) g->xe[g->ncol / 2] = 0;
+    gauss_legendre(qn, gx, gw);
+    int fail = 0;
+#ifdef _OPENMP
+#pragma omp parallel for schedule(dynamic, 1) reduction(| : fail) \
+    num_threads(p->threads > 0 ? p->threads : omp_get_max_threads())
+#endif
+    for (int b = 0; b < g->nb; b++) {
+        band_work(g, b, qn, gx, gw, &bo[b]);
+        fail |= bo[b].fail;
+    }
+    gs_status st = fail ? GS_ENOMEM : assemble(g, bo);
+    for (int b = 0; b < g->nb; b++) band_out_free(&bo[b]);
+    free(bo);
+    free(gx);
+    free(gw);
+    if (st != GS_OK) gs_grid_free(g);
+    return st;
+}
+
+void gs_grid_apply(const gs_grid *g, const double *c, double *out)
+{
+    for (long i = 0; i < g->ncells; i++) {
+        double s = 0;
+        for (long k = g->rowptr[i]; k < g->rowptr[i + 1]; k++)
+            s += g->val[k] * c[g->colidx[k]];
+        out[i] = s;
+    }
+}
+
+long gs_grid_locate(const gs_grid *g, double x, double z)
+{
+    if (z > 0 || x * x + z * z > 1) return -1;
+    double X, s;
+    gs_flow_coords(&g->flow, x, z, &X, &s);
+    int b = (int)(X * g->nb);
+    if (b >= g->nb) b = g->nb - 1;
+    if (s < g->flow.tl) {
+        int lo = 0, hi = g->ncol;
+        while (hi - lo > 1) {
+            int mid = (lo + hi) / 2;
+            if (g->xe[mid] <= x) lo = mid; else hi = mid;
+        }
+        for (int d = 0; d < g->ncol; d++) {
+            int i1 = lo - d, i2 = lo + d;
+            if (i1 >= 0 && g->col_cell[b][i1] >= 0) return g->col_cell[b][i1];
+            if (i2 < g->ncol && g->col_cell[b][i2] >= 0) return g->col_cell[b][i2];
+        }
+        return -1;
+    }
+    int j = (int)((s - g->flow.tl) / g->db);
+    if (j >= g->nbed[b]) j = g->nbed[b] - 1;
+    for (; j >= 0; j--)
+        if (g->bed_cell[b][j] >= 0) return g->bed_cell[b][j];
+    return -1;
+}

@@ -1,0 +1,81 @@
+/*
+ * params.c -- defaults, validation and error strings.
+ * The defaults come from the convergence study in docs/method.md.
+ */
+#include <math.h>
+#include <stdio.h>
+
+#include "gs_internal.h"
+
+const char *gs_version(void) { return GS_VERSION; }
+
+const char *gs_strerror(gs_status st)
+{
+    switch (st) {
+    case GS_OK: return "success";
+    case GS_EINVAL: return "invalid argument";
+    case GS_ENOMEM: return "out of memory";
+    case GS_EIO: return "input/output error";
+    case GS_ENUMERIC: return "concentration became NaN/Inf or left [0, 1]";
+    case GS_ECONV: return "column solve did not converge";
+    }
+    return "unknown error";
+}
+
+void gs_params_default(gs_params *p)
+{
+    p->lambda = 1.0;
+    p->pe = 5.0;
+    p->eps = 0.1;
+    p->mean = 0.5;
+    p->cells = 40;
+    p->columns = 64;
+    p->steps_per_rotation = 200;
+    p->bed_cells_per_step = 1;
+    p->quad_nodes = 6;
+    p->max_substeps = 256;
+    p->threads = 0;
+}
+
+static int bad_real(char *msg, size_t len, const char *name, double v,
+                    const char *range)
+{
+    if (msg) snprintf(msg, len, "%s = %g is out of range: accepted %s", name, v, range);
+    return 1;
+}
+
+static int bad_int(char *msg, size_t len, const char *name, int v, int lo, int hi)
+{
+    if (msg) snprintf(msg, len, "%s = %d is out of range: accepted %d to %d", name, v, lo, hi);
+    return 1;
+}
+
+gs_status gs_params_check(const gs_params *p, char *msg, size_t len)
+{
+    if (!p) return GS_EINVAL;
+    int bad = 0;
+    if (!(p->lambda >= 0 && p->lambda <= 1e6))
+        bad = bad_real(msg, len, "lambda", p->lambda, "0 <= lambda <= 1e6");
+    else if (!(p->pe > 0 && p->pe <= 1e6))
+        bad = bad_real(msg, len, "pe", p->pe, "0 < pe <= 1e6");
+    else if (!(p->eps > 0 && p->eps <= 0.5))
+        bad = bad_real(msg, len, "eps", p->eps, "0 < eps <= 0.5 (thin flowing layer)");
+    else if (!(p->mean > 0 && p->mean < 1))
+        bad = bad_real(msg, len, "mean", p->mean, "0 < mean < 1");
+    else if (p->cells < 4 || p->cells > 2000)
+        bad = bad_int(msg, len, "cells", p->cells, 4, 2000);
+    else if (p->columns < 4 || p->columns > 4000)
+        bad = bad_int(msg, len, "columns", p->columns, 4, 4000);
+    else if (p->steps_per_rotation < 8 || p->steps_per_rotation > 1000000)
+        bad = bad_int(msg, len, "steps_per_rotation", p->steps_per_rotation, 8, 1000000);
+    else if (p->bed_cells_per_step < 1 || p->bed_cells_per_step > 64)
+        bad = bad_int(msg, len, "bed_cells_per_step", p->bed_cells_per_step, 1, 64);
+    else if (p->quad_nodes < 1 || p->quad_nodes > 64)
+        bad = bad_int(msg, len, "quad_nodes", p->quad_nodes, 1, 64);
+    else if (p->max_substeps < 1 || p->max_substeps > 1000000)
+        bad = bad_int(msg, len, "max_substeps", p->max_substeps, 1, 1000000);
+    else if (p->threads < 0 || p->threads > 1024)
+        bad = bad_int(msg, len, "threads", p->threads, 0, 1024);
+    if (!bad && msg && len) msg[0] = 0;
+    return bad ? GS_EINVAL : GS_OK;
+}

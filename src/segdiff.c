@@ -1,0 +1,269 @@
+/*
+ * segdiff.c -- the segregation/diffusion step along each vertical column of
+ * the flowing layer (eq. 3.7):
+ *
+ *     dc/dt = -dF/dz,   F = -Lambda eps c (1 - c) - (eps^2 / Pe) dc/dz,
+ *     F = 0 at z = 0 and at z = -delta(x)            (no-flux, eq. 3.6)
+ *
+ * Finite volumes on the column's cells (heights h_k = cell area / column
+ * width, bottom to top), face flux between lower cell a and upper cell b:
+ *
+ *     F = -seg [beta c_b (1 - c_a) + (1 - beta) m (1 - m)] - dif (c_b - c_a)/d
+ *
+ * with m = (c_a + c_b)/2, d the distance of the centres, seg = Lambda eps,
+ * dif = eps^2/Pe.  beta = max(0, 1 - 2/Pc) blends the central flux (second
+ * order) with the monotone upwind flux c_b (1 - c_a) (small particles leave
+ * the upper cell, large ones the lower) once the cell Peclet number
+ * Pc = seg d / dif exceeds 2; the blend keeps the face's effective cell Peclet
+ * number at most 2.
+ *
+ * Time: theta-scheme h (c - c0) = tau [theta R(c) + (1 - theta) R(c0)] with
+ * sub-steps tau; theta = 1/2 (Crank-Nicolson) when tau * rmax <= 2, which
+ * keeps the explicit half positive, otherwise the smallest theta that does
+ * (theta -> 1 is backward Euler).  The nonlinear system is solved by Newton
+ * with the exact tridiagonal Jacobian until the update is below 1e-14;
+ * iterates are kept in [0, 1], where the monotone scheme has its only root.
+ * Every sub-step conserves sum h_k c_k to the Newton residual (round-off).
+ *
+ *          | d0 u0          |   Jacobian of the column: tridiagonal,
+ *          | l1 d1 u1       |   l_k = dG_k/dc_{k-1}, u_k = dG_k/dc_{k+1}
+ *          |    l2 d2 u2    |   solved by the Thomas algorithm
+ *          |       ...      |
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gs_internal.h"
+
+/* Face flux and its derivatives with respect to c_a (lower) and c_b. */
+static void face_flux(double ca, double cb, double seg, double dif, double d,
+                      double beta, double *F, double *Fa, double *Fb)
+{
+    double m = 0.5 * (ca + cb);
+    *F = -seg * (beta * cb * (1 - ca) + (1 - beta) * m * (1 - m)) -
+         dif * (cb - ca) / d;
+    *Fa = -seg * (-beta * cb + (1 - beta) * 0.5 * (1 - 2 * m)) + dif / d;
+    *Fb = -seg * (beta * (1 - ca) + (1 - beta) * 0.5 * (1 - 2 * m)) - dif / d;
+}
+
+/* R_k = F_{k-1} - F_k and its tridiagonal Jacobian (optional). */
+static void residual(int n, const double *c, const double *d, const double *bt,
+                     double seg, double dif, double *R, double *jl, double *jd,
+                     double *ju)
+{
+    for (int k = 0; k < n; k++) {
+        R[k] = 0;
+        if (jd) { jl[k] = jd[k] = ju[k] = 0; }
+    }
+    for (int k = 0; k + 1 < n; k++) {
+        double F, Fa, Fb;
+        face_flux(c[k], c[k + 1], seg, dif, d[k], bt[k], &F, &Fa, &Fb);
+        R[k] -= F;
+        R[k + 1] += F;
+        if (jd) {
+            jd[k] -= Fa;
+            ju[k] -= Fb;
+            jl[k + 1] += Fa;
+            jd[k + 1] += Fb;
+        }
+    }
+}
+
+static void thomas(int n, double *l, double *dg, double *u, double *r)
+{
+    for (int k = 1; k < n; k++) {
+        double m = l[k] / dg[k - 1];
+        dg[k] -= m * u[k - 1];
+        r[k] -= m * r[k - 1];
+    }
+    r[n - 1] /= dg[n - 1];
+    for (int k = n - 2; k >= 0; k--) r[k] = (r[k] - u[k] * r[k + 1]) / dg[k];
+}
+
+gs_status gs_segdiff_column(int n, const double *h, double seg, double dif,
+                            double t, int max_substeps, double *c,
+                            double *work)
+{
+    if (n < 2 || t <= 0) return GS_OK;
+    double *d = work, *bt = d + n, *c0 = bt + n, *R0 = c0 + n, *R = R0 + n;
+    double *jl = R + n, *jd = jl + n, *ju = jd + n;
+    double rmax = 0;
+    for (int k = 0; k + 1 < n; k++) {
+        d[k] = 0.5 * (h[k] + h[k + 1]);
+        double pc = dif > 0 ? seg * d[k] / dif : INFINITY;
+        bt[k] = pc > 2 ? 1 - 2 / pc : 0;
+    }
+    for (int k = 0; k < n; k++) {
+        double r = 2 * seg; /* both faces can drain the cell */
+        if (k > 0) r += dif / d[k - 1];
+        if (k + 1 < n) r += dif / d[k];
+        r /= h[k];
+        if (r > rmax) rmax = r;
+    }
+    int nsub = (int)ceil(0.5 * t * rmax - 1e-12);
+    if (nsub < 1) nsub = 1;
+    if (nsub > max_substeps) nsub = max_substeps;
+    double tau = t / nsub;
+    double theta = 1 - 1 / (tau * rmax);
+    if (theta < 0.5) theta = 0.5;
+    for (int s = 0; s < nsub; s++) {
+        memcpy(c0, c, (size_t)n * sizeof *c);
+        residual(n, c0, d, bt, seg, dif, R0, NULL, NULL, NULL);
+        int it;
+        for (it = 0; it < 50; it++) {
+            residual(n, c, d, bt, seg, dif, R, jl, jd, ju);
+            double dmax = 0;
+            for (int k = 0; k < n; k++) {
+                R[k] = -(h[k] * (c[k] - c0[k]) -
+                         tau * (theta * R[k] + (1 - theta) * R0[k]));
+                jl[k] *= -tau * theta;
+                ju[k] *= -tau * theta;
+                jd[k] = h[k] - tau * theta * jd[k];
+            }
+            thomas(n, jl, jd, ju, R);
+            for (int k = 0; k < n; k++) {
+                double v = c[k] + R[k];
+                /* the root lies in [0, 1]; outside it c(1 - c) has spurious
+                 * roots, so iterates are kept inside */
+                v = v < 0 ? 0 : (v > 1 ? 1 : v);
+                if (fabs(v - c[k]) > dmax) dmax = fabs(v - c[k]);
+                c[k] = v;
+            }
+            if (!(dmax == dmax)) return GS_ENUMERIC;
+            if (dmax < 1e-14) break;
+        }
+        if (it == 50) return GS_ECONV;
+    }
+    return GS_OK;
+}
+
+gs_status gs_column_advance(int n, double lambda, double pe, double t,
+                            int max_substeps, double *c)
+{
+    if (n < 1 || !(lambda >= 0) || !(pe > 0) || !(t >= 0) || max_substeps < 1 ||
+        !c)
+        return GS_EINVAL;
+    double *h = malloc((size_t)n * sizeof *h);
+    double *work = malloc((size_t)8 * (size_t)n * sizeof *work);
+    if (!h || !work) { free(h); free(work); return GS_ENOMEM; }
+    for (int k = 0; k < n; k++) h[k] = 1.0 / n;
+    gs_status st = gs_segdiff_column(n, h, lambda, 1.0 / pe, t, max_substeps, c,
+                                     work);
+    free(h);
+    free(work);
+    return st;
+}
+
+double gs_column_logistic(double zp, double k, double cbar)
+{
+    if (k <= 0) return cbar;
+    /* z0 from MODEL.md s.8, written to avoid overflow for large k */
+    double a = k * (1 - cbar), b = k * cbar;
+    double z0 = -(a + log(-expm1(-a)) - log(-expm1(-b))) / k;
+    double e = k * (zp - z0);
+    return e > 0 ? exp(-e) / (1 + exp(-e)) : 1 / (1 + exp(e));
+}
+
+void gs_segdiff_free(gs_segdiff *sd)
+{
+    if (!sd) return;
+    if (sd->cols)
+        for (int i = 0; i < sd->ncol; i++) {
+            free(sd->cols[i].first);
+            free(sd->cols[i].members);
+            free(sd->cols[i].h);
+            free(sd->cols[i].areas);
+            free(sd->cols[i].marea);
+        }
+    free(sd->cols);
+    memset(sd, 0, sizeof *sd);
+}
+
+/*
+ * Columns from the grid: the layer cells of column i, bottom to top.  Cells
+ * at the bottom whose height is below half a nominal band height eps/nb (the
+ * wedges where bands meet the layer bottom) are merged with the cells above
+ * into one finite volume, so the column is not made stiff by slivers.
+ */
+gs_status gs_segdiff_build(gs_segdiff *sd, const gs_grid *g,
+                           const gs_params *p)
+{
+    memset(sd, 0, sizeof *sd);
+    sd->lambda = p->lambda;
+    sd->pe = p->pe;
+    sd->eps = p->eps;
+    sd->max_substeps = p->max_substeps;
+    sd->ncol = g->ncol;
+    sd->cols = calloc((size_t)g->ncol, sizeof *sd->cols);
+    if (!sd->cols) return GS_ENOMEM;
+    double hmin = 0.5 * p->eps / g->nb;
+    for (int i = 0; i < g->ncol; i++) {
+        gs_column *col = &sd->cols[i];
+        double w = g->xe[i + 1] - g->xe[i];
+        col->first = malloc((size_t)(g->nb + 1) * sizeof(long));
+        col->members = malloc((size_t)g->nb * sizeof(long));
+        col->h = malloc((size_t)g->nb * sizeof(double));
+        col->areas = malloc((size_t)g->nb * sizeof(double));
+        col->marea = malloc((size_t)g->nb * sizeof(double));
+        if (!col->first || !col->members || !col->h || !col->areas ||
+            !col->marea) {
+            gs_segdiff_free(sd);
+            return GS_ENOMEM;
+        }
+        int nm = 0, ng = 0;
+        double acc = 0;
+        col->first[0] = 0;
+        for (int b = 0; b < g->nb; b++) {
+            long cell = g->col_cell[b][i];
+            if (cell < 0) continue;
+            col->marea[nm] = g->area[cell];
+            col->members[nm++] = cell;
+            acc += g->area[cell];
+            if (acc / w >= hmin) {
+                col->areas[ng] = acc;
+                col->h[ng] = acc / w;
+                col->first[++ng] = nm;
+                acc = 0;
+            }
+        }
+        if (acc > 0) { /* a thin remainder on top joins the last group */
+            if (ng > 0) {
+                col->areas[ng - 1] += acc;
+                col->h[ng - 1] += acc / w;
+                col->first[ng] = nm;
+            } else {
+                col->areas[0] = acc;
+                col->h[0] = acc / w;
+                col->first[++ng] = nm;
+            }
+        }
+        col->n = ng;
+        if (ng > sd->nmax) sd->nmax = ng;
+    }
+    return GS_OK;
+}
+
+gs_status gs_segdiff_apply(const gs_segdiff *sd, double *c, double t,
+                           double *work)
+{
+    double seg = sd->lambda * sd->eps, dif = sd->eps * sd->eps / sd->pe;
+    double *cg = work, *w8 = work + sd->nmax;
+    for (int i = 0; i < sd->ncol; i++) {
+        const gs_column *col = &sd->cols[i];
+        if (col->n < 2) continue;
+        for (int gi = 0; gi < col->n; gi++) {
+            double m = 0;
+            for (long q = col->first[gi]; q < col->first[gi + 1]; q++)
+                m += c[col->members[q]] * col->marea[q];
+            cg[gi] = m / col->areas[gi];
+        }
+        gs_status st = gs_segdiff_column(col->n, col->h, seg, dif, t,
+                                         sd->max_substeps, cg, w8);
+        if (st != GS_OK) return st;
+        for (int gi = 0; gi < col->n; gi++)
+            for (long q = col->first[gi]; q < col->first[gi + 1]; q++)
+                c[col->members[q]] = cg[gi];
+    }
+    return GS_OK;
+}

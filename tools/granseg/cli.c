@@ -1,0 +1,79 @@
+/* cli.c -- messages and strict number parsing for the command line. */
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "cli.h"
+
+void cli_msg(const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fputs("granseg: ", stderr);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+}
+
+int cli_real(const char *flag, const char *text, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(text, &end);
+    if (end == text || *end != 0 || errno == ERANGE || !isfinite(v)) {
+        cli_msg("%s: '%s' is not a finite number", flag, text);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+int cli_int(const char *flag, const char *text, int *out)
+{
+    char *end;
+    errno = 0;
+    long v = strtol(text, &end, 10);
+    if (end == text || *end != 0 || errno == ERANGE || v < -2147483647L ||
+        v > 2147483647L) {
+        cli_msg("%s: '%s' is not an integer", flag, text);
+        return -1;
+    }
+    *out = (int)v;
+    return 0;
+}
+
+int cli_list(const char *flag, const char *text, double *out, int max, int *n)
+{
+    char buf[4096];
+    if (strlen(text) >= sizeof buf) {
+        cli_msg("%s: list too long", flag);
+        return -1;
+    }
+    strcpy(buf, text);
+    *n = 0;
+    for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok;
+         tok = strtok_r(NULL, ",", &save)) {
+        if (*n >= max) {
+            cli_msg("%s: at most %d values", flag, max);
+            return -1;
+        }
+        if (cli_real(flag, tok, &out[*n]) != 0) return -1;
+        (*n)++;
+    }
+    if (*n == 0) {
+        cli_msg("%s: '%s' holds no value", flag, text);
+        return -1;
+    }
+    return 0;
+}
+
+double cli_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}

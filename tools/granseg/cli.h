@@ -1,0 +1,56 @@
+/*
+ * cli.h -- the command-line tool's helpers: messages, number parsing, output.
+ * Exit codes: 0 success, 1 runtime failure, 2 bad usage or input.
+ */
+#ifndef GS_CLI_H
+#define GS_CLI_H
+
+#include <stddef.h>
+
+#include "granseg.h"
+
+enum { EXIT_RUNTIME = 1, EXIT_USAGE = 2 };
+
+/* Print "granseg: <message>" on stderr. */
+void cli_msg(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
+/* Monotonic wall-clock seconds. */
+double cli_now(void);
+
+/* Parse a finite real / an integer; on failure print a message naming the
+ * flag and the text, and return -1. */
+int cli_real(const char *flag, const char *text, double *out);
+int cli_int(const char *flag, const char *text, int *out);
+/* Comma-separated finite reals into out[0..max); count in *n. */
+int cli_list(const char *flag, const char *text, double *out, int max, int *n);
+
+/* ---- output.c ---- */
+typedef struct {
+    int nsnap, cap;
+    double *rotation;  /* nsnap */
+    double *c;         /* nsnap x ncells */
+    double *raster;    /* nsnap x rz x rx */
+    int rx, rz;
+} snapshots;
+
+int snap_add(snapshots *sn, const gs_sim *s);
+void snap_free(snapshots *sn);
+
+/* A file written under a temporary name and renamed into place on close. */
+typedef struct {
+    char path[4096], tmp[4160];
+    void *fp;
+} atomic_file;
+
+int afile_open(atomic_file *af, const char *dir, const char *name);
+int afile_commit(atomic_file *af); /* flush, fsync, rename; -1 on error */
+void afile_abort(atomic_file *af);
+
+int write_fields_h5(const char *dir, const gs_sim *s, const snapshots *sn,
+                    const char *extra_json);
+int write_run_json(const char *dir, const char *json);
+
+/* Make dir (and parents); check it can be written.  -1 with a message. */
+int ensure_dir(const char *dir);
+
+#endif

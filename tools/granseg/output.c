@@ -1,0 +1,229 @@
+/*
+ * output.c -- output files of `granseg run`, each written under a temporary
+ * name in the output directory and renamed into place once complete, so a
+ * file that exists is never half written.  Layouts: docs/formats.md.
+ */
+#include <errno.h>
+#include <hdf5.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "cli.h"
+
+int snap_add(snapshots *sn, const gs_sim *s)
+{
+    size_t n = gs_sim_ncells(s), r = (size_t)sn->rx * (size_t)sn->rz;
+    if (sn->nsnap == sn->cap) {
+        int cap = sn->cap ? 2 * sn->cap : 8;
+        double *a = realloc(sn->rotation, (size_t)cap * sizeof(double));
+        if (!a) return -1;
+        sn->rotation = a;
+        a = realloc(sn->c, (size_t)cap * n * sizeof(double));
+        if (!a) return -1;
+        sn->c = a;
+        a = realloc(sn->raster, (size_t)cap * (r ? r : 1) * sizeof(double));
+        if (!a) return -1;
+        sn->raster = a;
+        sn->cap = cap;
+    }
+    int k = sn->nsnap++;
+    sn->rotation[k] = gs_sim_time(s) / (2 * 3.14159265358979323846);
+    memcpy(sn->c + (size_t)k * n, gs_sim_conc(s), n * sizeof(double));
+    if (r) gs_sim_raster(s, sn->rx, sn->rz, sn->raster + (size_t)k * r);
+    return 0;
+}
+
+void snap_free(snapshots *sn)
+{
+    free(sn->rotation);
+    free(sn->c);
+    free(sn->raster);
+    memset(sn, 0, sizeof *sn);
+}
+
+int afile_open(atomic_file *af, const char *dir, const char *name)
+{
+    snprintf(af->path, sizeof af->path, "%s/%s", dir, name);
+    snprintf(af->tmp, sizeof af->tmp, "%s/.%s.tmp.%ld", dir, name, (long)getpid());
+    af->fp = fopen(af->tmp, "w");
+    if (!af->fp) {
+        cli_msg("cannot write %s: %s", af->tmp, strerror(errno));
+        return -1;
+    }
+    return 0;
+}
+
+int afile_commit(atomic_file *af)
+{
+    FILE *fp = af->fp;
+    af->fp = NULL;
+    int bad = fflush(fp) != 0 || ferror(fp) || fsync(fileno(fp)) != 0;
+    if (fclose(fp) != 0) bad = 1;
+    if (bad || rename(af->tmp, af->path) != 0) {
+        cli_msg("cannot write %s: %s", af->path, strerror(errno));
+        unlink(af->tmp);
+        return -1;
+    }
+    return 0;
+}
+
+void afile_abort(atomic_file *af)
+{
+    if (af->fp) fclose(af->fp);
+    af->fp = NULL;
+    unlink(af->tmp);
+}
+
+int ensure_dir(const char *dir)
+{
+    char buf[4096];
+    if (strlen(dir) == 0 || strlen(dir) >= sizeof buf) {
+        cli_msg("--out: '%s' is not a usable directory name", dir);
+        return -1;
+    }
+    strcpy(buf, dir);
+    for (char *p = buf + 1; *p; p++) {
+        if (*p != '/') continue;
+        *p = 0;
+        if (mkdir(buf, 0777) != 0 && errno != EEXIST) {
+            cli_msg("--out: cannot create directory %s: %s", buf, strerror(errno));
+            return -1;
+        }
+        *p = '/';
+    }
+    if (mkdir(buf, 0777) != 0 && errno != EEXIST) {
+        cli_msg("--out: cannot create directory %s: %s", buf, strerror(errno));
+        return -1;
+    }
+    struct stat st;
+    if (stat(buf, &st) != 0 || !S_ISDIR(st.st_mode)) {
+        cli_msg("--out: %s is not a directory", buf);
+        return -1;
+    }
+    if (access(buf, W_OK | X_OK) != 0) {
+        cli_msg("--out: directory %s cannot be written: %s", buf, strerror(errno));
+        return -1;
+    }
+    return 0;
+}
+
+static int dset(hid_t loc, const char *name, hid_t type, int rank,
+                const hsize_t *dims, const void *data)
+{
+    hid_t sp = H5Screate_simple(rank, dims, NULL);
+    if (sp < 0) return -1;
+    hid_t ds = H5Dcreate2(loc, name, type, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    int bad = ds < 0 || H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0;
+    if (ds >= 0) H5Dclose(ds);
+    H5Sclose(sp);
+    return bad ? -1 : 0;
+}
+
+static int attr_d(hid_t loc, const char *name, double v)
+{
+    hid_t sp = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(loc, name, H5T_NATIVE_DOUBLE, sp, H5P_DEFAULT, H5P_DEFAULT);
+    int bad = a < 0 || H5Awrite(a, H5T_NATIVE_DOUBLE, &v) < 0;
+    if (a >= 0) H5Aclose(a);
+    H5Sclose(sp);
+    return bad ? -1 : 0;
+}
+
+static int attr_s(hid_t loc, const char *name, const char *v)
+{
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, strlen(v) + 1);
+    hid_t sp = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(loc, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
+    int bad = a < 0 || H5Awrite(a, t, v) < 0;
+    if (a >= 0) H5Aclose(a);
+    H5Sclose(sp);
+    H5Tclose(t);
+    return bad ? -1 : 0;
+}
+
+int write_fields_h5(const char *dir, const gs_sim *s, const snapshots *sn,
+                    const char *extra_json)
+{
+    char path[4096], tmp[4160];
+    snprintf(path, sizeof path, "%s/fields.h5", dir);
+    snprintf(tmp, sizeof tmp, "%s/.fields.h5.tmp.%ld", dir, (long)getpid());
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    hid_t f = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    if (f < 0) {
+        cli_msg("cannot write %s", tmp);
+        return -1;
+    }
+    const gs_params *p = gs_sim_params(s);
+    hsize_t n = gs_sim_ncells(s);
+    int bad = 0;
+    bad |= attr_s(f, "granseg_version", gs_version());
+    bad |= attr_d(f, "lambda", p->lambda);
+    bad |= attr_d(f, "pe", p->pe);
+    bad |= attr_d(f, "eps", p->eps);
+    bad |= attr_d(f, "mean", p->mean);
+    bad |= attr_d(f, "cells", p->cells);
+    bad |= attr_d(f, "columns", p->columns);
+    bad |= attr_d(f, "steps_per_rotation", p->steps_per_rotation);
+    bad |= attr_d(f, "bed_cells_per_step", p->bed_cells_per_step);
+    bad |= attr_d(f, "quad_nodes", p->quad_nodes);
+    bad |= attr_d(f, "max_substeps", p->max_substeps);
+    if (extra_json) bad |= attr_s(f, "run_json", extra_json);
+    hid_t g = H5Gcreate2(f, "grid", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    bad |= g < 0;
+    if (g >= 0) {
+        bad |= dset(g, "x", H5T_NATIVE_DOUBLE, 1, &n, gs_sim_xc(s));
+        bad |= dset(g, "z", H5T_NATIVE_DOUBLE, 1, &n, gs_sim_zc(s));
+        bad |= dset(g, "area", H5T_NATIVE_DOUBLE, 1, &n, gs_sim_area(s));
+        bad |= dset(g, "layer", H5T_NATIVE_UCHAR, 1, &n, gs_sim_layer(s));
+        bad |= dset(g, "band", H5T_NATIVE_INT, 1, &n, gs_sim_band(s));
+        H5Gclose(g);
+    }
+    hid_t sg = H5Gcreate2(f, "snapshots", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    bad |= sg < 0;
+    if (sg >= 0) {
+        hsize_t k = (hsize_t)sn->nsnap, d2[2] = {k, n};
+        bad |= dset(sg, "rotation", H5T_NATIVE_DOUBLE, 1, &k, sn->rotation);
+        bad |= dset(sg, "c", H5T_NATIVE_DOUBLE, 2, d2, sn->c);
+        H5Gclose(sg);
+    }
+    if (sn->rx > 0 && sn->rz > 0) {
+        hid_t rg = H5Gcreate2(f, "raster", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+        bad |= rg < 0;
+        if (rg >= 0) {
+            hsize_t d3[3] = {(hsize_t)sn->nsnap, (hsize_t)sn->rz, (hsize_t)sn->rx};
+            hsize_t nx = (hsize_t)sn->rx, nz = (hsize_t)sn->rz;
+            double *xs = malloc(nx * sizeof(double)), *zs = malloc(nz * sizeof(double));
+            if (!xs || !zs) bad = 1;
+            else {
+                for (hsize_t q = 0; q < nx; q++) xs[q] = -1 + 2 * (q + 0.5) / (double)nx;
+                for (hsize_t r = 0; r < nz; r++) zs[r] = -(r + 0.5) / (double)nz;
+                bad |= dset(rg, "x", H5T_NATIVE_DOUBLE, 1, &nx, xs);
+                bad |= dset(rg, "z", H5T_NATIVE_DOUBLE, 1, &nz, zs);
+                bad |= dset(rg, "c", H5T_NATIVE_DOUBLE, 3, d3, sn->raster);
+            }
+            free(xs);
+            free(zs);
+            H5Gclose(rg);
+        }
+    }
+    if (H5Fclose(f) < 0) bad = 1;
+    if (bad || rename(tmp, path) != 0) {
+        cli_msg("cannot write %s", path);
+        unlink(tmp);
+        return -1;
+    }
+    return 0;
+}
+
+int write_run_json(const char *dir, const char *json)
+{
+    atomic_file af;
+    if (afile_open(&af, dir, "run.json") != 0) return -1;
+    fputs(json, af.fp);
+    fputc('\n', af.fp);
+    return afile_commit(&af);
+}

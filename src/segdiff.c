@@ -21,7 +21,10 @@
  * sub-steps tau; theta = 1/2 (Crank-Nicolson) when tau * rmax <= 2, which
  * keeps the explicit half positive, otherwise the smallest theta that does
  * (theta -> 1 is backward Euler).  The nonlinear system is solved by Newton
- * with the exact tridiagonal Jacobian until the update is below 1e-14;
+ * with the exact tridiagonal Jacobian until the update is below 1e-11, or below 1e-7 and
+ * falling quadratically (each Newton
+ * iterate already conserves the column mass exactly: the Jacobian of the
+ * telescoping fluxes has zero column sums);
  * iterates are kept in [0, 1], where the monotone scheme has its only root.
  * Every sub-step conserves sum h_k c_k to the Newton residual (round-off).
  *
@@ -111,6 +114,7 @@ gs_status gs_segdiff_column(int n, const double *h, double seg, double dif,
         memcpy(c0, c, (size_t)n * sizeof *c);
         residual(n, c0, d, bt, seg, dif, R0, NULL, NULL, NULL);
         int it;
+        double prev = INFINITY;
         for (it = 0; it < 50; it++) {
             residual(n, c, d, bt, seg, dif, R, jl, jd, ju);
             double dmax = 0;
@@ -131,7 +135,10 @@ gs_status gs_segdiff_column(int n, const double *h, double seg, double dif,
                 c[k] = v;
             }
             if (!(dmax == dmax)) return GS_ENUMERIC;
-            if (dmax < 1e-14) break;
+            /* converged, or in the quadratic regime where the next update
+             * would be below dmax^2 / prev ~ 1e-12 */
+            if (dmax < 1e-11 || (dmax < 1e-7 && dmax < 1e-4 * prev)) break;
+            prev = dmax;
         }
         if (it == 50) return GS_ECONV;
     }

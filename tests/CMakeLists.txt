@@ -1,1 +1,12 @@
-
+# Tests: plain C programs run by ctest; each prints its checks and exits
+# non-zero on any failure.
+set(GS_TESTS test_column test_flow test_advection test_sim test_paper)
+foreach(t ${GS_TESTS})
+  add_executable(${t} ${t}.c)
+  target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(${t} PRIVATE granseg)
+  add_test(NAME ${t} COMMAND ${t})
+endforeach()
+set_tests_properties(test_paper PROPERTIES TIMEOUT 1500)
+add_test(NAME test_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh
+                               $<TARGET_FILE:granseg_cli>)

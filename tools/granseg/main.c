@@ -66,7 +66,7 @@ static const char *opt_value(int argc, char **argv, int *i, const char *flag)
     if (strncmp(argv[*i], flag, n) != 0) return NULL;
     if (argv[*i][n] == '=') return argv[*i] + n + 1;
     if (argv[*i][n] != 0) return NULL;
-    if (*i + 1 >= argc) {
+    if (*i + 1 >= argc || strncmp(argv[*i + 1], "--", 2) == 0) {
         cli_msg("%s needs a value", flag);
         exit(EXIT_USAGE);
     }

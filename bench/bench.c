@@ -1,0 +1,90 @@
+/*
+ * bench.c -- speed of the solver (make bench): matrix build time, time per
+ * step and end-to-end time of Lambda = 1, Pe = 5, eps = 0.1, 8 rotations at
+ * the default resolution and two finer ones; and the numerical diffusion of
+ * pure advection (decay of Id of a half-and-half field, which the exact flow
+ * conserves).  Single thread for the stepping; the build uses OpenMP.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gs_internal.h"
+
+static void speed(int cells, int cols, int steps)
+{
+    gs_params p;
+    gs_params_default(&p);
+    p.cells = cells;
+    p.columns = cols;
+    p.steps_per_rotation = steps;
+    double t0 = gs_wall_seconds();
+    gs_sim *s;
+    if (gs_sim_new(&p, &s) != GS_OK) return;
+    double t1 = gs_wall_seconds();
+    gs_sim_run_to(s, 8 * 2 * M_PI);
+    double t2 = gs_wall_seconds();
+    gs_diag d;
+    gs_stats st;
+    gs_sim_diag(s, &d);
+    gs_sim_stats(s, &st);
+    printf("| %d | %d | %d | %zu | %zu | %.3f | %.3f | %.3f | %.6f |\n", cells, cols, steps,
+           st.ncells, st.nnz, t1 - t0, 1e3 * (t2 - t1) / (8.0 * steps), t2 - t0, d.id);
+    gs_sim_free(s);
+}
+
+static double id_of(const gs_grid *g, const double *c)
+{
+    double a = 0, v = 0;
+    for (long i = 0; i < g->ncells; i++) {
+        a += g->area[i];
+        v += g->area[i] * (c[i] - 0.5) * (c[i] - 0.5);
+    }
+    return v / (a * 0.25);
+}
+
+static void advect(int cells, int cols, int steps, int m)
+{
+    gs_params p;
+    gs_params_default(&p);
+    p.cells = cells;
+    p.columns = cols;
+    p.steps_per_rotation = steps;
+    p.bed_cells_per_step = m;
+    gs_grid g;
+    if (gs_grid_build(&g, &p, 2 * M_PI / steps) != GS_OK) return;
+    size_t n = (size_t)g.ncells;
+    double *c = malloc(n * sizeof *c), *t = malloc(n * sizeof *t);
+    for (size_t i = 0; i < n; i++) c[i] = g.xc[i] < 0 ? 1.0 : 0.0;
+    double id0 = id_of(&g, c), id1 = 0, id4 = 0;
+    for (int s = 1; s <= 4 * steps; s++) {
+        gs_grid_apply(&g, c, t);
+        memcpy(c, t, n * sizeof *c);
+        if (s == steps) id1 = id_of(&g, c);
+    }
+    id4 = id_of(&g, c);
+    printf("| %d | %d | %d | %d | %.4f | %.4f | %.4f |\n", cells, cols, steps, m, id0, id1, id4);
+    free(c);
+    free(t);
+    gs_grid_free(&g);
+}
+
+int main(void)
+{
+    printf("### Speed: Lambda = 1, Pe = 5, eps = 0.1, 8 rotations, one thread stepping\n\n");
+    printf("| cells | columns | steps/rot | grid cells | nnz | build s | ms/step | end-to-end s | Id |\n");
+    printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    speed(40, 64, 200);
+    speed(60, 96, 300);
+    speed(80, 128, 400);
+    printf("\n### Numerical diffusion of pure advection: Id of c = [x < 0] (exact: "
+           "stays at its initial value)\n\n");
+    printf("| cells | columns | steps/rot | bed cells/step | Id(0) | Id(1 rot) | Id(4 rot) |\n");
+    printf("|---:|---:|---:|---:|---:|---:|---:|\n");
+    advect(20, 32, 100, 1);
+    advect(40, 64, 200, 1);
+    advect(40, 64, 200, 4);
+    advect(80, 128, 400, 1);
+    return 0;
+}

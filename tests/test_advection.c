@@ -1,0 +1,102 @@
+/*
+ * test_advection.c -- the exact-area advection matrix: areas sum to the half
+ * disk, a uniform field stays uniform, mass is conserved to round-off over
+ * 20 rotations, whole bed cells move exactly one cell per step (no smearing
+ * in the bed), bands never exchange mass, and any field that depends on the
+ * streamline only is invariant.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "check.h"
+#include "gs_internal.h"
+
+static double mass(const gs_grid *g, const double *c)
+{
+    double m = 0;
+    for (long i = 0; i < g->ncells; i++) m += g->area[i] * c[i];
+    return m;
+}
+
+static void test_eps(double eps)
+{
+    gs_params p;
+    gs_params_default(&p);
+    p.eps = eps;
+    gs_grid g;
+    double dt = 2 * M_PI / p.steps_per_rotation;
+    CHECK(gs_grid_build(&g, &p, dt) == GS_OK, "eps=%g: grid built (%ld cells, %ld nnz)",
+          eps, g.ncells, g.nnz);
+    double a = 0, amin = 1;
+    int neg = 0, cross = 0;
+    for (long i = 0; i < g.ncells; i++) {
+        a += g.area[i];
+        if (g.area[i] < amin) amin = g.area[i];
+        for (long k = g.rowptr[i]; k < g.rowptr[i + 1]; k++) {
+            neg |= g.val[k] < 0;
+            cross |= g.band[g.colidx[k]] != g.band[i];
+        }
+    }
+    CHECK(fabs(a - M_PI / 2) < 1e-7, "eps=%g: sum of areas - pi/2 = %.2e", eps, a - M_PI / 2);
+    CHECK(amin > 0 && !neg, "eps=%g: areas > 0 and matrix entries >= 0", eps);
+    CHECK(!cross, "eps=%g: no matrix entry couples two streamline bands", eps);
+    size_t n = (size_t)g.ncells;
+    double *c = malloc(n * sizeof *c), *t = malloc(n * sizeof *t);
+    /* uniform stays uniform over 20 rotations */
+    for (size_t i = 0; i < n; i++) c[i] = 0.5;
+    int steps = 20 * p.steps_per_rotation;
+    for (int s = 0; s < steps; s++) {
+        gs_grid_apply(&g, c, t);
+        memcpy(c, t, n * sizeof *c);
+    }
+    double dev = 0;
+    for (size_t i = 0; i < n; i++) dev = fmax(dev, fabs(c[i] - 0.5));
+    CHECK(dev < 1e-12, "eps=%g: uniform field after 20 rotations: max |c - 0.5| = %.2e", eps, dev);
+    /* mass of a rough field over 20 rotations */
+    srand(3);
+    for (size_t i = 0; i < n; i++) c[i] = (double)rand() / RAND_MAX;
+    double m0 = mass(&g, c);
+    for (int s = 0; s < steps; s++) {
+        gs_grid_apply(&g, c, t);
+        memcpy(c, t, n * sizeof *c);
+    }
+    double dm = (mass(&g, c) - m0) / m0;
+    CHECK(fabs(dm) < 1e-12, "eps=%g: advection mass change over 20 rotations %.2e", eps, dm);
+    /* a field of the streamline alone is invariant (no cross-stream smearing) */
+    for (size_t i = 0; i < n; i++) c[i] = g.band[i] < g.nb / 2 ? 1.0 : 0.0;
+    for (int s = 0; s < steps; s++) {
+        gs_grid_apply(&g, c, t);
+        memcpy(c, t, n * sizeof *c);
+    }
+    dev = 0;
+    for (size_t i = 0; i < n; i++) dev = fmax(dev, fabs(c[i] - (g.band[i] < g.nb / 2)));
+    CHECK(dev < 1e-12, "eps=%g: radially segregated field after 20 rotations: max change %.2e",
+          eps, dev);
+    /* a whole bed cell (not cut, not at the ends) moves exactly m cells on */
+    int b = g.nb / 2, m = p.bed_cells_per_step, moved = 1;
+    gs_flow *f = &g.flow;
+    double tb0 = gs_flow_tbed(f, g.Xe[b]);
+    for (int j = 0; j < g.nbed[b]; j++) {
+        if ((j + m + 1) * g.db > tb0 - 1e-12) break; /* image must be whole too */
+        long src = g.bed_cell[b][j], dst = g.bed_cell[b][j + m];
+        memset(c, 0, n * sizeof *c);
+        c[src] = 1;
+        gs_grid_apply(&g, c, t);
+        double rest = 0;
+        for (size_t i = 0; i < n; i++)
+            if ((long)i != dst) rest += fabs(t[i]);
+        moved &= fabs(t[dst] - 1) < 1e-12 && rest < 1e-12;
+    }
+    CHECK(moved, "eps=%g: every whole bed cell of band %d lands exactly on a whole cell", eps, b);
+    free(c);
+    free(t);
+    gs_grid_free(&g);
+}
+
+int main(void)
+{
+    test_eps(0.05);
+    test_eps(0.1);
+    test_eps(0.2);
+    return CHECK_DONE();
+}

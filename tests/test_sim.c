@@ -1,0 +1,92 @@
+/*
+ * test_sim.c -- the full Strang step: mass conserved to 1e-12 over 20
+ * rotations for each step type (advection, segregation/diffusion, both),
+ * concentration bounds at Lambda Pe up to 1000, and argument checking.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "check.h"
+#include "gs_internal.h"
+
+static double run_case(double lambda, double pe, double rot, gs_diag *d)
+{
+    gs_params p;
+    gs_params_default(&p);
+    p.lambda = lambda;
+    p.pe = pe;
+    gs_sim *s;
+    if (gs_sim_new(&p, &s) != GS_OK) return NAN;
+    gs_status st = gs_sim_run_to(s, rot * 2 * M_PI);
+    gs_sim_diag(s, d);
+    gs_sim_free(s);
+    return st == GS_OK ? d->id : NAN;
+}
+
+int main(void)
+{
+    gs_diag d;
+    /* full step */
+    double id = run_case(1, 5, 20, &d);
+    CHECK(id == id && fabs(d.mass_rel_err) < 1e-12,
+          "Lambda=1 Pe=5, 20 rotations: mass error %.2e", d.mass_rel_err);
+    /* segregation/diffusion step alone, 20 rotations' worth */
+    {
+        gs_params p;
+        gs_params_default(&p);
+        gs_grid g;
+        gs_segdiff sd;
+        double dt = 2 * M_PI / p.steps_per_rotation;
+        gs_grid_build(&g, &p, dt);
+        gs_segdiff_build(&sd, &g, &p);
+        size_t n = (size_t)g.ncells;
+        double *c = malloc(n * sizeof *c);
+        double *w = malloc((size_t)(9 * sd.nmax + 9) * sizeof *w);
+        srand(11);
+        double m0 = 0, m1 = 0;
+        for (size_t i = 0; i < n; i++) {
+            c[i] = (double)rand() / RAND_MAX;
+            m0 += g.area[i] * c[i];
+        }
+        gs_status st = GS_OK;
+        for (int s = 0; s < 20 * p.steps_per_rotation && st == GS_OK; s++)
+            st = gs_segdiff_apply(&sd, c, dt, w);
+        for (size_t i = 0; i < n; i++) m1 += g.area[i] * c[i];
+        CHECK(st == GS_OK && fabs(m1 - m0) < 1e-12 * m0,
+              "segregation/diffusion alone, 20 rotations: mass error %.2e", (m1 - m0) / m0);
+        free(c);
+        free(w);
+        gs_segdiff_free(&sd);
+        gs_grid_free(&g);
+    }
+    /* bounds at strong segregation */
+    double lp[][2] = {{100, 10}, {1000, 1}, {10, 100}};
+    for (int q = 0; q < 3; q++) {
+        id = run_case(lp[q][0], lp[q][1], 3, &d);
+        CHECK(id == id && d.c_min >= -1e-9 && d.c_max <= 1 + 1e-9 &&
+                  fabs(d.mass_rel_err) < 1e-12,
+              "Lambda=%g Pe=%g (Lambda Pe = %g): Id %.4f, c in [%.2e, 1 - %.2e], mass %.1e",
+              lp[q][0], lp[q][1], lp[q][0] * lp[q][1], id, d.c_min, 1 - d.c_max,
+              d.mass_rel_err);
+    }
+    /* argument checking */
+    gs_params p;
+    gs_sim *s = (gs_sim *)1;
+    char msg[200];
+    gs_params_default(&p);
+    p.eps = 1.0;
+    CHECK(gs_sim_new(&p, &s) == GS_EINVAL && s == NULL, "eps = 1 rejected");
+    CHECK(gs_params_check(&p, msg, sizeof msg) == GS_EINVAL && strstr(msg, "eps"),
+          "message names the value: '%s'", msg);
+    gs_params_default(&p);
+    p.pe = 0;
+    CHECK(gs_params_check(&p, NULL, 0) == GS_EINVAL, "Pe = 0 rejected");
+    gs_params_default(&p);
+    p.lambda = -1;
+    CHECK(gs_params_check(&p, NULL, 0) == GS_EINVAL, "Lambda < 0 rejected");
+    gs_params_default(&p);
+    p.mean = 1;
+    CHECK(gs_params_check(&p, NULL, 0) == GS_EINVAL, "mean = 1 rejected");
+    gs_sim_free(NULL); /* must not crash */
+    return CHECK_DONE();
+}

@@ -33,7 +33,7 @@ static double run(int cells, int cols, int steps, int maxsub, double rot,
 
 static void table(const char *title, int n, const int (*cfg)[4], double rot)
 {
-    double id[8], w[8];
+    double id[8] = {0}, w[8] = {0};
     printf("\n### %s (Id at %g rotations)\n\n", title, rot);
     for (int i = 0; i < n; i++) {
         id[i] = run(cfg[i][0], cfg[i][1], cfg[i][2], cfg[i][3], rot, &w[i]);

@@ -9,9 +9,10 @@ static int check_failures, check_count;
 
 #define CHECK(cond, ...)                                                     \
     do {                                                                     \
+        int check_ok_ = (cond) ? 1 : 0; /* evaluated once */                 \
         check_count++;                                                       \
-        if (!(cond)) check_failures++;                                       \
-        printf("%s: ", (cond) ? "ok  " : "FAIL");                            \
+        if (!check_ok_) check_failures++;                                    \
+        printf("%s: ", check_ok_ ? "ok  " : "FAIL");                         \
         printf(__VA_ARGS__);                                                 \
         printf("\n");                                                        \
     } while (0)

@@ -25,7 +25,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 
 add_library(granseg STATIC src/flow.c src/grid.c src/segdiff.c src/sim.c
-                           src/params.c)
+                           src/params.c
+                           src/physics.c)
 target_include_directories(granseg PUBLIC include PRIVATE src)
 target_link_libraries(granseg PUBLIC m)
 if(OpenMP_C_FOUND)
@@ -33,6 +34,7 @@ if(OpenMP_C_FOUND)
 endif()
 
 add_executable(granseg_cli tools/granseg/main.c tools/granseg/cli.c
+                           tools/granseg/physical.c
                            tools/granseg/output.c)
 set_target_properties(granseg_cli PROPERTIES OUTPUT_NAME granseg)
 target_include_directories(granseg_cli PRIVATE tools/granseg ${HDF5_C_INCLUDE_DIRS})

@@ -176,6 +176,62 @@ gs_status gs_column_advance(int n, double lambda, double pe, double t,
 /* Steady logistic profile of MODEL.md s.8 at z' for k = Lambda Pe, mean cbar. */
 double gs_column_logistic(double zp, double k, double cbar);
 
+
+/* ---- Physical control parameters (docs/parameters.md) -------------------- */
+
+/*
+ * Inputs in SI units.  delta0 (the maximum flowing-layer depth) is an input:
+ * granseg implements no delta0 correlation.  D is taken from `diffusivity`
+ * when > 0, else from the closure D = C gamma_dot dbar^2 with C =
+ * `diffusion_constant`.  S likewise: `percolation_length` when > 0 (a
+ * measured value), else 0.26 ds ln(dl/ds).
+ */
+typedef struct {
+    double ds, dl;             /* small and large diameters [m]            */
+    double radius;             /* drum radius R0 [m]                        */
+    double omega;              /* rotation rate [rad/s]                     */
+    double delta0;             /* maximum flowing-layer depth [m]           */
+    double diffusivity;        /* D [m^2/s]; <= 0: from the closure          */
+    double diffusion_constant; /* C of D = C gamma_dot dbar^2          [0.042] */
+    double percolation_length; /* S [m]; <= 0: from 0.26 ds ln(dl/ds)        */
+    double mean;               /* small-particle volume fraction c     [0.5] */
+    double gravity;            /* g [m/s^2]                           [9.81] */
+} gs_physical;
+
+/* Warnings: the inputs are outside the range where the model was tested. */
+enum {
+    GS_WARN_FR_LOW = 1 << 0,    /* Fr < 1e-4: slumping / avalanching         */
+    GS_WARN_FR_HIGH = 1 << 1,   /* Fr > 1e-2: cataracting / centrifuging     */
+    GS_WARN_EPS = 1 << 2,       /* eps outside 0.02 .. 0.25 (thin layer)     */
+    GS_WARN_SIZE_ORDER = 1 << 3,/* ds >= dl                                  */
+    GS_WARN_SIZE_RATIO = 1 << 4 /* dl/ds outside 1.5 .. 3 (S relation)       */
+};
+
+typedef struct {
+    double S;           /* percolation length scale 0.26 ds ln(dl/ds) [m]  */
+    int S_from_closure; /* 1 when S came from 0.26 ds ln(dl/ds)            */
+    double gamma_dot;   /* shear rate omega (R0^2/delta0^2 - 1) [1/s]      */
+    double dbar;        /* mean diameter c ds + (1 - c) dl [m]             */
+    double D;           /* diffusion coefficient [m^2/s]                   */
+    int D_from_closure; /* 1 when D came from C gamma_dot dbar^2           */
+    double eps, lambda, pe, lambda_pe;
+    double froude;      /* omega^2 R0 / g                                  */
+    double layer_time;  /* layer crossing time pi eps/(1-eps^2)/omega [s]  */
+    double surface_speed; /* u(0, 0) = omega (R0^2/delta0 - delta0) [m/s]  */
+    double rotation_period; /* 2 pi / omega [s]                            */
+    unsigned warnings;  /* GS_WARN_* bits                                   */
+} gs_derived;
+
+void gs_physical_default(gs_physical *ph);
+
+/* Derive the model's parameters; GS_EINVAL with a message naming the bad
+ * input and its range when an input is not physical. */
+gs_status gs_physical_derive(const gs_physical *ph, gs_derived *out, char *msg,
+                             size_t len);
+
+/* Text of one warning bit (static string), NULL for an unknown bit. */
+const char *gs_warning_text(unsigned bit);
+
 #ifdef __cplusplus
 }
 #endif

@@ -55,5 +55,40 @@ if "$bin" run --lambda 1 --pe 5 --eps 0.1 --rotations 1 --snapshots 0.25,0.5,1 \
 grep -q '"complete":[[:space:]]*true' "$out/run.json" && ok "run.json marks the run complete" || bad "run.json"
 ls -a "$out" | grep -q tmp && bad "temporary files left in $out" || ok "no temporary files left"
 
+# physical parameters
+P="--ds 1mm --dl 3mm --omega 0.4 --radius 140mm --delta0 21.98mm"
+j=$("$bin" params $P --diffusivity 2.56mm2/s --json); rc=$?
+if [ $rc -eq 0 ]; then
+  missing=""
+  for k in S delta0 gamma_dot D eps Lambda Pe LambdaPe Fr; do
+    echo "$j" | grep -q "\"$k\":" || missing="$missing $k"
+  done
+  [ -z "$missing" ] && ok "params --json has every key" || bad "params --json lacks$missing"
+  echo "$j" | grep -Eq '"Pe":[[:space:]]*75\.4' && ok "params: Pe = 75.49 for figure 6" || bad "params Pe"
+else bad "params --json exit $rc"; fi
+"$bin" params $P --diffusivity 0.00000256 --json | grep -Eq '"Pe":[[:space:]]*75\.4' && ok "plain SI diffusivity" || bad "plain SI"
+"$bin" params --ds 1mm --dl 3mm --omega 3.8197rpm --radius 14cm --delta0 0.02198 --json | grep -Eq '"eps":[[:space:]]*0\.157' \
+  && ok "rpm, cm and plain metres" || bad "units rpm/cm/m"
+expect_params() { # name, expected text, args...
+  local name=$1 want=$2; shift 2
+  "$bin" params "$@" 2>"$tmp/err" >/dev/null; local rc=$?
+  if [ $rc -eq 2 ] && grep -q -- "$want" "$tmp/err"; then ok "params $name: exit 2, $(head -1 "$tmp/err")"
+  else bad "params $name: exit $rc, $(cat "$tmp/err")"; fi
+}
+expect_params unknown_unit "unknown unit 'furlong'" $P --ds 1furlong
+expect_params missing_delta0 "missing --delta0" --ds 1mm --dl 3mm --omega 0.4 --radius 140mm
+expect_params both_D "not both" $P --diffusivity 2.56mm2/s --diffusion-constant 0.04
+expect_params negative "radius = -0.14" --ds 1mm --dl 3mm --omega 0.4 --radius -140mm --delta0 21.98mm
+expect_params not_number "'abc'" $P --omega abc
+"$bin" params $P --omega 0.01 2>"$tmp/err" >/dev/null
+grep -q "warning: Froude number below" "$tmp/err" && ok "slow drum warns of slumping" || bad "no Froude warning"
+expect_usage mixed_sets "not both" --lambda 1 $P
+out="$tmp/phys"
+if "$bin" run $P --diffusivity 2.56mm2/s --rotations 0.5 --out "$out" --quiet; then
+  head -1 "$out/id.csv" | grep -q ",time_s$" && ok "physical run: id.csv has time_s" || bad "time_s column"
+  grep -q '"physical"' "$out/run.json" && grep -Eq '"Lambda":[[:space:]]*0\.51' "$out/run.json" \
+    && ok "physical run: run.json records both sets" || bad "run.json physical block"
+else bad "physical run failed"; fi
+
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]

@@ -19,6 +19,20 @@ void cli_msg(const char *fmt, ...)
     va_end(ap);
 }
 
+/* Fetch the value of --flag VALUE or --flag=VALUE; NULL when missing. */
+const char *cli_opt_value(int argc, char **argv, int *i, const char *flag)
+{
+    size_t n = strlen(flag);
+    if (strncmp(argv[*i], flag, n) != 0) return NULL;
+    if (argv[*i][n] == '=') return argv[*i] + n + 1;
+    if (argv[*i][n] != 0) return NULL;
+    if (*i + 1 >= argc || strncmp(argv[*i + 1], "--", 2) == 0) {
+        cli_msg("%s needs a value", flag);
+        exit(EXIT_USAGE);
+    }
+    return argv[++*i];
+}
+
 int cli_real(const char *flag, const char *text, double *out)
 {
     char *end;

@@ -24,6 +24,19 @@ int cli_int(const char *flag, const char *text, int *out);
 /* Comma-separated finite reals into out[0..max); count in *n. */
 int cli_list(const char *flag, const char *text, double *out, int max, int *n);
 
+/* Value of --flag VALUE or --flag=VALUE at argv[*i] (advancing *i), NULL if
+ * argv[*i] is another flag; exits with EXIT_USAGE when the value is missing. */
+const char *cli_opt_value(int argc, char **argv, int *i, const char *flag);
+
+/* ---- physical.c ---- */
+enum { Q_LENGTH, Q_RATE, Q_DIFF, Q_PLAIN };
+int cli_quantity(const char *flag, const char *text, int kind, double *out);
+int phys_flag(int argc, char **argv, int *i, gs_physical *ph, unsigned *seen);
+int phys_finish(const gs_physical *ph, unsigned seen, gs_derived *d);
+struct cJSON;
+struct cJSON *phys_json(const gs_physical *ph, const gs_derived *d);
+int cmd_params(int argc, char **argv);
+
 /* ---- output.c ---- */
 typedef struct {
     int nsnap, cap;

@@ -21,6 +21,7 @@
 
 static const char *usage_text =
     "usage: granseg run [options] --out DIR\n"
+    "       granseg params --ds L --dl L --omega W --radius L --delta0 L [--json]\n"
     "       granseg --help | --version\n"
     "\n"
     "Size segregation of a 1:1 (or any) bidisperse mixture in a half-full\n"
@@ -32,6 +33,12 @@ static const char *usage_text =
     "  --pe P              Peclet number, advection / diffusion > 0 [5]\n"
     "  --eps E             flowing-layer depth delta0/R0, (0, 0.5]  [0.1]\n"
     "  --mean C            mean small-particle concentration (0, 1) [0.5]\n"
+    "physical (instead of --lambda/--pe/--eps; see granseg params --help):\n"
+    "  --ds L --dl L       small and large grain diameters (e.g. 1mm, 3mm)\n"
+    "  --radius L          drum radius R0 (e.g. 140mm)\n"
+    "  --omega W           rotation rate (rad/s, rpm, rev/s)\n"
+    "  --delta0 L          maximum flowing-layer depth (measured; an input)\n"
+    "  --diffusivity D     D (mm2/s, m2/s), or --diffusion-constant C  [0.042]\n"
     "run:\n"
     "  --rotations R       length of the run in rotations           [8]\n"
     "  --output-every R    id.csv interval in rotations             [0.05]\n"
@@ -53,25 +60,14 @@ static const char *usage_text =
 
 typedef struct {
     gs_params p;
+    gs_physical ph;
+    gs_derived d;
+    int physical;
     double rotations, output_every;
     double snaps[MAX_SNAP];
     int nsnap, raster, quiet;
     const char *out;
 } run_opts;
-
-/* Fetch the value of --flag VALUE or --flag=VALUE; NULL when missing. */
-static const char *opt_value(int argc, char **argv, int *i, const char *flag)
-{
-    size_t n = strlen(flag);
-    if (strncmp(argv[*i], flag, n) != 0) return NULL;
-    if (argv[*i][n] == '=') return argv[*i] + n + 1;
-    if (argv[*i][n] != 0) return NULL;
-    if (*i + 1 >= argc || strncmp(argv[*i + 1], "--", 2) == 0) {
-        cli_msg("%s needs a value", flag);
-        exit(EXIT_USAGE);
-    }
-    return argv[++*i];
-}
 
 static int parse_run(int argc, char **argv, run_opts *o)
 {
@@ -85,34 +81,55 @@ static int parse_run(int argc, char **argv, run_opts *o)
     o->quiet = 0;
     o->out = NULL;
     int snaps_given = 0;
+    unsigned seen = 0, model = 0;
+    gs_physical_default(&o->ph);
     for (int i = 2; i < argc; i++) {
         const char *v;
-        int rc = 0;
-        if ((v = opt_value(argc, argv, &i, "--lambda"))) rc = cli_real("--lambda", v, &o->p.lambda);
-        else if ((v = opt_value(argc, argv, &i, "--pe"))) rc = cli_real("--pe", v, &o->p.pe);
-        else if ((v = opt_value(argc, argv, &i, "--eps"))) rc = cli_real("--eps", v, &o->p.eps);
-        else if ((v = opt_value(argc, argv, &i, "--mean"))) rc = cli_real("--mean", v, &o->p.mean);
-        else if ((v = opt_value(argc, argv, &i, "--rotations"))) rc = cli_real("--rotations", v, &o->rotations);
-        else if ((v = opt_value(argc, argv, &i, "--output-every"))) rc = cli_real("--output-every", v, &o->output_every);
-        else if ((v = opt_value(argc, argv, &i, "--snapshots"))) {
+        int rc = phys_flag(argc, argv, &i, &o->ph, &seen);
+        if (rc < 0) return -1;
+        if (rc > 0) continue;
+        if (strcmp(argv[i], "--lambda") == 0 || strncmp(argv[i], "--lambda=", 9) == 0 ||
+            strcmp(argv[i], "--pe") == 0 || strncmp(argv[i], "--pe=", 5) == 0 ||
+            strcmp(argv[i], "--eps") == 0 || strncmp(argv[i], "--eps=", 6) == 0)
+            model = 1;
+        if ((v = cli_opt_value(argc, argv, &i, "--lambda"))) rc = cli_real("--lambda", v, &o->p.lambda);
+        else if ((v = cli_opt_value(argc, argv, &i, "--pe"))) rc = cli_real("--pe", v, &o->p.pe);
+        else if ((v = cli_opt_value(argc, argv, &i, "--eps"))) rc = cli_real("--eps", v, &o->p.eps);
+        else if ((v = cli_opt_value(argc, argv, &i, "--mean"))) rc = cli_real("--mean", v, &o->p.mean);
+        else if ((v = cli_opt_value(argc, argv, &i, "--rotations"))) rc = cli_real("--rotations", v, &o->rotations);
+        else if ((v = cli_opt_value(argc, argv, &i, "--output-every"))) rc = cli_real("--output-every", v, &o->output_every);
+        else if ((v = cli_opt_value(argc, argv, &i, "--snapshots"))) {
             rc = cli_list("--snapshots", v, o->snaps, MAX_SNAP, &o->nsnap);
             snaps_given = 1;
         }
-        else if ((v = opt_value(argc, argv, &i, "--out"))) o->out = v;
-        else if ((v = opt_value(argc, argv, &i, "--raster"))) rc = cli_int("--raster", v, &o->raster);
-        else if ((v = opt_value(argc, argv, &i, "--cells"))) rc = cli_int("--cells", v, &o->p.cells);
-        else if ((v = opt_value(argc, argv, &i, "--columns"))) rc = cli_int("--columns", v, &o->p.columns);
-        else if ((v = opt_value(argc, argv, &i, "--steps-per-rotation"))) rc = cli_int("--steps-per-rotation", v, &o->p.steps_per_rotation);
-        else if ((v = opt_value(argc, argv, &i, "--bed-cells-per-step"))) rc = cli_int("--bed-cells-per-step", v, &o->p.bed_cells_per_step);
-        else if ((v = opt_value(argc, argv, &i, "--max-substeps"))) rc = cli_int("--max-substeps", v, &o->p.max_substeps);
-        else if ((v = opt_value(argc, argv, &i, "--quad-nodes"))) rc = cli_int("--quad-nodes", v, &o->p.quad_nodes);
-        else if ((v = opt_value(argc, argv, &i, "--threads"))) rc = cli_int("--threads", v, &o->p.threads);
+        else if ((v = cli_opt_value(argc, argv, &i, "--out"))) o->out = v;
+        else if ((v = cli_opt_value(argc, argv, &i, "--raster"))) rc = cli_int("--raster", v, &o->raster);
+        else if ((v = cli_opt_value(argc, argv, &i, "--cells"))) rc = cli_int("--cells", v, &o->p.cells);
+        else if ((v = cli_opt_value(argc, argv, &i, "--columns"))) rc = cli_int("--columns", v, &o->p.columns);
+        else if ((v = cli_opt_value(argc, argv, &i, "--steps-per-rotation"))) rc = cli_int("--steps-per-rotation", v, &o->p.steps_per_rotation);
+        else if ((v = cli_opt_value(argc, argv, &i, "--bed-cells-per-step"))) rc = cli_int("--bed-cells-per-step", v, &o->p.bed_cells_per_step);
+        else if ((v = cli_opt_value(argc, argv, &i, "--max-substeps"))) rc = cli_int("--max-substeps", v, &o->p.max_substeps);
+        else if ((v = cli_opt_value(argc, argv, &i, "--quad-nodes"))) rc = cli_int("--quad-nodes", v, &o->p.quad_nodes);
+        else if ((v = cli_opt_value(argc, argv, &i, "--threads"))) rc = cli_int("--threads", v, &o->p.threads);
         else if (strcmp(argv[i], "--quiet") == 0) o->quiet = 1;
         else {
             cli_msg("unknown option '%s' (see granseg --help)", argv[i]);
             return -1;
         }
         if (rc) return -1;
+    }
+    o->physical = seen != 0;
+    if (o->physical && model) {
+        cli_msg("give either --lambda/--pe/--eps or the physical parameters "
+                "(--ds, --dl, --radius, --omega, --delta0, ...), not both");
+        return -1;
+    }
+    if (o->physical) {
+        o->ph.mean = o->p.mean;
+        if (phys_finish(&o->ph, seen, &o->d) != 0) return -1;
+        o->p.lambda = o->d.lambda;
+        o->p.pe = o->d.pe;
+        o->p.eps = o->d.eps;
     }
     char msg[256];
     if (gs_params_check(&o->p, msg, sizeof msg) != GS_OK) {
@@ -158,10 +175,13 @@ static int cmp_d(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-static void csv_row(FILE *fp, const gs_diag *d)
+/* One id.csv row; with physical inputs a last column time_s = t / omega. */
+static void csv_row(FILE *fp, const gs_diag *d, double omega)
 {
-    fprintf(fp, "%.10g,%.10g,%.10g,%.6e,%.10g,%.10g\n", d->t / TWO_PI, d->t,
-            d->id, d->mass_rel_err, d->c_min, d->c_max);
+    fprintf(fp, "%.10g,%.10g,%.10g,%.6e,%.10g,%.10g", d->t / TWO_PI, d->t, d->id,
+            d->mass_rel_err, d->c_min, d->c_max);
+    if (omega > 0) fprintf(fp, ",%.10g", d->t / omega);
+    fputc('\n', fp);
 }
 
 static char *run_json(const run_opts *o, const gs_sim *s, const gs_diag *d,
@@ -190,6 +210,7 @@ static char *run_json(const run_opts *o, const gs_sim *s, const gs_diag *d,
     cJSON_AddNumberToObject(q, "max_substeps", p->max_substeps);
     cJSON_AddNumberToObject(q, "quad_nodes", p->quad_nodes);
     cJSON_AddItemToObject(j, "parameters", q);
+    if (o->physical) cJSON_AddItemToObject(j, "physical", phys_json(&o->ph, &o->d));
     cJSON *g = cJSON_CreateObject();
     cJSON_AddNumberToObject(g, "ncells", (double)st.ncells);
     cJSON_AddNumberToObject(g, "nlayer", (double)st.nlayer);
@@ -205,6 +226,7 @@ static char *run_json(const run_opts *o, const gs_sim *s, const gs_diag *d,
     cJSON *f = cJSON_CreateObject();
     cJSON_AddNumberToObject(f, "rotation", d->t / TWO_PI);
     cJSON_AddNumberToObject(f, "t", d->t);
+    if (o->physical) cJSON_AddNumberToObject(f, "time_s", d->t / o->ph.omega);
     cJSON_AddNumberToObject(f, "Id", d->id);
     cJSON_AddNumberToObject(f, "mass_rel_err", d->mass_rel_err);
     cJSON_AddNumberToObject(f, "c_min", d->c_min);
@@ -250,10 +272,11 @@ static int cmd_run(int argc, char **argv)
         return EXIT_USAGE;
     }
     FILE *fp = csv.fp;
-    fputs("rotation,t,Id,mass_rel_err,c_min,c_max\n", fp);
+    fputs(o.physical ? "rotation,t,Id,mass_rel_err,c_min,c_max,time_s\n"
+                     : "rotation,t,Id,mass_rel_err,c_min,c_max\n", fp);
     gs_diag d;
     gs_sim_diag(s, &d);
-    csv_row(fp, &d);
+    csv_row(fp, &d, o.physical ? o.ph.omega : 0);
     int js = 0, rc = 0;
     const char *err = NULL;
     double t1 = cli_now();
@@ -267,7 +290,7 @@ static int cmd_run(int argc, char **argv)
         if (st != GS_OK) { err = gs_strerror(st); break; }
         if ((n + 1) % every == 0 || n + 1 == total) {
             gs_sim_diag(s, &d);
-            csv_row(fp, &d);
+            csv_row(fp, &d, o.physical ? o.ph.omega : 0);
         }
     }
     double ts = cli_now() - t1;
@@ -314,6 +337,7 @@ int main(int argc, char **argv)
         return 0;
     }
     if (strcmp(argv[1], "run") == 0) return cmd_run(argc, argv);
+    if (strcmp(argv[1], "params") == 0) return cmd_params(argc, argv);
     cli_msg("unknown command '%s' (see granseg --help)", argv[1]);
     return EXIT_USAGE;
 }

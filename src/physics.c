@@ -1,0 +1,101 @@
+/*
+ * physics.c -- from physical control parameters to Lambda, Pe, eps
+ * (paper s.3 and s.4; docs/parameters.md):
+ *
+ *   S = 0.26 ds ln(dl/ds)                 (Schlick et al. 2014, eq. 3.3)
+ *   gamma_dot = omega (R0^2/delta0^2 - 1)  (uniform shear of eq. 2.1)
+ *   D = C gamma_dot dbar^2, dbar = c ds + (1 - c) dl   (Fan et al.)
+ *   eps = delta0/R0, Lambda = S (1 - eps^2)/(R0 eps^3), Pe = omega delta0^2/D
+ *   Fr = omega^2 R0 / g
+ */
+#include <math.h>
+#include <stdio.h>
+
+#include "gs_internal.h"
+
+void gs_physical_default(gs_physical *ph)
+{
+    ph->ds = ph->dl = ph->radius = ph->omega = ph->delta0 = 0;
+    ph->diffusivity = 0;
+    ph->percolation_length = 0;
+    ph->diffusion_constant = 0.042;
+    ph->mean = 0.5;
+    ph->gravity = 9.81;
+}
+
+static gs_status bad(char *msg, size_t len, const char *name, double v,
+                     const char *range)
+{
+    if (msg) snprintf(msg, len, "%s = %g is out of range: accepted %s", name, v, range);
+    return GS_EINVAL;
+}
+
+gs_status gs_physical_derive(const gs_physical *ph, gs_derived *o, char *msg,
+                             size_t len)
+{
+    if (!ph || !o) return GS_EINVAL;
+    if (!(ph->ds > 0 && ph->ds < 1)) return bad(msg, len, "ds", ph->ds, "0 < ds < 1 m");
+    if (!(ph->dl > 0 && ph->dl < 1)) return bad(msg, len, "dl", ph->dl, "0 < dl < 1 m");
+    if (!(ph->radius > 0 && ph->radius < 100))
+        return bad(msg, len, "radius", ph->radius, "0 < R0 < 100 m");
+    if (!(ph->omega > 0 && ph->omega < 1e3))
+        return bad(msg, len, "omega", ph->omega, "0 < omega < 1000 rad/s");
+    if (!(ph->delta0 > 0 && ph->delta0 < 0.5 * ph->radius))
+        return bad(msg, len, "delta0", ph->delta0, "0 < delta0 < R0/2");
+    if (!(ph->diffusivity >= 0 && ph->diffusivity < 1))
+        return bad(msg, len, "diffusivity", ph->diffusivity, "0 < D < 1 m^2/s");
+    if (!(ph->percolation_length >= 0 && ph->percolation_length < 1))
+        return bad(msg, len, "percolation_length", ph->percolation_length, "0 < S < 1 m");
+    if (!(ph->diffusion_constant > 0 && ph->diffusion_constant < 10))
+        return bad(msg, len, "diffusion_constant", ph->diffusion_constant, "0 < C < 10");
+    if (!(ph->mean > 0 && ph->mean < 1)) return bad(msg, len, "mean", ph->mean, "0 < mean < 1");
+    if (!(ph->gravity > 0)) return bad(msg, len, "gravity", ph->gravity, "g > 0");
+    double R = ph->radius, w = ph->omega, d0 = ph->delta0;
+    o->warnings = 0;
+    if (ph->ds >= ph->dl) o->warnings |= GS_WARN_SIZE_ORDER;
+    double ratio = ph->dl / ph->ds;
+    if (ratio < 1.5 - 1e-12 || ratio > 3 + 1e-12) o->warnings |= GS_WARN_SIZE_RATIO;
+    /* S <= 0 when ds >= dl: no segregation in this model's sense */
+    o->S_from_closure = !(ph->percolation_length > 0);
+    o->S = !o->S_from_closure ? ph->percolation_length
+                              : ratio > 1 ? 0.26 * ph->ds * log(ratio) : 0;
+    o->gamma_dot = w * (R * R / (d0 * d0) - 1);
+    o->dbar = ph->mean * ph->ds + (1 - ph->mean) * ph->dl;
+    o->D_from_closure = !(ph->diffusivity > 0);
+    o->D = o->D_from_closure ? ph->diffusion_constant * o->gamma_dot * o->dbar * o->dbar
+                             : ph->diffusivity;
+    o->eps = d0 / R;
+    o->lambda = o->S * (1 - o->eps * o->eps) / (R * o->eps * o->eps * o->eps);
+    o->pe = w * d0 * d0 / o->D;
+    o->lambda_pe = o->lambda * o->pe;
+    o->froude = w * w * R / ph->gravity;
+    if (o->froude < 1e-4) o->warnings |= GS_WARN_FR_LOW;
+    if (o->froude > 1e-2) o->warnings |= GS_WARN_FR_HIGH;
+    if (o->eps < 0.02 || o->eps > 0.25) o->warnings |= GS_WARN_EPS;
+    o->layer_time = gs_flow_layer_time(o->eps) / w;
+    o->surface_speed = w * (R * R / d0 - d0);
+    o->rotation_period = 2 * M_PI / w;
+    if (msg && len) msg[0] = 0;
+    return GS_OK;
+}
+
+const char *gs_warning_text(unsigned bit)
+{
+    switch (bit) {
+    case GS_WARN_FR_LOW:
+        return "Froude number below 1e-4: the drum slumps (discrete avalanches), "
+               "not the continuous flow the model assumes";
+    case GS_WARN_FR_HIGH:
+        return "Froude number above 1e-2: cataracting or centrifuging, the flat "
+               "continuous flowing layer of the model does not hold";
+    case GS_WARN_EPS:
+        return "eps = delta0/R0 outside 0.02..0.25: the thin-layer kinematics are "
+               "untested there (the paper covers 0.05..0.2)";
+    case GS_WARN_SIZE_ORDER:
+        return "ds >= dl: the 'small' species is not smaller; S = 0 (no percolation)";
+    case GS_WARN_SIZE_RATIO:
+        return "dl/ds outside 1.5..3: S = 0.26 ds ln(dl/ds) is applied in the paper "
+               "only to size ratios 1.5 to 3 (mm-sized glass spheres)";
+    }
+    return NULL;
+}

@@ -1,0 +1,201 @@
+/*
+ * physical.c -- physical control parameters on the command line: numbers
+ * with unit suffixes, `granseg params`, and the JSON block shared with
+ * `granseg run`.
+ */
+#include <cjson/cJSON.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+
+typedef struct { const char *name; double factor; } unit;
+
+static const unit length_units[] = {{"m", 1}, {"cm", 1e-2}, {"mm", 1e-3}, {"um", 1e-6}, {NULL, 0}};
+static const unit rate_units[] = {{"rad/s", 1}, {"1/s", 1}, {"rpm", 2 * 3.14159265358979323846 / 60},
+                                  {"rev/s", 2 * 3.14159265358979323846}, {NULL, 0}};
+static const unit diff_units[] = {{"m2/s", 1}, {"m^2/s", 1}, {"cm2/s", 1e-4}, {"cm^2/s", 1e-4},
+                                  {"mm2/s", 1e-6}, {"mm^2/s", 1e-6}, {NULL, 0}};
+
+int cli_quantity(const char *flag, const char *text, int kind, double *out)
+{
+    const unit *u = kind == Q_LENGTH ? length_units : kind == Q_RATE ? rate_units : diff_units;
+    char *end;
+    errno = 0;
+    double v = strtod(text, &end);
+    if (end == text || errno == ERANGE || !isfinite(v)) {
+        cli_msg("%s: '%s' is not a finite number", flag, text);
+        return -1;
+    }
+    while (*end == ' ') end++;
+    if (*end == 0) { *out = v; return 0; } /* plain SI */
+    for (; u->name; u++)
+        if (strcmp(end, u->name) == 0) { *out = v * u->factor; return 0; }
+    const unit *l = kind == Q_LENGTH ? length_units : kind == Q_RATE ? rate_units : diff_units;
+    char acc[128] = "";
+    for (; l->name; l++) {
+        strcat(acc, l->name);
+        if (l[1].name) strcat(acc, ", ");
+    }
+    cli_msg("%s: unknown unit '%s' in '%s' (accepted: %s, or a plain SI number)", flag, end,
+            text, acc);
+    return -1;
+}
+
+/* Consume one physical flag at argv[*i]: 1 consumed, 0 not ours, -1 error. */
+int phys_flag(int argc, char **argv, int *i, gs_physical *ph, unsigned *seen)
+{
+    static const struct { const char *flag; int kind; size_t off; unsigned bit; } tab[] = {
+        {"--ds", Q_LENGTH, offsetof(gs_physical, ds), 1},
+        {"--dl", Q_LENGTH, offsetof(gs_physical, dl), 2},
+        {"--radius", Q_LENGTH, offsetof(gs_physical, radius), 4},
+        {"--omega", Q_RATE, offsetof(gs_physical, omega), 8},
+        {"--delta0", Q_LENGTH, offsetof(gs_physical, delta0), 16},
+        {"--diffusivity", Q_DIFF, offsetof(gs_physical, diffusivity), 32},
+        {"--diffusion-constant", Q_PLAIN, offsetof(gs_physical, diffusion_constant), 64},
+        {"--gravity", Q_PLAIN, offsetof(gs_physical, gravity), 128},
+        {"--percolation-length", Q_LENGTH, offsetof(gs_physical, percolation_length), 256},
+    };
+    for (size_t k = 0; k < sizeof tab / sizeof tab[0]; k++) {
+        const char *v = cli_opt_value(argc, argv, i, tab[k].flag);
+        if (!v) continue;
+        double *dst = (double *)((char *)ph + tab[k].off);
+        int rc = tab[k].kind == Q_PLAIN ? cli_real(tab[k].flag, v, dst)
+                                         : cli_quantity(tab[k].flag, v, tab[k].kind, dst);
+        if (rc) return -1;
+        *seen |= tab[k].bit;
+        return 1;
+    }
+    return 0;
+}
+
+int phys_finish(const gs_physical *ph, unsigned seen, gs_derived *d)
+{
+    const char *need[] = {"--ds", "--dl", "--radius", "--omega", "--delta0"};
+    for (int k = 0; k < 5; k++)
+        if (!(seen & (1u << k))) {
+            cli_msg("missing %s (the physical parameters need --ds, --dl, --radius, --omega "
+                    "and --delta0)", need[k]);
+            return -1;
+        }
+    if ((seen & 32) && (seen & 64)) {
+        cli_msg("give --diffusivity or --diffusion-constant, not both");
+        return -1;
+    }
+    char msg[256];
+    if (gs_physical_derive(ph, d, msg, sizeof msg) != GS_OK) {
+        cli_msg("%s", msg);
+        return -1;
+    }
+    for (unsigned b = 1; b <= GS_WARN_SIZE_RATIO; b <<= 1)
+        if (d->warnings & b) cli_msg("warning: %s", gs_warning_text(b));
+    return 0;
+}
+
+static const char *regime(double fr)
+{
+    return fr < 1e-4 ? "slumping" : fr > 1e-2 ? "cataracting" : "continuous (rolling)";
+}
+
+cJSON *phys_json(const gs_physical *ph, const gs_derived *d)
+{
+    cJSON *j = cJSON_CreateObject(), *in = cJSON_CreateObject();
+    cJSON_AddNumberToObject(in, "ds", ph->ds);
+    cJSON_AddNumberToObject(in, "dl", ph->dl);
+    cJSON_AddNumberToObject(in, "radius", ph->radius);
+    cJSON_AddNumberToObject(in, "omega", ph->omega);
+    cJSON_AddNumberToObject(in, "delta0", ph->delta0);
+    if (ph->diffusivity > 0) cJSON_AddNumberToObject(in, "diffusivity", ph->diffusivity);
+    else cJSON_AddNumberToObject(in, "diffusion_constant", ph->diffusion_constant);
+    if (ph->percolation_length > 0)
+        cJSON_AddNumberToObject(in, "percolation_length", ph->percolation_length);
+    cJSON_AddNumberToObject(in, "mean", ph->mean);
+    cJSON_AddNumberToObject(in, "gravity", ph->gravity);
+    cJSON_AddItemToObject(j, "inputs_SI", in);
+    cJSON_AddNumberToObject(j, "S", d->S);
+    cJSON_AddBoolToObject(j, "S_from_closure", d->S_from_closure);
+    cJSON_AddNumberToObject(j, "delta0", ph->delta0);
+    cJSON_AddNumberToObject(j, "gamma_dot", d->gamma_dot);
+    cJSON_AddNumberToObject(j, "dbar", d->dbar);
+    cJSON_AddNumberToObject(j, "D", d->D);
+    cJSON_AddBoolToObject(j, "D_from_closure", d->D_from_closure);
+    cJSON_AddNumberToObject(j, "eps", d->eps);
+    cJSON_AddNumberToObject(j, "Lambda", d->lambda);
+    cJSON_AddNumberToObject(j, "Pe", d->pe);
+    cJSON_AddNumberToObject(j, "LambdaPe", d->lambda_pe);
+    cJSON_AddNumberToObject(j, "Fr", d->froude);
+    cJSON_AddStringToObject(j, "regime", regime(d->froude));
+    cJSON_AddNumberToObject(j, "layer_time", d->layer_time);
+    cJSON_AddNumberToObject(j, "surface_speed", d->surface_speed);
+    cJSON_AddNumberToObject(j, "rotation_period", d->rotation_period);
+    cJSON *w = cJSON_CreateArray();
+    for (unsigned b = 1; b <= GS_WARN_SIZE_RATIO; b <<= 1)
+        if (d->warnings & b) cJSON_AddItemToArray(w, cJSON_CreateString(gs_warning_text(b)));
+    cJSON_AddItemToObject(j, "warnings", w);
+    return j;
+}
+
+static const char *params_usage =
+    "usage: granseg params --ds L --dl L --omega W --radius L --delta0 L\n"
+    "                      [--diffusivity D | --diffusion-constant C] [--mean C]\n"
+    "                      [--percolation-length L] [--gravity G] [--json]\n"
+    "lengths: m, cm, mm, um; rates: rad/s, rpm, rev/s; D: m2/s, cm2/s, mm2/s;\n"
+    "a plain number is SI.\n";
+
+int cmd_params(int argc, char **argv)
+{
+    gs_physical ph;
+    gs_physical_default(&ph);
+    unsigned seen = 0;
+    int json = 0;
+    for (int i = 2; i < argc; i++) {
+        int rc = phys_flag(argc, argv, &i, &ph, &seen);
+        if (rc < 0) return EXIT_USAGE;
+        if (rc > 0) continue;
+        const char *v;
+        if ((v = cli_opt_value(argc, argv, &i, "--mean"))) {
+            if (cli_real("--mean", v, &ph.mean)) return EXIT_USAGE;
+        } else if (strcmp(argv[i], "--json") == 0) json = 1;
+        else if (strcmp(argv[i], "--help") == 0) { fputs(params_usage, stdout); return 0; }
+        else {
+            cli_msg("unknown option '%s' for params (see granseg params --help)", argv[i]);
+            return EXIT_USAGE;
+        }
+    }
+    gs_derived d;
+    if (phys_finish(&ph, seen, &d) != 0) return EXIT_USAGE;
+    if (json) {
+        cJSON *j = phys_json(&ph, &d);
+        char *t = cJSON_Print(j);
+        puts(t);
+        free(t);
+        cJSON_Delete(j);
+        return 0;
+    }
+    printf("inputs:  ds = %.4g mm, dl = %.4g mm, R0 = %.4g mm, omega = %.4g rad/s, "
+           "delta0 = %.4g mm, mean = %.4g\n", ph.ds * 1e3, ph.dl * 1e3, ph.radius * 1e3,
+           ph.omega, ph.delta0 * 1e3, ph.mean);
+    printf("percolation length     S         = %.4g mm   (%s)\n", d.S * 1e3,
+           d.S_from_closure ? "0.26 ds ln(dl/ds)" : "given");
+    printf("shear rate             gamma_dot = %.4g 1/s  (omega (R0^2/delta0^2 - 1))\n", d.gamma_dot);
+    printf("mean diameter          dbar      = %.4g mm   (c ds + (1 - c) dl)\n", d.dbar * 1e3);
+    if (d.D_from_closure)
+        printf("diffusion coefficient  D         = %.4g mm^2/s (C gamma_dot dbar^2, C = %g)\n",
+               d.D * 1e6, ph.diffusion_constant);
+    else
+        printf("diffusion coefficient  D         = %.4g mm^2/s (given)\n", d.D * 1e6);
+    printf("layer depth            eps       = %.4g      (delta0 / R0)\n", d.eps);
+    printf("segregation/advection  Lambda    = %.4g      (S (1 - eps^2) / (R0 eps^3))\n", d.lambda);
+    printf("Peclet number          Pe        = %.4g      (omega delta0^2 / D)\n", d.pe);
+    printf("segregation/diffusion  Lambda Pe = %.4g\n", d.lambda_pe);
+    printf("Froude number          Fr        = %.4g      (omega^2 R0 / g): %s\n", d.froude,
+           regime(d.froude));
+    printf("layer crossing time              = %.4g s    (pi eps / ((1 - eps^2) omega))\n", d.layer_time);
+    printf("surface speed at x = 0           = %.4g mm/s (omega (R0^2/delta0 - delta0))\n",
+           d.surface_speed * 1e3);
+    printf("rotation period                  = %.4g s\n", d.rotation_period);
+    return 0;
+}

@@ -23,18 +23,26 @@ static double run(int cells, int cols, int steps, int maxsub, double rot,
     double t0 = gs_wall_seconds();
     gs_sim *s;
     if (gs_sim_new(&p, &s) != GS_OK) return NAN;
-    gs_sim_run_to(s, rot * 2 * M_PI);
-    gs_diag d;
-    gs_sim_diag(s, &d);
+    double sum = 0;
+    int n = 0;
+    for (int q = 1; q <= (int)(4 * rot); q++) {
+        gs_sim_run_to(s, 0.25 * q * 2 * M_PI);
+        if (0.25 * q > rot - 4 + 1e-9) {
+            gs_diag d;
+            gs_sim_diag(s, &d);
+            sum += d.id;
+            n++;
+        }
+    }
     gs_sim_free(s);
     *wall = gs_wall_seconds() - t0;
-    return d.id;
+    return sum / n;
 }
 
 static void table(const char *title, int n, const int (*cfg)[4], double rot)
 {
     double id[8] = {0}, w[8] = {0};
-    printf("\n### %s (Id at %g rotations)\n\n", title, rot);
+    printf("\n### %s (mean Id over rotations %g to %g)\n\n", title, rot - 4, rot);
     for (int i = 0; i < n; i++) {
         id[i] = run(cfg[i][0], cfg[i][1], cfg[i][2], cfg[i][3], rot, &w[i]);
         fflush(stdout);
@@ -53,12 +61,16 @@ static void table(const char *title, int n, const int (*cfg)[4], double rot)
         printf("| %d | %d | %d | %d | %.6f | %+.2e | %+.3f%% | %.2f |\n", cfg[i][0],
                cfg[i][1], cfg[i][2], cfg[i][3], id[i], id[i] - lim,
                100 * (id[i] - lim) / lim, w[i]);
-    printf("\nRichardson limit %.6f (observed order %.2f, from the last three rows)\n", lim, p);
+    if (p == p)
+        printf("\nRichardson limit %.6f (observed order %.2f, from the last three rows)\n", lim, p);
+    else
+        printf("\nNot monotone in the last three rows: limit taken as the finest, %.6f; "
+               "the last two differ by %.3f%%\n", lim, 100 * fabs(id[n - 1] - id[n - 2]) / lim);
 }
 
 int main(int argc, char **argv)
 {
-    double rot = argc > 1 ? atof(argv[1]) : 12;
+    double rot = argc > 1 ? atof(argv[1]) : 20;
     int levels = argc > 2 ? atoi(argv[2]) : 4;
     const int joint[][4] = {{20, 32, 100, 256}, {40, 64, 200, 256},
                             {80, 128, 400, 256}, {160, 256, 800, 256}};

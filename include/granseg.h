@@ -101,11 +101,29 @@ typedef struct {
 typedef struct gs_sim gs_sim;
 
 /*
+ * A plan: the grid and advection matrix for one eps and resolution (cells,
+ * columns, steps_per_rotation, bed_cells_per_step, quad_nodes).  It does not
+ * depend on Lambda, Pe or mean, is read-only once built, and may be shared by
+ * any number of simulations in any number of threads; it must outlive them.
+ */
+typedef struct gs_plan gs_plan;
+
+gs_status gs_plan_new(const gs_params *p, gs_plan **out);
+void gs_plan_free(gs_plan *pl); /* NULL is a no-op */
+/* 1 when plan was built for the eps and resolution of *p. */
+int gs_plan_matches(const gs_plan *pl, const gs_params *p);
+
+/*
  * Create a simulation: validates *p, builds the streamline grid and the
  * advection matrix, sets c = p->mean everywhere, t = 0.  On failure *out is
  * NULL and nothing is leaked.
  */
 gs_status gs_sim_new(const gs_params *p, gs_sim **out);
+
+/* The same on a shared plan (GS_EINVAL if it does not match *p); the plan
+ * is not owned by the simulation.  plan == NULL builds a private one. */
+gs_status gs_sim_new_with_plan(const gs_params *p, const gs_plan *plan,
+                               gs_sim **out);
 
 /* Free a simulation; gs_sim_free(NULL) is a no-op. */
 void gs_sim_free(gs_sim *s);
@@ -133,6 +151,11 @@ const double *gs_sim_xc(const gs_sim *s);    /* cell centroid x / R0         */
 const double *gs_sim_zc(const gs_sim *s);    /* cell centroid z / R0         */
 const unsigned char *gs_sim_layer(const gs_sim *s); /* 1 in flowing layer */
 const int *gs_sim_band(const gs_sim *s);     /* streamline band, 0 = inner   */
+
+/* Restore a saved state: field c, step count and initial mass (for
+ * checkpoints: the same run continues bit for bit). */
+gs_status gs_sim_restore(gs_sim *s, const double *c, long nsteps, double mass0);
+double gs_sim_mass0(const gs_sim *s);
 
 /* Replace the field (length ncells, values in [0, 1]); resets t and mass. */
 gs_status gs_sim_set_conc(gs_sim *s, const double *c);

@@ -69,6 +69,40 @@ int main(void)
               lp[q][0], lp[q][1], lp[q][0] * lp[q][1], id, d.c_min, 1 - d.c_max,
               d.mass_rel_err);
     }
+    /* a shared plan gives bit-identical results and is checked */
+    {
+        gs_params p;
+        gs_params_default(&p);
+        p.lambda = 2;
+        p.pe = 10;
+        gs_plan *pl;
+        gs_sim *a, *b;
+        gs_plan_new(&p, &pl);
+        gs_sim_new_with_plan(&p, pl, &a);
+        gs_sim_new(&p, &b);
+        gs_sim_run_to(a, 2 * M_PI);
+        gs_sim_run_to(b, 2 * M_PI);
+        CHECK(memcmp(gs_sim_conc(a), gs_sim_conc(b), gs_sim_ncells(a) * sizeof(double)) == 0,
+              "a shared plan gives the same field bit for bit");
+        /* restore: continuing from a saved state is bit-identical */
+        gs_sim *r;
+        gs_sim_new_with_plan(&p, pl, &r);
+        gs_sim_restore(r, gs_sim_conc(a), gs_sim_steps(a), gs_sim_mass0(a));
+        gs_sim_run_to(a, 2 * 2 * M_PI);
+        gs_sim_run_to(r, 2 * 2 * M_PI);
+        CHECK(memcmp(gs_sim_conc(a), gs_sim_conc(r), gs_sim_ncells(a) * sizeof(double)) == 0 &&
+                  gs_sim_time(a) == gs_sim_time(r),
+              "a restored state continues bit for bit");
+        gs_params q = p;
+        q.eps = 0.2;
+        gs_sim *bad = (gs_sim *)1;
+        CHECK(gs_sim_new_with_plan(&q, pl, &bad) == GS_EINVAL && bad == NULL,
+              "a plan built for another eps is refused");
+        gs_sim_free(a);
+        gs_sim_free(b);
+        gs_sim_free(r);
+        gs_plan_free(pl);
+    }
     /* argument checking */
     gs_params p;
     gs_sim *s = (gs_sim *)1;

@@ -34,7 +34,7 @@ if(OpenMP_C_FOUND)
 endif()
 
 add_executable(granseg_cli tools/granseg/main.c tools/granseg/cli.c
-                           tools/granseg/physical.c
+                           tools/granseg/physical.c tools/granseg/checkpoint.c
                            tools/granseg/output.c)
 set_target_properties(granseg_cli PROPERTIES OUTPUT_NAME granseg)
 target_include_directories(granseg_cli PRIVATE tools/granseg ${HDF5_C_INCLUDE_DIRS})

@@ -160,6 +160,10 @@ double gs_sim_mass0(const gs_sim *s);
 /* Replace the field (length ncells, values in [0, 1]); resets t and mass. */
 gs_status gs_sim_set_conc(gs_sim *s, const double *c);
 
+/* Testing aid for fault injection: step number `step` produces a NaN, which
+ * the step's own check must catch (GS_ENUMERIC, last valid field kept). */
+void gs_sim_inject_fault(gs_sim *s, long step);
+
 /* Diagnostics and build statistics. */
 void gs_sim_diag(const gs_sim *s, gs_diag *d);
 void gs_sim_stats(const gs_sim *s, gs_stats *st);

@@ -27,6 +27,7 @@ struct gs_sim {
     double *c, *tmp, *prev, *work;
     double t, mass0, build_s;
     long nsteps;
+    long fault_step; /* testing: the step that produces a NaN, 0 = none */
 };
 
 double gs_wall_seconds(void)
@@ -158,6 +159,7 @@ gs_status gs_sim_step(gs_sim *s)
         s->tmp = sw;
         st = gs_segdiff_apply(&s->sd, s->c, half, s->work);
     }
+    if (s->fault_step == s->nsteps + 1) s->c[n / 2] = NAN;
     if (st == GS_OK) st = check_field(s);
     if (st != GS_OK) {
         memcpy(s->c, s->prev, n * sizeof(double));
@@ -177,6 +179,11 @@ gs_status gs_sim_run_to(gs_sim *s, double t)
         if (st != GS_OK) return st;
     }
     return GS_OK;
+}
+
+void gs_sim_inject_fault(gs_sim *s, long step)
+{
+    if (s) s->fault_step = step;
 }
 
 double gs_sim_time(const gs_sim *s) { return s->t; }

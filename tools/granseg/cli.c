@@ -20,6 +20,8 @@ void cli_msg(const char *fmt, ...)
 }
 
 /* Fetch the value of --flag VALUE or --flag=VALUE; NULL when missing. */
+int cli_failed;
+
 const char *cli_opt_value(int argc, char **argv, int *i, const char *flag)
 {
     size_t n = strlen(flag);
@@ -28,13 +30,15 @@ const char *cli_opt_value(int argc, char **argv, int *i, const char *flag)
     if (argv[*i][n] != 0) return NULL;
     if (*i + 1 >= argc || strncmp(argv[*i + 1], "--", 2) == 0) {
         cli_msg("%s needs a value", flag);
-        exit(EXIT_USAGE);
+        cli_failed = 1;
+        return "";
     }
     return argv[++*i];
 }
 
 int cli_real(const char *flag, const char *text, double *out)
 {
+    if (cli_failed) return -1; /* already reported */
     char *end;
     errno = 0;
     double v = strtod(text, &end);
@@ -48,6 +52,7 @@ int cli_real(const char *flag, const char *text, double *out)
 
 int cli_int(const char *flag, const char *text, int *out)
 {
+    if (cli_failed) return -1;
     char *end;
     errno = 0;
     long v = strtol(text, &end, 10);
@@ -62,6 +67,7 @@ int cli_int(const char *flag, const char *text, int *out)
 
 int cli_list(const char *flag, const char *text, double *out, int max, int *n)
 {
+    if (cli_failed) return -1;
     char buf[4096];
     if (strlen(text) >= sizeof buf) {
         cli_msg("%s: list too long", flag);

@@ -1,6 +1,7 @@
 /*
  * cli.h -- the command-line tool's helpers: messages, number parsing, output.
- * Exit codes: 0 success, 1 runtime failure, 2 bad usage or input.
+ * Exit codes: 0 success, 1 runtime failure, 2 bad usage or input,
+ * 3 interrupted by a signal (state saved).
  */
 #ifndef GS_CLI_H
 #define GS_CLI_H
@@ -9,7 +10,7 @@
 
 #include "granseg.h"
 
-enum { EXIT_RUNTIME = 1, EXIT_USAGE = 2 };
+enum { EXIT_RUNTIME = 1, EXIT_USAGE = 2, EXIT_INTERRUPTED = 3 };
 
 /* Print "granseg: <message>" on stderr. */
 void cli_msg(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
@@ -25,7 +26,9 @@ int cli_int(const char *flag, const char *text, int *out);
 int cli_list(const char *flag, const char *text, double *out, int max, int *n);
 
 /* Value of --flag VALUE or --flag=VALUE at argv[*i] (advancing *i), NULL if
- * argv[*i] is another flag; exits with EXIT_USAGE when the value is missing. */
+ * argv[*i] is another flag.  A missing value is reported, sets cli_failed and
+ * returns "" (the parsers then fail silently). */
+extern int cli_failed;
 const char *cli_opt_value(int argc, char **argv, int *i, const char *flag);
 
 /* ---- physical.c ---- */
@@ -58,6 +61,26 @@ typedef struct {
 int afile_open(atomic_file *af, const char *dir, const char *name);
 int afile_commit(atomic_file *af); /* flush, fsync, rename; -1 on error */
 void afile_abort(atomic_file *af);
+
+/* ---- checkpoint.c ---- */
+typedef struct {
+    char *cmd;          /* the original argv joined by 0x1f */
+    long nsteps, ncells;
+    double mass0, *c;
+    double *rows;       /* id.csv rows so far, nrows x rowlen */
+    int nrows, rowlen;
+    snapshots sn;
+} checkpoint;
+
+int ckpt_write(const char *dir, int argc, char **argv, const gs_sim *s, const double *rows,
+               int nrows, int rowlen, const snapshots *sn);
+int ckpt_read(const char *dir, checkpoint *ck);
+void ckpt_free(checkpoint *ck);
+
+/* An HDF5 file in memory, and its image written atomically as dir/name
+ * (closes the file; bad != 0 abandons it). */
+long h5mem_create(void);
+int h5mem_commit(long file, const char *dir, const char *name, int bad);
 
 int write_fields_h5(const char *dir, const gs_sim *s, const snapshots *sn,
                     const char *extra_json);

@@ -5,13 +5,15 @@
  *   granseg run --lambda 1 --pe 5 --eps 0.1 --rotations 8 --out DIR ...
  *   granseg --help | --version
  *
- * Exit codes: 0 success, 1 runtime failure, 2 bad usage or input.
+ * Exit codes: 0 success, 1 runtime failure, 2 bad usage or input,
+ * 3 interrupted by a signal (state saved in DIR/checkpoint.h5).
  */
 #include <cjson/cJSON.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include "cli.h"
@@ -47,6 +49,8 @@ static const char *usage_text =
     "  --out DIR           output directory (created if missing)\n"
     "  --raster N          also save each snapshot on a 2N x N raster  [200]\n"
     "  --quiet             print nothing on success\n"
+    "  --checkpoint-every R  save the full state every R rotations    [0: never]\n"
+    "  --resume DIR        continue an interrupted run from DIR/checkpoint.h5\n"
     "resolution (defaults from the convergence study, docs/method.md):\n"
     "  --cells N           cells across the flowing layer           [40]\n"
     "  --columns N         flowing-layer columns along x            [64]\n"
@@ -56,14 +60,15 @@ static const char *usage_text =
     "  --quad-nodes K      Gauss nodes per piece of the remap       [6]\n"
     "  --threads K         threads for building the matrix (0 = all) [0]\n"
     "\n"
-    "Exit status: 0 success, 1 runtime failure, 2 bad usage or input.\n";
+    "Exit status: 0 success, 1 runtime failure, 2 bad usage or input,\n"
+    "3 interrupted by SIGINT/SIGTERM (state saved; resume with --resume DIR).\n";
 
 typedef struct {
     gs_params p;
     gs_physical ph;
     gs_derived d;
     int physical;
-    double rotations, output_every;
+    double rotations, output_every, checkpoint_every;
     double snaps[MAX_SNAP];
     int nsnap, raster, quiet;
     const char *out;
@@ -74,6 +79,7 @@ static int parse_run(int argc, char **argv, run_opts *o)
     gs_params_default(&o->p);
     o->rotations = 8;
     o->output_every = 0.05;
+    o->checkpoint_every = 0;
     double def[] = {0.25, 0.5, 1, 4, 8};
     o->nsnap = 5;
     memcpy(o->snaps, def, sizeof def);
@@ -102,6 +108,7 @@ static int parse_run(int argc, char **argv, run_opts *o)
             rc = cli_list("--snapshots", v, o->snaps, MAX_SNAP, &o->nsnap);
             snaps_given = 1;
         }
+        else if ((v = cli_opt_value(argc, argv, &i, "--checkpoint-every"))) rc = cli_real("--checkpoint-every", v, &o->checkpoint_every);
         else if ((v = cli_opt_value(argc, argv, &i, "--out"))) o->out = v;
         else if ((v = cli_opt_value(argc, argv, &i, "--raster"))) rc = cli_int("--raster", v, &o->raster);
         else if ((v = cli_opt_value(argc, argv, &i, "--cells"))) rc = cli_int("--cells", v, &o->p.cells);
@@ -118,6 +125,7 @@ static int parse_run(int argc, char **argv, run_opts *o)
         }
         if (rc) return -1;
     }
+    if (cli_failed) return -1;
     o->physical = seen != 0;
     if (o->physical && model) {
         cli_msg("give either --lambda/--pe/--eps or the physical parameters "
@@ -145,6 +153,11 @@ static int parse_run(int argc, char **argv, run_opts *o)
     if (!(o->output_every > 0 && o->output_every <= o->rotations)) {
         cli_msg("--output-every = %g is out of range: accepted 0 < output-every <= rotations (%g)",
                 o->output_every, o->rotations);
+        return -1;
+    }
+    if (!(o->checkpoint_every >= 0 && o->checkpoint_every <= o->rotations)) {
+        cli_msg("--checkpoint-every = %g is out of range: accepted 0 (none) to rotations (%g)",
+                o->checkpoint_every, o->rotations);
         return -1;
     }
     if (o->raster < 0 || o->raster > 4000) {
@@ -175,15 +188,6 @@ static int cmp_d(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-/* One id.csv row; with physical inputs a last column time_s = t / omega. */
-static void csv_row(FILE *fp, const gs_diag *d, double omega)
-{
-    fprintf(fp, "%.10g,%.10g,%.10g,%.6e,%.10g,%.10g", d->t / TWO_PI, d->t, d->id,
-            d->mass_rel_err, d->c_min, d->c_max);
-    if (omega > 0) fprintf(fp, ",%.10g", d->t / omega);
-    fputc('\n', fp);
-}
-
 static char *run_json(const run_opts *o, const gs_sim *s, const gs_diag *d,
                       double tb, double ts, double to, int complete,
                       const char *error)
@@ -195,6 +199,7 @@ static char *run_json(const run_opts *o, const gs_sim *s, const gs_diag *d,
     cJSON_AddStringToObject(j, "granseg_version", gs_version());
     cJSON_AddStringToObject(j, "command", "run");
     cJSON_AddBoolToObject(j, "complete", complete);
+    cJSON_AddNumberToObject(j, "steps_done", (double)gs_sim_steps(s));
     if (error) cJSON_AddStringToObject(j, "error", error);
     cJSON_AddNumberToObject(q, "lambda", p->lambda);
     cJSON_AddNumberToObject(q, "pe", p->pe);
@@ -203,6 +208,7 @@ static char *run_json(const run_opts *o, const gs_sim *s, const gs_diag *d,
     cJSON_AddNumberToObject(q, "LambdaPe", p->lambda * p->pe);
     cJSON_AddNumberToObject(q, "rotations", o->rotations);
     cJSON_AddNumberToObject(q, "output_every", o->output_every);
+    cJSON_AddNumberToObject(q, "checkpoint_every", o->checkpoint_every);
     cJSON_AddNumberToObject(q, "cells", p->cells);
     cJSON_AddNumberToObject(q, "columns", p->columns);
     cJSON_AddNumberToObject(q, "steps_per_rotation", p->steps_per_rotation);
@@ -237,11 +243,95 @@ static char *run_json(const run_opts *o, const gs_sim *s, const gs_diag *d,
     return txt;
 }
 
+static volatile sig_atomic_t stop_signal;
+
+static void on_signal(int sig) { stop_signal = sig; }
+
+typedef struct {
+    double *v;
+    int n, cap, len;
+} rowbuf;
+
+static int row_add(rowbuf *rb, const gs_diag *d, double omega)
+{
+    if (rb->n == rb->cap) {
+        int cap = rb->cap ? 2 * rb->cap : 256;
+        double *v = realloc(rb->v, (size_t)cap * (size_t)rb->len * sizeof(double));
+        if (!v) return -1;
+        rb->v = v;
+        rb->cap = cap;
+    }
+    double *r = rb->v + (size_t)rb->n++ * (size_t)rb->len;
+    r[0] = d->t / TWO_PI;
+    r[1] = d->t;
+    r[2] = d->id;
+    r[3] = d->mass_rel_err;
+    r[4] = d->c_min;
+    r[5] = d->c_max;
+    if (rb->len > 6) r[6] = d->t / omega;
+    return 0;
+}
+
+static int write_id_csv(const char *dir, const rowbuf *rb)
+{
+    atomic_file af;
+    if (afile_open(&af, dir, "id.csv") != 0) return -1;
+    FILE *fp = af.fp;
+    fputs(rb->len > 6 ? "rotation,t,Id,mass_rel_err,c_min,c_max,time_s\n"
+                      : "rotation,t,Id,mass_rel_err,c_min,c_max\n", fp);
+    for (int k = 0; k < rb->n; k++) {
+        const double *r = rb->v + (size_t)k * (size_t)rb->len;
+        fprintf(fp, "%.10g,%.10g,%.10g,%.6e,%.10g,%.10g", r[0], r[1], r[2], r[3], r[4], r[5]);
+        if (rb->len > 6) fprintf(fp, ",%.10g", r[6]);
+        fputc('\n', fp);
+    }
+    return afile_commit(&af);
+}
+
+/* Split a stored command line (argv joined by 0x1f) in place. */
+static int split_cmd(char *cmd, char **out, int max)
+{
+    int n = 0;
+    for (char *p = cmd; n < max;) {
+        out[n++] = p;
+        char *q = strchr(p, '\x1f');
+        if (!q) break;
+        *q = 0;
+        p = q + 1;
+    }
+    return n;
+}
+
 static int cmd_run(int argc, char **argv)
 {
+    const char *resume = NULL;
+    for (int i = 2; i < argc; i++)
+        if (strcmp(argv[i], "--resume") == 0 || strncmp(argv[i], "--resume=", 9) == 0) {
+            if (argc != (argv[i][8] == '=' ? 3 : 4) || (argv[i][8] != '=' && i != 2)) {
+                cli_msg("--resume DIR takes no other options (the run continues as it was started)");
+                return EXIT_USAGE;
+            }
+            resume = argv[i][8] == '=' ? argv[i] + 9 : argv[3];
+        }
+    checkpoint ck = {0};
+    char *rargv[512];
+    int rargc = argc;
+    char **av = argv;
+    if (resume) {
+        if (ckpt_read(resume, &ck) != 0) return EXIT_USAGE;
+        rargc = split_cmd(ck.cmd, rargv, 512);
+        av = rargv;
+    }
     run_opts o;
-    if (parse_run(argc, argv, &o) != 0) return EXIT_USAGE;
-    if (ensure_dir(o.out) != 0) return EXIT_USAGE;
+    if (parse_run(rargc, av, &o) != 0) {
+        ckpt_free(&ck);
+        return EXIT_USAGE;
+    }
+    if (resume) o.out = resume;
+    if (ensure_dir(o.out) != 0) {
+        ckpt_free(&ck);
+        return EXIT_USAGE;
+    }
     char stale[4200];
     snprintf(stale, sizeof stale, "%s/run.json", o.out);
     unlink(stale); /* a run.json marks a finished run: remove the old one */
@@ -251,14 +341,19 @@ static int cmd_run(int argc, char **argv)
     gs_status st = gs_sim_new(&o.p, &s);
     if (st != GS_OK) {
         cli_msg("cannot set up the solver: %s", gs_strerror(st));
+        ckpt_free(&ck);
         return EXIT_RUNTIME;
     }
     double tb = cli_now() - t0;
+    const char *fault = getenv("GRANSEG_INJECT_FAULT_STEP"); /* testing aid */
+    if (fault) gs_sim_inject_fault(s, atol(fault));
     gs_stats gst;
     gs_sim_stats(s, &gst);
     long total = lround(o.rotations * TWO_PI / gst.dt);
     long every = lround(o.output_every * TWO_PI / gst.dt);
+    long ck_every = lround(o.checkpoint_every * TWO_PI / gst.dt);
     if (every < 1) every = 1;
+    if (o.checkpoint_every > 0 && ck_every < 1) ck_every = 1;
     long snap_steps[MAX_SNAP];
     qsort(o.snaps, (size_t)o.nsnap, sizeof(double), cmp_d);
     for (int j = 0; j < o.nsnap; j++) snap_steps[j] = lround(o.snaps[j] * TWO_PI / gst.dt);
@@ -266,56 +361,96 @@ static int cmd_run(int argc, char **argv)
     snapshots sn = {0};
     sn.rx = 2 * o.raster;
     sn.rz = o.raster;
-    atomic_file csv;
-    if (afile_open(&csv, o.out, "id.csv") != 0) {
-        gs_sim_free(s);
-        return EXIT_USAGE;
-    }
-    FILE *fp = csv.fp;
-    fputs(o.physical ? "rotation,t,Id,mass_rel_err,c_min,c_max,time_s\n"
-                     : "rotation,t,Id,mass_rel_err,c_min,c_max\n", fp);
+    rowbuf rb = {NULL, 0, 0, o.physical ? 7 : 6};
+    double omega = o.physical ? o.ph.omega : 0;
     gs_diag d;
-    gs_sim_diag(s, &d);
-    csv_row(fp, &d, o.physical ? o.ph.omega : 0);
     int js = 0, rc = 0;
+    long start = 0;
+    if (resume) {
+        if (ck.ncells != (long)gst.ncells || ck.rowlen != rb.len || ck.sn.rx != sn.rx ||
+            gs_sim_restore(s, ck.c, ck.nsteps, ck.mass0) != GS_OK) {
+            cli_msg("--resume: the checkpoint in %s does not match its own parameters", resume);
+            gs_sim_free(s);
+            ckpt_free(&ck);
+            return EXIT_USAGE;
+        }
+        start = ck.nsteps;
+        rb.v = ck.rows;
+        rb.n = rb.cap = ck.nrows;
+        ck.rows = NULL;
+        sn = ck.sn;
+        memset(&ck.sn, 0, sizeof ck.sn);
+        while (js < o.nsnap && snap_steps[js] < start) js++;
+    } else {
+        gs_sim_diag(s, &d);
+        if (row_add(&rb, &d, omega) != 0) rc = EXIT_RUNTIME;
+    }
+    ckpt_free(&ck);
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+
     const char *err = NULL;
+    int interrupted = 0;
     double t1 = cli_now();
-    for (long n = 0;; n++) {
+    for (long n = start; !rc; n++) {
         while (js < o.nsnap && snap_steps[js] == n) {
             if (snap_add(&sn, s) != 0) { err = "out of memory"; break; }
             js++;
         }
         if (err || n == total) break;
+        if (stop_signal) { interrupted = 1; break; }
         st = gs_sim_step(s);
         if (st != GS_OK) { err = gs_strerror(st); break; }
         if ((n + 1) % every == 0 || n + 1 == total) {
             gs_sim_diag(s, &d);
-            csv_row(fp, &d, o.physical ? o.ph.omega : 0);
+            if (row_add(&rb, &d, omega) != 0) { err = "out of memory"; break; }
+        }
+        if (ck_every > 0 && (n + 1) % ck_every == 0 && n + 1 < total &&
+            ckpt_write(o.out, rargc, av, s, rb.v, rb.n, rb.len, &sn) != 0) {
+            err = "cannot write the checkpoint";
+            break;
         }
     }
     double ts = cli_now() - t1;
     gs_sim_diag(s, &d);
-    if (err) {
-        cli_msg("run stopped at rotation %.4g: %s", d.t / TWO_PI, err);
-        rc = EXIT_RUNTIME;
+    if (err || interrupted) {
+        /* keep the last valid state so the run can be inspected or resumed */
+        if (ckpt_write(o.out, rargc, av, s, rb.v, rb.n, rb.len, &sn) == 0 && interrupted)
+            cli_msg("interrupted by signal %d at rotation %.4g; state saved, continue with: "
+                    "granseg run --resume %s", (int)stop_signal, d.t / TWO_PI, o.out);
+        if (err) cli_msg("run stopped at rotation %.4g: %s (last valid state in %s/checkpoint.h5)",
+                         d.t / TWO_PI, err, o.out);
+        rc = err ? EXIT_RUNTIME : EXIT_INTERRUPTED;
     }
-    if (sn.nsnap == 0 || (snap_steps[sn.nsnap - 1] != gs_sim_steps(s)))
-        if (snap_add(&sn, s) != 0) rc = EXIT_RUNTIME;
+    if (sn.nsnap == 0 || sn.rotation[sn.nsnap - 1] != gs_sim_time(s) / TWO_PI)
+        if (snap_add(&sn, s) != 0 && !rc) rc = EXIT_RUNTIME;
     double t2 = cli_now();
-    char *pre = run_json(&o, s, &d, tb, ts, 0, !err, err);
-    if (write_fields_h5(o.out, s, &sn, pre) != 0) rc = EXIT_RUNTIME;
+    int complete = !rc;
+    const char *why = err ? err : interrupted ? "interrupted by a signal" : NULL;
+    char *pre = run_json(&o, s, &d, tb, ts, 0, complete, why);
+    int wrote = write_fields_h5(o.out, s, &sn, pre) == 0;
     free(pre);
-    if (afile_commit(&csv) != 0) rc = EXIT_RUNTIME;
+    wrote &= write_id_csv(o.out, &rb) == 0;
     double to = cli_now() - t2;
-    char *js_txt = run_json(&o, s, &d, tb, ts, to, !err && rc == 0, err);
-    if (write_run_json(o.out, js_txt) != 0) rc = EXIT_RUNTIME;
+    char *js_txt = run_json(&o, s, &d, tb, ts, to, complete && wrote, why);
+    wrote &= write_run_json(o.out, js_txt) == 0;
     free(js_txt);
+    if (!wrote && !rc) rc = EXIT_RUNTIME;
+    if (!rc) {
+        char ckp[4200];
+        snprintf(ckp, sizeof ckp, "%s/checkpoint.h5", o.out);
+        unlink(ckp); /* finished: nothing to resume */
+    }
     if (rc == 0 && !o.quiet)
         printf("granseg: %d-cell run of %.4g rotations in %.3f s (build %.3f s): "
                "Id = %.6f, mass error %.1e, c in [%.6f, %.6f]\n"
                "granseg: wrote %s/{id.csv,fields.h5,run.json}\n",
                (int)gst.ncells, d.t / TWO_PI, tb + ts, tb, d.id, d.mass_rel_err,
                d.c_min, d.c_max, o.out);
+    free(rb.v);
     snap_free(&sn);
     gs_sim_free(s);
     return rc;

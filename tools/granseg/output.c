@@ -110,6 +110,49 @@ int ensure_dir(const char *dir)
     return 0;
 }
 
+/*
+ * HDF5 files are built in memory (core driver, no backing store) and their
+ * image is written with stdio through atomic_file: a full disk or an I/O
+ * error is then reported like any other write error, and the HDF5 library
+ * never holds a half-written file (it crashes at exit on a failed close).
+ */
+long h5mem_create(void)
+{
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    if (fapl < 0) return -1;
+    H5Pset_fapl_core(fapl, 1 << 20, 0);
+    hid_t f = H5Fcreate("granseg-memory.h5", H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+    H5Pclose(fapl);
+    return (long)f;
+}
+
+int h5mem_commit(long file, const char *dir, const char *name, int bad)
+{
+    hid_t f = (hid_t)file;
+    ssize_t n = bad ? -1 : (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0 ? -1 : H5Fget_file_image(f, NULL, 0));
+    void *buf = n > 0 ? malloc((size_t)n) : NULL;
+    if (buf && H5Fget_file_image(f, buf, (size_t)n) != n) n = -1;
+    H5Fclose(f);
+    atomic_file af;
+    if (!buf || n <= 0) {
+        free(buf);
+        cli_msg("cannot build %s/%s in memory", dir, name);
+        return -1;
+    }
+    int rc = afile_open(&af, dir, name);
+    if (rc == 0) {
+        if (fwrite(buf, 1, (size_t)n, af.fp) != (size_t)n) {
+            int e = errno;
+            afile_abort(&af);
+            cli_msg("cannot write %s/%s: %s", dir, name, strerror(e));
+            rc = -1;
+        } else rc = afile_commit(&af);
+    }
+    free(buf);
+    return rc;
+}
+
 static int dset(hid_t loc, const char *name, hid_t type, int rank,
                 const hsize_t *dims, const void *data)
 {
@@ -148,13 +191,9 @@ static int attr_s(hid_t loc, const char *name, const char *v)
 int write_fields_h5(const char *dir, const gs_sim *s, const snapshots *sn,
                     const char *extra_json)
 {
-    char path[4096], tmp[4160];
-    snprintf(path, sizeof path, "%s/fields.h5", dir);
-    snprintf(tmp, sizeof tmp, "%s/.fields.h5.tmp.%ld", dir, (long)getpid());
-    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    hid_t f = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t f = (hid_t)h5mem_create();
     if (f < 0) {
-        cli_msg("cannot write %s", tmp);
+        cli_msg("cannot create an HDF5 file in memory");
         return -1;
     }
     const gs_params *p = gs_sim_params(s);
@@ -210,13 +249,7 @@ int write_fields_h5(const char *dir, const gs_sim *s, const snapshots *sn,
             H5Gclose(rg);
         }
     }
-    if (H5Fclose(f) < 0) bad = 1;
-    if (bad || rename(tmp, path) != 0) {
-        cli_msg("cannot write %s", path);
-        unlink(tmp);
-        return -1;
-    }
-    return 0;
+    return h5mem_commit(f, dir, "fields.h5", bad);
 }
 
 int write_run_json(const char *dir, const char *json)

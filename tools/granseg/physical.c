@@ -23,6 +23,7 @@ static const unit diff_units[] = {{"m2/s", 1}, {"m^2/s", 1}, {"cm2/s", 1e-4}, {"
 int cli_quantity(const char *flag, const char *text, int kind, double *out)
 {
     const unit *u = kind == Q_LENGTH ? length_units : kind == Q_RATE ? rate_units : diff_units;
+    if (cli_failed) return -1;
     char *end;
     errno = 0;
     double v = strtod(text, &end);

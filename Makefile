@@ -4,7 +4,7 @@ BUILD ?= build
 ASAN_BUILD ?= build-asan
 JOBS ?= $(shell nproc)
 
-.PHONY: all setup build demo test test-asan bench convergence clean
+.PHONY: all setup build demo test test-asan bench convergence soak fuzz valgrind clean
 
 all: build
 
@@ -32,5 +32,25 @@ bench: build
 convergence: build
 	$(BUILD)/bench/gs_convergence
 
+soak: build
+	$(BUILD)/bench/gs_soak
+
+# libFuzzer on the command-line parsers for FUZZ_SECONDS (clang)
+FUZZ_SECONDS ?= 60
+fuzz: setup
+	bash tests/fuzz/run.sh $(FUZZ_SECONDS)
+
+# the fast unit tests and a short CLI run under valgrind memcheck
+VG = valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect
+valgrind: build
+	@command -v valgrind >/dev/null || (echo "valgrind missing"; exit 1)
+	OMP_NUM_THREADS=1 $(VG) $(BUILD)/tests/test_column >/dev/null
+	OMP_NUM_THREADS=1 $(VG) $(BUILD)/tests/test_flow >/dev/null
+	OMP_NUM_THREADS=1 $(VG) $(BUILD)/tests/test_physics >/dev/null
+	OMP_NUM_THREADS=1 $(VG) $(BUILD)/tests/test_advection >/dev/null
+	OMP_NUM_THREADS=1 $(VG) $(BUILD)/granseg run --rotations 0.25 --raster 20 --quiet --out $(BUILD)/vg-run
+	OMP_NUM_THREADS=1 $(VG) $(BUILD)/granseg params --ds 1mm --dl 3mm --omega 0.4 --radius 140mm --delta0 21.98mm >/dev/null
+	@echo "valgrind: no errors, no leaks"
+
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) build-fuzz

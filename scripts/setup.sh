@@ -2,7 +2,7 @@
 # Install what granseg needs to build on Debian 12 (as root, or with sudo),
 # skipping the apt step when everything is already there.
 set -euo pipefail
-pkgs=(gcc make cmake pkg-config libhdf5-dev hdf5-tools libcjson-dev)
+pkgs=(gcc make cmake pkg-config libhdf5-dev hdf5-tools libcjson-dev clang libclang-rt-14-dev valgrind)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")

@@ -33,7 +33,7 @@ void gs_params_default(gs_params *p)
     p->steps_per_rotation = 200;
     p->bed_cells_per_step = 1;
     p->quad_nodes = 6;
-    p->max_substeps = 256;
+    p->max_substeps = 16;
     p->threads = 0;
 }
 

@@ -56,7 +56,7 @@ static const char *usage_text =
     "  --columns N         flowing-layer columns along x            [64]\n"
     "  --steps-per-rotation M  time steps per rotation              [200]\n"
     "  --bed-cells-per-step K  bed cells moved per step             [1]\n"
-    "  --max-substeps K    column sub-steps per half step, cap      [256]\n"
+    "  --max-substeps K    column sub-steps per half step, cap      [16]\n"
     "  --quad-nodes K      Gauss nodes per piece of the remap       [6]\n"
     "  --threads K         threads for building the matrix (0 = all) [0]\n"
     "\n"

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Build the libFuzzer targets with clang (ASan + UBSan) and fuzz each for a
+# bounded time from the corpus kept in tests/fuzz/corpus; new inputs found
+# go to a scratch directory, crashes fail the run.
+#   usage: tests/fuzz/run.sh [seconds]
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+secs=${1:-60}
+b=build-fuzz
+inc="-Iinclude -Isrc -Itools/granseg $(pkg-config --cflags hdf5 libcjson)"
+libs="$(pkg-config --libs hdf5 libcjson) -lm"
+mkdir -p $b
+clang -std=c11 -D_POSIX_C_SOURCE=200809L -g -O1 -fsanitize=fuzzer,address,undefined \
+  -fno-sanitize-recover=undefined $inc tests/fuzz/fuzz_args.c tools/granseg/cli.c \
+  tools/granseg/physical.c tools/granseg/output.c tools/granseg/checkpoint.c \
+  src/flow.c src/grid.c src/segdiff.c src/sim.c src/params.c src/physics.c \
+  $libs -o $b/fuzz_args
+scratch=$(mktemp -d)
+trap 'rm -rf "$scratch"' EXIT
+$b/fuzz_args -max_total_time="$secs" -max_len=2048 -timeout=10 -print_final_stats=1 -close_fd_mask=2 \
+  "$scratch" tests/fuzz/corpus/args 2>&1 | tail -15
+echo "fuzz_args: ${secs} s without a crash"

@@ -25,7 +25,9 @@
  * falling quadratically (each Newton
  * iterate already conserves the column mass exactly: the Jacobian of the
  * telescoping fluxes has zero column sums);
- * iterates are kept in [0, 1], where the monotone scheme has its only root.
+ * iterates are kept in [0, 1], where the monotone scheme has its only root
+ * (only excursions beyond 1e-10 are clipped, so round-off overshoots do
+ * not bias the column mass).
  * Every sub-step conserves sum h_k c_k to the Newton residual (round-off).
  *
  *          | d0 u0          |   Jacobian of the column: tridiagonal,
@@ -130,7 +132,7 @@ gs_status gs_segdiff_column(int n, const double *h, double seg, double dif,
                 double v = c[k] + R[k];
                 /* the root lies in [0, 1]; outside it c(1 - c) has spurious
                  * roots, so iterates are kept inside */
-                v = v < 0 ? 0 : (v > 1 ? 1 : v);
+                if (v < -1e-10 || v > 1 + 1e-10) v = v < 0 ? 0 : 1;
                 if (fabs(v - c[k]) > dmax) dmax = fabs(v - c[k]);
                 c[k] = v;
             }

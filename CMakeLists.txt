@@ -26,7 +26,7 @@ pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 
 add_library(granseg STATIC src/flow.c src/grid.c src/segdiff.c src/sim.c
                            src/params.c
-                           src/physics.c)
+                           src/physics.c src/remap.c src/lobes.c)
 target_include_directories(granseg PUBLIC include PRIVATE src)
 target_link_libraries(granseg PUBLIC m)
 if(OpenMP_C_FOUND)

@@ -94,7 +94,8 @@ typedef struct {
     size_t nlayer;       /* cells in the flowing layer                       */
     size_t nnz;          /* non-zeros of the advection matrix                */
     double build_seconds;/* wall time to build grid and matrix               */
-    double area_rel_err; /* (sum of cell areas - pi/2) / (pi/2)              */
+    double area_rel_err; /* quadrature error of the areas, before they are
+                            scaled to sum to pi/2 exactly                  */
     double dt;           /* time step                                        */
 } gs_stats;
 
@@ -125,6 +126,24 @@ gs_status gs_sim_new(const gs_params *p, gs_sim **out);
 gs_status gs_sim_new_with_plan(const gs_params *p, const gs_plan *plan,
                                gs_sim **out);
 
+/*
+ * Modulated flow (paper s.6): phase k, with its own eps, Lambda and Pe, holds
+ * for ph[k].t <= t < ph[k+1].t (dimensionless times, ph[0].t = 0); with
+ * period > 0 the schedule repeats with that period, with period = 0 the last
+ * phase holds for ever.  Switch times and the period must fall on time steps
+ * (multiples of 2 pi / steps_per_rotation).  p gives mean and resolution; its
+ * eps, lambda, pe are replaced by phase 0's.  Each distinct eps gets its own
+ * plan, and the field moves between their grids by a conservative remap.
+ * The per-cell accessors below refer to the grid of phase 0.
+ */
+typedef struct {
+    double t;                /* start of the phase (dimensionless time) */
+    double eps, lambda, pe;
+} gs_phase;
+
+gs_status gs_sim_new_modulated(const gs_params *p, const gs_phase *ph, int nph,
+                               double period, gs_sim **out);
+
 /* Free a simulation; gs_sim_free(NULL) is a no-op. */
 void gs_sim_free(gs_sim *s);
 
@@ -143,7 +162,9 @@ double gs_sim_time(const gs_sim *s);
 long gs_sim_steps(const gs_sim *s);
 const gs_params *gs_sim_params(const gs_sim *s);
 
-/* Number of cells, and read-only per-cell arrays of length ncells. */
+/* Number of cells, and read-only per-cell arrays of length ncells (in a
+ * modulated run: of the grid of phase 0; gs_sim_conc() is then valid until
+ * the next call on the handle). */
 size_t gs_sim_ncells(const gs_sim *s);
 const double *gs_sim_conc(const gs_sim *s);  /* small-particle concentration */
 const double *gs_sim_area(const gs_sim *s);  /* cell areas (units of R0^2)   */
@@ -152,9 +173,14 @@ const double *gs_sim_zc(const gs_sim *s);    /* cell centroid z / R0         */
 const unsigned char *gs_sim_layer(const gs_sim *s); /* 1 in flowing layer */
 const int *gs_sim_band(const gs_sim *s);     /* streamline band, 0 = inner   */
 
-/* Restore a saved state: field c, step count and initial mass (for
- * checkpoints: the same run continues bit for bit). */
-gs_status gs_sim_restore(gs_sim *s, const double *c, long nsteps, double mass0);
+/* The raw state for checkpoints: the field on the grid it currently lives on
+ * (differs from gs_sim_conc() only in modulated runs), n its length. */
+const double *gs_sim_state(const gs_sim *s, size_t *n);
+
+/* Restore a saved state: raw field (n values, from gs_sim_state), step
+ * count and initial mass; the same run then continues bit for bit. */
+gs_status gs_sim_restore(gs_sim *s, const double *c, size_t n, long nsteps,
+                         double mass0);
 double gs_sim_mass0(const gs_sim *s);
 
 /* Replace the field (length ncells, values in [0, 1]); resets t and mass. */
@@ -163,6 +189,20 @@ gs_status gs_sim_set_conc(gs_sim *s, const double *c);
 /* Testing aid for fault injection: step number `step` produces a NaN, which
  * the step's own check must catch (GS_ENUMERIC, last valid field kept). */
 void gs_sim_inject_fault(gs_sim *s, long step);
+
+/*
+ * Lobe analysis (docs/method.md): the azimuthal Fourier spectrum of c on
+ * bed arcs, mode k = k stripes over the half turn the bed spans.
+ */
+typedef struct {
+    int dominant_mode;  /* 0: no mode stands out (radial core)              */
+    int peak_mode;      /* the strongest mode k >= 1, whether or not it stands out */
+    double strength;    /* share of the fluctuation power in peak_mode      */
+    double rms;         /* RMS fluctuation of c along the arcs              */
+    double power[17];   /* share of the power in mode k (k = 1..16)         */
+} gs_lobes;
+
+void gs_sim_lobes(const gs_sim *s, gs_lobes *out);
 
 /* Diagnostics and build statistics. */
 void gs_sim_diag(const gs_sim *s, gs_diag *d);

@@ -347,6 +347,13 @@ static gs_status assemble(gs_grid *g, band_out *bo)
         }
     }
     g->nnz = k;
+    /* Scale areas (and so the overlaps, which leaves P unchanged) to sum to
+     * pi/2 exactly: every grid then holds the same total, and remapping
+     * between grids (modulated flow) conserves mass to round-off. */
+    double tot = 0;
+    for (long i = 0; i < nc; i++) tot += g->area[i];
+    g->area_quad_err = (tot - 0.5 * M_PI) / (0.5 * M_PI);
+    for (long i = 0; i < nc; i++) g->area[i] *= 0.5 * M_PI / tot;
 out:
     if (map)
         for (int b = 0; b < nb; b++) free(map[b]);
@@ -431,4 +438,31 @@ long gs_grid_locate(const gs_grid *g, double x, double z)
     for (; j >= 0; j--)
         if (g->bed_cell[b][j] >= 0) return g->bed_cell[b][j];
     return -1;
+}
+
+/* The ring of cells of band b at abscissa X, from the grid's own tables:
+ * bounds[0..n] in s and cell indices (-1 for a dropped zero-area cell). */
+int gs_grid_ring(const gs_grid *g, int b, double X, double *bounds, long *cells)
+{
+    const gs_flow *f = &g->flow;
+    int nq = 0;
+    for (int i = 0; i < g->ncol; i++) {
+        double a = g->xe[i], c = g->xe[i + 1];
+        if (a >= X || c <= -X) continue;
+        double lo = s_of_x(f, X, a), hi = s_of_x(f, X, c);
+        if (hi <= lo) continue;
+        bounds[nq] = lo;
+        cells[nq++] = g->col_cell[b][i];
+        bounds[nq] = hi;
+    }
+    double tb = gs_flow_tbed(f, X);
+    for (int j = 0; j < g->nbed[b]; j++) {
+        double lo = j * g->db, hi = (j + 1) * g->db;
+        if (lo >= tb) break;
+        if (hi > tb) hi = tb;
+        bounds[nq] = f->tl + lo;
+        cells[nq++] = g->bed_cell[b][j];
+        bounds[nq] = f->tl + hi;
+    }
+    return nq;
 }

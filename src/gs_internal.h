@@ -64,12 +64,26 @@ typedef struct {
     long *colidx;
     double *val;
     long nnz;
+    double area_quad_err; /* (quadrature total - pi/2)/(pi/2) before scaling */
 } gs_grid;
 
 gs_status gs_grid_build(gs_grid *g, const gs_params *p, double dt);
 void gs_grid_free(gs_grid *g);
 long gs_grid_locate(const gs_grid *g, double x, double z);
 void gs_grid_apply(const gs_grid *g, const double *c, double *out);
+int gs_grid_ring(const gs_grid *g, int b, double X, double *bounds, long *cells);
+
+/* ---- remap.c: conservative transfer of a field between two grids ---- */
+typedef struct {
+    long nrows, ncols; /* cells of the target and source grids */
+    const double *to_area, *from_area; /* the grids' areas (not owned) */
+    long *rowptr, *colidx;
+    double *val;      /* c_to = R c_from, row-stochastic, mass-exact */
+} gs_remap;
+
+gs_status gs_remap_build(gs_remap *r, const gs_grid *from, const gs_grid *to);
+void gs_remap_apply(const gs_remap *r, const double *c, double *out);
+void gs_remap_free(gs_remap *r);
 
 /* ---- segdiff.c ---- */
 typedef struct {

@@ -5,6 +5,13 @@
  *     c <- S(dt/2) A(dt) S(dt/2) c,
  * S the segregation/diffusion step on every layer column (segdiff.c), A the
  * exact-area advection matrix (grid.c).  Nothing is allocated in the loop.
+ *
+ * Modulated flow (paper s.6): a schedule of phases, each with its eps,
+ * Lambda, Pe.  Every distinct eps has its own grid and matrix (a plan); when
+ * a step starts in a phase whose grid differs from the field's, the field is
+ * moved by a conservative remap (remap.c).  The public per-cell accessors
+ * always refer to the grid of phase 0 (the base grid); the field is remapped
+ * there on demand.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -28,6 +35,15 @@ struct gs_sim {
     double t, mass0, build_s;
     long nsteps;
     long fault_step; /* testing: the step that produces a NaN, 0 = none */
+    /* modulated flow (nph > 0) */
+    int nph, npl, cur;   /* phases, plans, plan the field lives on */
+    gs_phase *ph;
+    double period;
+    gs_plan **pl;
+    int *ph_plan;
+    gs_segdiff *sds;
+    gs_remap *rm;        /* npl x npl, built for the transitions that occur */
+    double *basebuf;     /* field remapped to the base grid */
 };
 
 double gs_wall_seconds(void)
@@ -35,6 +51,11 @@ double gs_wall_seconds(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static const gs_grid *base_grid(const gs_sim *s)
+{
+    return s->nph ? &s->pl[0]->g : s->g;
 }
 
 static double total_mass(const gs_sim *s)
@@ -121,11 +142,116 @@ gs_status gs_sim_new(const gs_params *p, gs_sim **out)
     return gs_sim_new_with_plan(p, NULL, out);
 }
 
+/* Plan index for eps, building a new plan when none matches. */
+static gs_status plan_for(gs_sim *s, const gs_params *q, int *idx)
+{
+    for (int a = 0; a < s->npl; a++)
+        if (gs_plan_matches(s->pl[a], q)) { *idx = a; return GS_OK; }
+    gs_status st = gs_plan_new(q, &s->pl[s->npl]);
+    if (st == GS_OK) *idx = s->npl++;
+    return st;
+}
+
+static int on_step(double t, double dt)
+{
+    double q = t / dt;
+    return fabs(q - floor(q + 0.5)) < 1e-6;
+}
+
+gs_status gs_sim_new_modulated(const gs_params *p, const gs_phase *ph, int nph,
+                               double period, gs_sim **out)
+{
+    if (!out) return GS_EINVAL;
+    *out = NULL;
+    if (!p || !ph || nph < 1 || nph > 1024 || ph[0].t != 0 || !(period >= 0))
+        return GS_EINVAL;
+    double dt = 2 * M_PI / p->steps_per_rotation;
+    for (int k = 0; k < nph; k++) {
+        gs_params q = *p;
+        q.eps = ph[k].eps;
+        q.lambda = ph[k].lambda;
+        q.pe = ph[k].pe;
+        if (gs_params_check(&q, NULL, 0) != GS_OK || !on_step(ph[k].t, dt)) return GS_EINVAL;
+        if (k > 0 && !(ph[k].t > ph[k - 1].t)) return GS_EINVAL;
+    }
+    if (period > 0 && (!(period > ph[nph - 1].t) || !on_step(period, dt))) return GS_EINVAL;
+    gs_sim *s = calloc(1, sizeof *s);
+    if (!s) return GS_ENOMEM;
+    double t0 = gs_wall_seconds();
+    s->p = *p;
+    s->p.eps = ph[0].eps;
+    s->p.lambda = ph[0].lambda;
+    s->p.pe = ph[0].pe;
+    s->nph = nph;
+    s->period = period;
+    s->ph = malloc((size_t)nph * sizeof *s->ph);
+    s->ph_plan = malloc((size_t)nph * sizeof(int));
+    s->pl = calloc((size_t)nph, sizeof *s->pl);
+    s->sds = calloc((size_t)nph, sizeof *s->sds);
+    gs_status st = (!s->ph || !s->ph_plan || !s->pl || !s->sds) ? GS_ENOMEM : GS_OK;
+    if (st == GS_OK) memcpy(s->ph, ph, (size_t)nph * sizeof *ph);
+    long maxc = 0;
+    int nmax = 0;
+    for (int k = 0; k < nph && st == GS_OK; k++) {
+        gs_params q = s->p;
+        q.eps = ph[k].eps;
+        q.lambda = ph[k].lambda;
+        q.pe = ph[k].pe;
+        st = plan_for(s, &q, &s->ph_plan[k]);
+        if (st == GS_OK) st = gs_segdiff_build(&s->sds[k], &s->pl[s->ph_plan[k]]->g, &q);
+        if (st == GS_OK && s->sds[k].nmax > nmax) nmax = s->sds[k].nmax;
+    }
+    if (st == GS_OK) s->rm = calloc((size_t)(s->npl * s->npl), sizeof *s->rm);
+    if (!s->rm) st = GS_ENOMEM;
+    for (int k = 0; k < nph && st == GS_OK; k++) {
+        int a = s->ph_plan[k], b = s->ph_plan[(k + 1) % nph];
+        if (period == 0 && k + 1 == nph) b = a;
+        int pairs[2][2] = {{a, b}, {a, 0}};
+        for (int q = 0; q < 2 && st == GS_OK; q++) {
+            int x = pairs[q][0], y = pairs[q][1];
+            if (x != y && !s->rm[x * s->npl + y].rowptr)
+                st = gs_remap_build(&s->rm[x * s->npl + y], &s->pl[x]->g, &s->pl[y]->g);
+        }
+    }
+    for (int a = 0; a < s->npl && st == GS_OK; a++)
+        if (s->pl[a]->g.ncells > maxc) maxc = s->pl[a]->g.ncells;
+    if (st == GS_OK) {
+        s->c = malloc((size_t)maxc * sizeof(double));
+        s->tmp = malloc((size_t)maxc * sizeof(double));
+        s->prev = malloc((size_t)maxc * sizeof(double));
+        s->basebuf = malloc((size_t)maxc * sizeof(double));
+        s->work = malloc((size_t)(9 * nmax + 9) * sizeof(double));
+        if (!s->c || !s->tmp || !s->prev || !s->basebuf || !s->work) st = GS_ENOMEM;
+    }
+    if (st != GS_OK) {
+        gs_sim_free(s);
+        return st;
+    }
+    s->cur = 0;
+    s->g = &s->pl[0]->g;
+    for (long i = 0; i < s->g->ncells; i++) s->c[i] = p->mean;
+    s->mass0 = total_mass(s);
+    s->build_s = gs_wall_seconds() - t0;
+    *out = s;
+    return GS_OK;
+}
+
 void gs_sim_free(gs_sim *s)
 {
     if (!s) return;
     gs_plan_free(s->own);
     gs_segdiff_free(&s->sd);
+    if (s->nph) {
+        for (int k = 0; k < s->nph; k++) gs_segdiff_free(&s->sds[k]);
+        for (int a = 0; a < s->npl * s->npl; a++) gs_remap_free(&s->rm[a]);
+        for (int a = 0; a < s->npl; a++) gs_plan_free(s->pl[a]);
+    }
+    free(s->sds);
+    free(s->rm);
+    free(s->pl);
+    free(s->ph);
+    free(s->ph_plan);
+    free(s->basebuf);
     free(s->c);
     free(s->tmp);
     free(s->prev);
@@ -145,24 +271,58 @@ static gs_status check_field(const gs_sim *s)
     return GS_OK;
 }
 
+/* Phase of the schedule in force during step n. */
+static int phase_of_step(const gs_sim *s, long n)
+{
+    double t = (n + 0.5) * s->g->dt;
+    if (s->period > 0) t = fmod(t, s->period);
+    int k = 0;
+    while (k + 1 < s->nph && s->ph[k + 1].t <= t) k++;
+    return k;
+}
+
+/* Move the field onto plan b's grid. */
+static void switch_grid(gs_sim *s, int b)
+{
+    gs_remap_apply(&s->rm[s->cur * s->npl + b], s->c, s->tmp);
+    double *sw = s->c;
+    s->c = s->tmp;
+    s->tmp = sw;
+    s->cur = b;
+    s->g = &s->pl[b]->g;
+}
+
 gs_status gs_sim_step(gs_sim *s)
 {
     if (!s) return GS_EINVAL;
+    const gs_segdiff *sd = &s->sd;
+    int from = s->cur;
+    if (s->nph) {
+        int k = phase_of_step(s, s->nsteps);
+        if (s->ph_plan[k] != s->cur) {
+            memcpy(s->prev, s->c, (size_t)s->g->ncells * sizeof(double));
+            switch_grid(s, s->ph_plan[k]);
+        }
+        sd = &s->sds[k];
+    }
     size_t n = (size_t)s->g->ncells;
     double half = 0.5 * s->g->dt;
-    memcpy(s->prev, s->c, n * sizeof(double));
-    gs_status st = gs_segdiff_apply(&s->sd, s->c, half, s->work);
+    if (from == s->cur) memcpy(s->prev, s->c, n * sizeof(double));
+    gs_status st = gs_segdiff_apply(sd, s->c, half, s->work);
     if (st == GS_OK) {
         gs_grid_apply(s->g, s->c, s->tmp);
         double *sw = s->c;
         s->c = s->tmp;
         s->tmp = sw;
-        st = gs_segdiff_apply(&s->sd, s->c, half, s->work);
+        st = gs_segdiff_apply(sd, s->c, half, s->work);
     }
     if (s->fault_step == s->nsteps + 1) s->c[n / 2] = NAN;
     if (st == GS_OK) st = check_field(s);
     if (st != GS_OK) {
-        memcpy(s->c, s->prev, n * sizeof(double));
+        /* back to the state before the step, on its own grid */
+        s->cur = from;
+        if (s->nph) s->g = &s->pl[from]->g;
+        memcpy(s->c, s->prev, (size_t)s->g->ncells * sizeof(double));
         return st;
     }
     s->nsteps++;
@@ -189,17 +349,37 @@ void gs_sim_inject_fault(gs_sim *s, long step)
 double gs_sim_time(const gs_sim *s) { return s->t; }
 long gs_sim_steps(const gs_sim *s) { return s->nsteps; }
 const gs_params *gs_sim_params(const gs_sim *s) { return &s->p; }
-size_t gs_sim_ncells(const gs_sim *s) { return (size_t)s->g->ncells; }
-const double *gs_sim_conc(const gs_sim *s) { return s->c; }
-const double *gs_sim_area(const gs_sim *s) { return s->g->area; }
-const double *gs_sim_xc(const gs_sim *s) { return s->g->xc; }
-const double *gs_sim_zc(const gs_sim *s) { return s->g->zc; }
-const unsigned char *gs_sim_layer(const gs_sim *s) { return s->g->layer; }
-const int *gs_sim_band(const gs_sim *s) { return s->g->band; }
+size_t gs_sim_ncells(const gs_sim *s) { return (size_t)base_grid(s)->ncells; }
+const double *gs_sim_area(const gs_sim *s) { return base_grid(s)->area; }
+const double *gs_sim_xc(const gs_sim *s) { return base_grid(s)->xc; }
+const double *gs_sim_zc(const gs_sim *s) { return base_grid(s)->zc; }
+const unsigned char *gs_sim_layer(const gs_sim *s) { return base_grid(s)->layer; }
+const int *gs_sim_band(const gs_sim *s) { return base_grid(s)->band; }
 
-gs_status gs_sim_restore(gs_sim *s, const double *c, long nsteps, double mass0)
+const double *gs_sim_conc(const gs_sim *s)
+{
+    if (!s->nph || s->cur == 0) return s->c;
+    /* the buffer is scratch owned by the handle, not part of its state */
+    gs_remap_apply(&s->rm[s->cur * s->npl], s->c, s->basebuf);
+    return s->basebuf;
+}
+
+const double *gs_sim_state(const gs_sim *s, size_t *n)
+{
+    *n = (size_t)s->g->ncells;
+    return s->c;
+}
+
+gs_status gs_sim_restore(gs_sim *s, const double *c, size_t n, long nsteps, double mass0)
 {
     if (!s || !c || nsteps < 0 || !(mass0 >= 0)) return GS_EINVAL;
+    if (s->nph) {
+        int b = s->ph_plan[nsteps > 0 ? phase_of_step(s, nsteps - 1) : 0];
+        if ((size_t)s->pl[b]->g.ncells != n) return GS_EINVAL;
+        s->cur = b;
+        s->g = &s->pl[b]->g;
+    }
+    if (n != (size_t)s->g->ncells) return GS_EINVAL;
     for (long i = 0; i < s->g->ncells; i++)
         if (!(c[i] >= -1e-9 && c[i] <= 1 + 1e-9)) return GS_EINVAL;
     memcpy(s->c, c, (size_t)s->g->ncells * sizeof(double));
@@ -214,6 +394,10 @@ double gs_sim_mass0(const gs_sim *s) { return s->mass0; }
 gs_status gs_sim_set_conc(gs_sim *s, const double *c)
 {
     if (!s || !c) return GS_EINVAL;
+    if (s->nph) { /* the new field is given on the base grid */
+        s->cur = 0;
+        s->g = &s->pl[0]->g;
+    }
     for (long i = 0; i < s->g->ncells; i++)
         if (!(c[i] >= 0 && c[i] <= 1)) return GS_EINVAL;
     memcpy(s->c, c, (size_t)s->g->ncells * sizeof(double));
@@ -243,23 +427,19 @@ void gs_sim_diag(const gs_sim *s, gs_diag *d)
 
 void gs_sim_stats(const gs_sim *s, gs_stats *st)
 {
-    double a = 0;
     size_t nl = 0;
-    for (long i = 0; i < s->g->ncells; i++) {
-        a += s->g->area[i];
-        nl += s->g->layer[i];
-    }
+    for (long i = 0; i < s->g->ncells; i++) nl += s->g->layer[i];
     st->ncells = (size_t)s->g->ncells;
     st->nlayer = nl;
     st->nnz = (size_t)s->g->nnz;
     st->build_seconds = s->build_s;
-    st->area_rel_err = (a - 0.5 * M_PI) / (0.5 * M_PI);
+    st->area_rel_err = s->g->area_quad_err;
     st->dt = s->g->dt;
 }
 
 long gs_sim_locate(const gs_sim *s, double x, double z)
 {
-    return gs_grid_locate(s->g, x, z);
+    return gs_grid_locate(base_grid(s), x, z);
 }
 
 void gs_sim_raster(const gs_sim *s, int nx, int nz, double *out)

@@ -87,7 +87,9 @@ int main(void)
         /* restore: continuing from a saved state is bit-identical */
         gs_sim *r;
         gs_sim_new_with_plan(&p, pl, &r);
-        gs_sim_restore(r, gs_sim_conc(a), gs_sim_steps(a), gs_sim_mass0(a));
+        size_t ns;
+        const double *st0 = gs_sim_state(a, &ns);
+        gs_sim_restore(r, st0, ns, gs_sim_steps(a), gs_sim_mass0(a));
         gs_sim_run_to(a, 2 * 2 * M_PI);
         gs_sim_run_to(r, 2 * 2 * M_PI);
         CHECK(memcmp(gs_sim_conc(a), gs_sim_conc(r), gs_sim_ncells(a) * sizeof(double)) == 0 &&

@@ -65,11 +65,13 @@ int ckpt_write(const char *dir, int argc, char **argv, const gs_sim *s, const do
     bad |= put_attr(f, "format", H5T_NATIVE_INT, &fmt);
     bad |= put_attr(f, "nsteps", H5T_NATIVE_LONG, &nst);
     bad |= put_attr(f, "mass0", H5T_NATIVE_DOUBLE, &m0);
-    hsize_t n = gs_sim_ncells(s);
-    bad |= put(f, "c", 1, &n, gs_sim_conc(s));
+    size_t nstate;
+    const double *state = gs_sim_state(s, &nstate);
+    hsize_t n = nstate, nb = gs_sim_ncells(s);
+    bad |= put(f, "c", 1, &n, state);
     hsize_t rd[2] = {(hsize_t)nrows, (hsize_t)rowlen};
     bad |= put(f, "rows", 2, rd, rows);
-    hsize_t k = (hsize_t)sn->nsnap, sd[2] = {k, n}, r3[3] = {k, (hsize_t)sn->rz, (hsize_t)sn->rx};
+    hsize_t k = (hsize_t)sn->nsnap, sd[2] = {k, nb}, r3[3] = {k, (hsize_t)sn->rz, (hsize_t)sn->rx};
     bad |= put(f, "snap_rotation", 1, &k, sn->rotation);
     bad |= put(f, "snap_c", 2, sd, sn->c);
     if (sn->rx > 0) bad |= put(f, "snap_raster", 3, r3, sn->raster);

@@ -24,6 +24,7 @@
 static const char *usage_text =
     "usage: granseg run [options] --out DIR\n"
     "       granseg params --ds L --dl L --omega W --radius L --delta0 L [--json]\n"
+    "       granseg analyze DIR [--json]\n"
     "       granseg --help | --version\n"
     "\n"
     "Size segregation of a 1:1 (or any) bidisperse mixture in a half-full\n"
@@ -35,6 +36,12 @@ static const char *usage_text =
     "  --pe P              Peclet number, advection / diffusion > 0 [5]\n"
     "  --eps E             flowing-layer depth delta0/R0, (0, 0.5]  [0.1]\n"
     "  --mean C            mean small-particle concentration (0, 1) [0.5]\n"
+    "                      (a fraction is fine: --mean 1/3)\n"
+    "modulated flow (paper s.6):\n"
+    "  --eps-low E --forcing-frequency F   eps switches to E for the second\n"
+    "                      half of each of F periods per rotation\n"
+    "  --schedule FILE     phases from a CSV: rotation,eps[,lambda,pe]\n"
+    "  --schedule-period R repeat the schedule every R rotations  [0: hold last]\n"
     "physical (instead of --lambda/--pe/--eps; see granseg params --help):\n"
     "  --ds L --dl L       small and large grain diameters (e.g. 1mm, 3mm)\n"
     "  --radius L          drum radius R0 (e.g. 140mm)\n"
@@ -72,7 +79,163 @@ typedef struct {
     double snaps[MAX_SNAP];
     int nsnap, raster, quiet;
     const char *out;
+    /* modulated flow */
+    double eps_low, sched_period;
+    int forcing, steps_given;
+    const char *schedule;
+    gs_phase *phases;
+    int nph;
 } run_opts;
+
+/* A number or a fraction a/b (for --mean 1/3). */
+static int cli_fraction(const char *flag, const char *text, double *out)
+{
+    const char *sl = strchr(text, '/');
+    if (!sl) return cli_real(flag, text, out);
+    char num[64];
+    size_t n = (size_t)(sl - text);
+    if (n == 0 || n >= sizeof num) return cli_real(flag, text, out);
+    memcpy(num, text, n);
+    num[n] = 0;
+    double a, b;
+    if (cli_real(flag, num, &a) || cli_real(flag, sl + 1, &b)) return -1;
+    if (b == 0) {
+        cli_msg("%s: '%s' divides by zero", flag, text);
+        return -1;
+    }
+    *out = a / b;
+    return 0;
+}
+
+/* Phases from a CSV with columns rotation,eps[,lambda,pe] (any order). */
+static int read_schedule(run_opts *o)
+{
+    FILE *fp = fopen(o->schedule, "r");
+    if (!fp) {
+        cli_msg("--schedule: cannot read %s", o->schedule);
+        return -1;
+    }
+    char line[1024];
+    int col[4] = {-1, -1, -1, -1}, ln = 0, rc = 0;
+    const char *names[4] = {"rotation", "eps", "lambda", "pe"};
+    if (!fgets(line, sizeof line, fp)) rc = -1;
+    else {
+        line[strcspn(line, "\r\n")] = 0;
+        int k = 0;
+        for (char *sv = NULL, *tok = strtok_r(line, ",", &sv); tok; tok = strtok_r(NULL, ",", &sv), k++)
+            for (int q = 0; q < 4; q++)
+                if (strcmp(tok, names[q]) == 0) col[q] = k;
+        if (col[0] < 0 || col[1] < 0) rc = -1;
+    }
+    if (rc) {
+        cli_msg("--schedule: %s needs a header with the columns rotation,eps (and optionally lambda,pe)",
+                o->schedule);
+        fclose(fp);
+        return -1;
+    }
+    ln = 1;
+    while (fgets(line, sizeof line, fp) && !rc) {
+        ln++;
+        line[strcspn(line, "\r\n")] = 0;
+        if (!line[0]) continue;
+        gs_phase *np = realloc(o->phases, (size_t)(o->nph + 1) * sizeof *np);
+        if (!np) { rc = -1; break; }
+        o->phases = np;
+        gs_phase *q = &o->phases[o->nph++];
+        q->lambda = o->p.lambda;
+        q->pe = o->p.pe;
+        double v[4] = {0};
+        int k = 0;
+        for (char *sv = NULL, *tok = strtok_r(line, ",", &sv); tok; tok = strtok_r(NULL, ",", &sv), k++)
+            for (int c = 0; c < 4; c++)
+                if (col[c] == k) {
+                    char flag[96];
+                    snprintf(flag, sizeof flag, "--schedule line %d, %s", ln, names[c]);
+                    if (cli_real(flag, tok, &v[c])) rc = -1;
+                }
+        q->t = v[0] * TWO_PI;
+        q->eps = v[1];
+        if (col[2] >= 0) q->lambda = v[2];
+        if (col[3] >= 0) q->pe = v[3];
+    }
+    fclose(fp);
+    if (!rc && (o->nph == 0 || o->phases[0].t != 0)) {
+        cli_msg("--schedule: the first row must start at rotation 0");
+        rc = -1;
+    }
+    return rc;
+}
+
+/* Build the phases of a modulated run and check they fall on time steps. */
+static int setup_modulation(run_opts *o)
+{
+    if (o->forcing && o->schedule) {
+        cli_msg("give --forcing-frequency or --schedule, not both");
+        return -1;
+    }
+    if (o->forcing) {
+        if (!(o->eps_low > 0)) {
+            cli_msg("--forcing-frequency needs --eps-low (the second layer depth)");
+            return -1;
+        }
+        if (o->forcing < 1 || o->forcing > 1000) {
+            cli_msg("--forcing-frequency = %d is out of range: accepted 1 to 1000", o->forcing);
+            return -1;
+        }
+        int m2 = 2 * o->forcing;
+        if (!o->steps_given)
+            o->p.steps_per_rotation = m2 * (int)ceil((double)o->p.steps_per_rotation / m2);
+        else if (o->p.steps_per_rotation % m2) {
+            cli_msg("--steps-per-rotation = %d: with --forcing-frequency %d it must be a multiple "
+                    "of %d (eps switches every half period)", o->p.steps_per_rotation, o->forcing, m2);
+            return -1;
+        }
+        o->phases = malloc(2 * sizeof *o->phases);
+        if (!o->phases) return -1;
+        o->nph = 2;
+        o->sched_period = TWO_PI / o->forcing;
+        gs_phase a = {0, o->p.eps, o->p.lambda, o->p.pe};
+        gs_phase b = {0.5 * o->sched_period, o->eps_low, o->p.lambda, o->p.pe};
+        o->phases[0] = a;
+        o->phases[1] = b;
+    } else if (o->schedule) {
+        if (read_schedule(o)) return -1;
+        o->sched_period *= TWO_PI;
+    } else if (o->eps_low > 0) {
+        cli_msg("--eps-low needs --forcing-frequency");
+        return -1;
+    }
+    if (!o->nph) return 0;
+    double dt = TWO_PI / o->p.steps_per_rotation;
+    for (int k = 0; k < o->nph; k++) {
+        gs_params q = o->p;
+        q.eps = o->phases[k].eps;
+        q.lambda = o->phases[k].lambda;
+        q.pe = o->phases[k].pe;
+        char msg[256];
+        if (gs_params_check(&q, msg, sizeof msg) != GS_OK) {
+            cli_msg("phase %d: %s", k, msg);
+            return -1;
+        }
+        double st = o->phases[k].t / dt;
+        if (fabs(st - floor(st + 0.5)) > 1e-6 || (k && !(o->phases[k].t > o->phases[k - 1].t))) {
+            cli_msg("phase %d starts at rotation %g: phase starts must increase and fall on time "
+                    "steps (multiples of 1/%d rotation)", k, o->phases[k].t / TWO_PI,
+                    o->p.steps_per_rotation);
+            return -1;
+        }
+    }
+    double sp = o->sched_period / dt;
+    if (o->sched_period > 0 && (fabs(sp - floor(sp + 0.5)) > 1e-6 ||
+                                !(o->sched_period > o->phases[o->nph - 1].t))) {
+        cli_msg("--schedule-period must exceed the last phase start and fall on a time step");
+        return -1;
+    }
+    o->p.eps = o->phases[0].eps;
+    o->p.lambda = o->phases[0].lambda;
+    o->p.pe = o->phases[0].pe;
+    return 0;
+}
 
 static int parse_run(int argc, char **argv, run_opts *o)
 {
@@ -80,6 +243,13 @@ static int parse_run(int argc, char **argv, run_opts *o)
     o->rotations = 8;
     o->output_every = 0.05;
     o->checkpoint_every = 0;
+    o->eps_low = 0;
+    o->sched_period = 0;
+    o->forcing = 0;
+    o->steps_given = 0;
+    o->schedule = NULL;
+    o->phases = NULL;
+    o->nph = 0;
     double def[] = {0.25, 0.5, 1, 4, 8};
     o->nsnap = 5;
     memcpy(o->snaps, def, sizeof def);
@@ -101,7 +271,11 @@ static int parse_run(int argc, char **argv, run_opts *o)
         if ((v = cli_opt_value(argc, argv, &i, "--lambda"))) rc = cli_real("--lambda", v, &o->p.lambda);
         else if ((v = cli_opt_value(argc, argv, &i, "--pe"))) rc = cli_real("--pe", v, &o->p.pe);
         else if ((v = cli_opt_value(argc, argv, &i, "--eps"))) rc = cli_real("--eps", v, &o->p.eps);
-        else if ((v = cli_opt_value(argc, argv, &i, "--mean"))) rc = cli_real("--mean", v, &o->p.mean);
+        else if ((v = cli_opt_value(argc, argv, &i, "--mean"))) rc = cli_fraction("--mean", v, &o->p.mean);
+        else if ((v = cli_opt_value(argc, argv, &i, "--eps-low"))) rc = cli_real("--eps-low", v, &o->eps_low);
+        else if ((v = cli_opt_value(argc, argv, &i, "--forcing-frequency"))) rc = cli_int("--forcing-frequency", v, &o->forcing);
+        else if ((v = cli_opt_value(argc, argv, &i, "--schedule"))) o->schedule = v;
+        else if ((v = cli_opt_value(argc, argv, &i, "--schedule-period"))) rc = cli_real("--schedule-period", v, &o->sched_period);
         else if ((v = cli_opt_value(argc, argv, &i, "--rotations"))) rc = cli_real("--rotations", v, &o->rotations);
         else if ((v = cli_opt_value(argc, argv, &i, "--output-every"))) rc = cli_real("--output-every", v, &o->output_every);
         else if ((v = cli_opt_value(argc, argv, &i, "--snapshots"))) {
@@ -113,7 +287,10 @@ static int parse_run(int argc, char **argv, run_opts *o)
         else if ((v = cli_opt_value(argc, argv, &i, "--raster"))) rc = cli_int("--raster", v, &o->raster);
         else if ((v = cli_opt_value(argc, argv, &i, "--cells"))) rc = cli_int("--cells", v, &o->p.cells);
         else if ((v = cli_opt_value(argc, argv, &i, "--columns"))) rc = cli_int("--columns", v, &o->p.columns);
-        else if ((v = cli_opt_value(argc, argv, &i, "--steps-per-rotation"))) rc = cli_int("--steps-per-rotation", v, &o->p.steps_per_rotation);
+        else if ((v = cli_opt_value(argc, argv, &i, "--steps-per-rotation"))) {
+            rc = cli_int("--steps-per-rotation", v, &o->p.steps_per_rotation);
+            o->steps_given = 1;
+        }
         else if ((v = cli_opt_value(argc, argv, &i, "--bed-cells-per-step"))) rc = cli_int("--bed-cells-per-step", v, &o->p.bed_cells_per_step);
         else if ((v = cli_opt_value(argc, argv, &i, "--max-substeps"))) rc = cli_int("--max-substeps", v, &o->p.max_substeps);
         else if ((v = cli_opt_value(argc, argv, &i, "--quad-nodes"))) rc = cli_int("--quad-nodes", v, &o->p.quad_nodes);
@@ -139,6 +316,7 @@ static int parse_run(int argc, char **argv, run_opts *o)
         o->p.pe = o->d.pe;
         o->p.eps = o->d.eps;
     }
+    if (setup_modulation(o) != 0) return -1;
     char msg[256];
     if (gs_params_check(&o->p, msg, sizeof msg) != GS_OK) {
         /* name the flag as the user typed it */
@@ -229,6 +407,30 @@ static char *run_json(const run_opts *o, const gs_sim *s, const gs_diag *d,
     cJSON_AddNumberToObject(t, "solve", ts);
     cJSON_AddNumberToObject(t, "output", to);
     cJSON_AddItemToObject(j, "timings_s", t);
+    if (o->nph) {
+        cJSON *m = cJSON_CreateArray();
+        for (int k = 0; k < o->nph; k++) {
+            cJSON *e = cJSON_CreateObject();
+            cJSON_AddNumberToObject(e, "rotation", o->phases[k].t / TWO_PI);
+            cJSON_AddNumberToObject(e, "eps", o->phases[k].eps);
+            cJSON_AddNumberToObject(e, "lambda", o->phases[k].lambda);
+            cJSON_AddNumberToObject(e, "pe", o->phases[k].pe);
+            cJSON_AddItemToArray(m, e);
+        }
+        cJSON *mod = cJSON_CreateObject();
+        cJSON_AddItemToObject(mod, "phases", m);
+        cJSON_AddNumberToObject(mod, "period_rotations", o->sched_period / TWO_PI);
+        if (o->forcing) cJSON_AddNumberToObject(mod, "forcing_frequency", o->forcing);
+        cJSON_AddItemToObject(j, "modulation", mod);
+    }
+    gs_lobes lb;
+    gs_sim_lobes(s, &lb);
+    cJSON *l = cJSON_CreateObject();
+    cJSON_AddNumberToObject(l, "dominant_mode", lb.dominant_mode);
+    cJSON_AddNumberToObject(l, "mode_strength", lb.strength);
+    cJSON_AddNumberToObject(l, "peak_mode", lb.peak_mode);
+    cJSON_AddNumberToObject(l, "rms", lb.rms);
+    cJSON_AddItemToObject(j, "lobes", l);
     cJSON *f = cJSON_CreateObject();
     cJSON_AddNumberToObject(f, "rotation", d->t / TWO_PI);
     cJSON_AddNumberToObject(f, "t", d->t);
@@ -338,10 +540,12 @@ static int cmd_run(int argc, char **argv)
 
     double t0 = cli_now();
     gs_sim *s;
-    gs_status st = gs_sim_new(&o.p, &s);
+    gs_status st = o.nph ? gs_sim_new_modulated(&o.p, o.phases, o.nph, o.sched_period, &s)
+                         : gs_sim_new(&o.p, &s);
     if (st != GS_OK) {
         cli_msg("cannot set up the solver: %s", gs_strerror(st));
         ckpt_free(&ck);
+        free(o.phases);
         return EXIT_RUNTIME;
     }
     double tb = cli_now() - t0;
@@ -367,8 +571,8 @@ static int cmd_run(int argc, char **argv)
     int js = 0, rc = 0;
     long start = 0;
     if (resume) {
-        if (ck.ncells != (long)gst.ncells || ck.rowlen != rb.len || ck.sn.rx != sn.rx ||
-            gs_sim_restore(s, ck.c, ck.nsteps, ck.mass0) != GS_OK) {
+        if (ck.rowlen != rb.len || ck.sn.rx != sn.rx ||
+            gs_sim_restore(s, ck.c, (size_t)ck.ncells, ck.nsteps, ck.mass0) != GS_OK) {
             cli_msg("--resume: the checkpoint in %s does not match its own parameters", resume);
             gs_sim_free(s);
             ckpt_free(&ck);
@@ -451,9 +655,54 @@ static int cmd_run(int argc, char **argv)
                (int)gst.ncells, d.t / TWO_PI, tb + ts, tb, d.id, d.mass_rel_err,
                d.c_min, d.c_max, o.out);
     free(rb.v);
+    free(o.phases);
     snap_free(&sn);
     gs_sim_free(s);
     return rc;
+}
+
+/* granseg analyze DIR [--json]: the lobe analysis recorded in run.json. */
+static int cmd_analyze(int argc, char **argv)
+{
+    int json = argc == 4 && strcmp(argv[3], "--json") == 0;
+    if (argc < 3 || argc > 4 || (argc == 4 && !json)) {
+        cli_msg("usage: granseg analyze DIR [--json]");
+        return EXIT_USAGE;
+    }
+    char path[4200];
+    snprintf(path, sizeof path, "%s/run.json", argv[2]);
+    FILE *fp = fopen(path, "r");
+    if (!fp) {
+        cli_msg("analyze: cannot read %s (not a granseg run directory?)", path);
+        return EXIT_USAGE;
+    }
+    char *buf = malloc(1 << 20);
+    size_t n = buf ? fread(buf, 1, (1 << 20) - 1, fp) : 0;
+    fclose(fp);
+    if (!buf) return EXIT_RUNTIME;
+    buf[n] = 0;
+    cJSON *j = cJSON_Parse(buf);
+    free(buf);
+    cJSON *l = j ? cJSON_GetObjectItemCaseSensitive(j, "lobes") : NULL;
+    cJSON *dm = l ? cJSON_GetObjectItemCaseSensitive(l, "dominant_mode") : NULL;
+    cJSON *ms = l ? cJSON_GetObjectItemCaseSensitive(l, "mode_strength") : NULL;
+    cJSON *pm = l ? cJSON_GetObjectItemCaseSensitive(l, "peak_mode") : NULL;
+    cJSON *rm = l ? cJSON_GetObjectItemCaseSensitive(l, "rms") : NULL;
+    if (!cJSON_IsNumber(dm) || !cJSON_IsNumber(ms) || !cJSON_IsNumber(pm) || !cJSON_IsNumber(rm)) {
+        cli_msg("analyze: %s holds no lobe analysis", path);
+        cJSON_Delete(j);
+        return EXIT_USAGE;
+    }
+    if (json)
+        printf("{\"dominant_mode\": %d, \"mode_strength\": %.4f, \"peak_mode\": %d, \"rms\": %.4f}\n",
+               dm->valueint, ms->valuedouble, pm->valueint, rm->valuedouble);
+    else
+        printf("dominant mode %d (%s), strongest mode %d holds %.0f%% of the fluctuation power, "
+               "RMS fluctuation %.3f\n", dm->valueint,
+               dm->valueint ? "lobes" : "no mode stands out: radial core", pm->valueint,
+               100 * ms->valuedouble, rm->valuedouble);
+    cJSON_Delete(j);
+    return 0;
 }
 
 int main(int argc, char **argv)
@@ -473,6 +722,7 @@ int main(int argc, char **argv)
     }
     if (strcmp(argv[1], "run") == 0) return cmd_run(argc, argv);
     if (strcmp(argv[1], "params") == 0) return cmd_params(argc, argv);
+    if (strcmp(argv[1], "analyze") == 0) return cmd_analyze(argc, argv);
     cli_msg("unknown command '%s' (see granseg --help)", argv[1]);
     return EXIT_USAGE;
 }

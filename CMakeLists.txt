@@ -20,6 +20,8 @@ if(GS_SANITIZE)
 endif()
 
 find_package(OpenMP COMPONENTS C)
+find_package(Threads REQUIRED)
+find_package(MPI COMPONENTS C) # optional: granseg sweep under mpirun
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
@@ -35,10 +37,17 @@ endif()
 
 add_executable(granseg_cli tools/granseg/main.c tools/granseg/cli.c
                            tools/granseg/physical.c
-                           tools/granseg/output.c)
+                           tools/granseg/output.c
+                           tools/granseg/sweep.c tools/granseg/sweep_cases.c
+                           tools/granseg/sweep_journal.c tools/granseg/sweep_mpi.c)
 set_target_properties(granseg_cli PROPERTIES OUTPUT_NAME granseg)
 target_include_directories(granseg_cli PRIVATE tools/granseg ${HDF5_C_INCLUDE_DIRS})
-target_link_libraries(granseg_cli PRIVATE granseg ${HDF5_C_LIBRARIES} PkgConfig::CJSON)
+target_link_libraries(granseg_cli PRIVATE granseg ${HDF5_C_LIBRARIES} PkgConfig::CJSON
+                                          Threads::Threads)
+if(MPI_C_FOUND)
+  target_compile_definitions(granseg_cli PRIVATE GS_HAVE_MPI)
+  target_link_libraries(granseg_cli PRIVATE MPI::MPI_C)
+endif()
 
 enable_testing()
 add_subdirectory(tests)

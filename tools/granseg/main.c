@@ -3,6 +3,7 @@
  * gs_params, calls the library, and writes the output files.
  *
  *   granseg run --lambda 1 --pe 5 --eps 0.1 --rotations 8 --out DIR ...
+ *   granseg sweep --cases FILE.csv --out DIR ...   (sweep.c)
  *   granseg --help | --version
  *
  * Exit codes: 0 success, 1 runtime failure, 2 bad usage or input.
@@ -15,6 +16,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "sweep.h"
 
 #define TWO_PI (2 * 3.14159265358979323846)
 #define MAX_SNAP 256
@@ -22,6 +24,7 @@
 static const char *usage_text =
     "usage: granseg run [options] --out DIR\n"
     "       granseg params --ds L --dl L --omega W --radius L --delta0 L [--json]\n"
+    "       granseg sweep --cases FILE.csv --out DIR [options]  (granseg sweep --help)\n"
     "       granseg --help | --version\n"
     "\n"
     "Size segregation of a 1:1 (or any) bidisperse mixture in a half-full\n"
@@ -338,6 +341,7 @@ int main(int argc, char **argv)
     }
     if (strcmp(argv[1], "run") == 0) return cmd_run(argc, argv);
     if (strcmp(argv[1], "params") == 0) return cmd_params(argc, argv);
+    if (strcmp(argv[1], "sweep") == 0) return cmd_sweep(argc, argv);
     cli_msg("unknown command '%s' (see granseg --help)", argv[1]);
     return EXIT_USAGE;
 }

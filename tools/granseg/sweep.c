@@ -1,0 +1,454 @@
+/*
+ * sweep.c -- `granseg sweep` on one machine: every case runs from the mixed
+ * state until Id is steady, cases run in parallel (OpenMP, dynamic schedule:
+ * cases differ in length), and all cases of one eps and resolution share one
+ * read-only gs_plan (grid + advection matrix).
+ *
+ * Steady state: Id is sampled at whole rotations; the case ends at rotation r
+ * once |Id(r) - Id(r-1)| <= tol |Id(r)| + 1e-12 held for `window` rotations
+ * in a row and r >= min_rot, or at max_rot (status not_steady).  Id_steady is
+ * Id at that last rotation; t_steady is the first time (linearly interpolated
+ * between steps) at which Id reached 0.95 Id_steady.
+ */
+#include <errno.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "cli.h"
+#include "sweep.h"
+
+#define TWO_PI (2 * 3.14159265358979323846)
+
+volatile sig_atomic_t sw_stop;
+
+/* ---- shared plans: one per eps and resolution, built on first use ---- */
+
+typedef struct plan_entry {
+    gs_params key;
+    gs_plan *pl;
+    gs_status st;
+    struct plan_entry *next;
+} plan_entry;
+
+struct sw_plans {
+    pthread_mutex_t mu;
+    plan_entry *head;
+};
+
+sw_plans *sw_plans_new(void)
+{
+    sw_plans *pc = calloc(1, sizeof *pc);
+    if (pc) pthread_mutex_init(&pc->mu, NULL);
+    return pc;
+}
+
+void sw_plans_free(sw_plans *pc)
+{
+    if (!pc) return;
+    for (plan_entry *e = pc->head, *n; e; e = n) {
+        n = e->next;
+        gs_plan_free(e->pl);
+        free(e);
+    }
+    pthread_mutex_destroy(&pc->mu);
+    free(pc);
+}
+
+static int same_key(const gs_params *a, const gs_params *b)
+{
+    return a->eps == b->eps && a->cells == b->cells && a->columns == b->columns &&
+           a->steps_per_rotation == b->steps_per_rotation &&
+           a->bed_cells_per_step == b->bed_cells_per_step && a->quad_nodes == b->quad_nodes;
+}
+
+/* The plan for p's eps and resolution (built once, under the lock). */
+static gs_status plan_get(sw_plans *pc, const gs_params *p, const gs_plan **out)
+{
+    pthread_mutex_lock(&pc->mu);
+    plan_entry *e = pc->head;
+    while (e && !same_key(&e->key, p)) e = e->next;
+    if (!e && (e = calloc(1, sizeof *e)) != NULL) {
+        e->key = *p;
+        e->st = gs_plan_new(p, &e->pl);
+        e->next = pc->head;
+        pc->head = e;
+    }
+    gs_status st = e ? e->st : GS_ENOMEM;
+    *out = e ? e->pl : NULL;
+    pthread_mutex_unlock(&pc->mu);
+    return st;
+}
+
+/* ---- one case ---- */
+
+typedef struct {
+    gs_diag *d;
+    size_t n, cap;
+} trace;
+
+static int trace_push(trace *tr, const gs_diag *d)
+{
+    if (tr->n == tr->cap) {
+        size_t cap = tr->cap ? 2 * tr->cap : 4096;
+        gs_diag *v = realloc(tr->d, cap * sizeof *v);
+        if (!v) return -1;
+        tr->d = v;
+        tr->cap = cap;
+    }
+    tr->d[tr->n++] = *d;
+    return 0;
+}
+
+static void fail(sw_result *r, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void fail(sw_result *r, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(r->reason, sizeof r->reason, fmt, ap);
+    va_end(ap);
+    strcpy(r->status, "failed");
+}
+
+/* Testing aid: GRANSEG_SWEEP_FAIL=3,7 makes cases 3 and 7 fail. */
+static int injected_failure(size_t k)
+{
+    const char *e = getenv("GRANSEG_SWEEP_FAIL");
+    if (!e) return 0;
+    for (const char *p = e; *p;) {
+        char *end;
+        long v = strtol(p, &end, 10);
+        if (end == p) return 0;
+        if (v == (long)k) return 1;
+        p = *end == ',' ? end + 1 : end;
+        if (*end != ',') break;
+    }
+    return 0;
+}
+
+/* Step whole rotations until steady; 1 when abandoned (sw_stop). */
+static int advance(const sw_opts *o, gs_sim *s, trace *tr, sw_result *r)
+{
+    int m = gs_sim_params(s)->steps_per_rotation, calm = 0, steady = 0;
+    gs_diag d;
+    gs_sim_diag(s, &d);
+    double prev = d.id;
+    if (trace_push(tr, &d)) { fail(r, "out of memory"); return 0; }
+    for (int rot = 1; rot <= o->max_rot && !steady; rot++) {
+        for (int j = 0; j < m; j++) {
+            gs_status st = gs_sim_step(s);
+            if (st != GS_OK) {
+                fail(r, "solver error at rotation %.3f: %s", gs_sim_time(s) / TWO_PI,
+                     gs_strerror(st));
+                return 0;
+            }
+            gs_sim_diag(s, &d);
+            if (trace_push(tr, &d)) { fail(r, "out of memory"); return 0; }
+        }
+        calm = fabs(d.id - prev) <= o->tol * fabs(d.id) + 1e-12 ? calm + 1 : 0;
+        prev = d.id;
+        r->rotations = rot;
+        steady = calm >= o->window && rot >= o->min_rot;
+        if (sw_stop && !steady) return 1;
+    }
+    strcpy(r->status, steady ? "ok" : "not_steady");
+    if (!steady) snprintf(r->reason, sizeof r->reason, "Id not steady after %d rotations",
+                          o->max_rot);
+    return 0;
+}
+
+/* Final numbers of a finished trace. */
+static void summarise(const trace *tr, sw_result *r)
+{
+    const gs_diag *last = &tr->d[tr->n - 1];
+    r->id = last->id;
+    r->mass_err = last->mass_rel_err;
+    r->cmin = 1;
+    r->cmax = 0;
+    for (size_t i = 0; i < tr->n; i++) {
+        r->cmin = fmin(r->cmin, tr->d[i].c_min);
+        r->cmax = fmax(r->cmax, tr->d[i].c_max);
+    }
+    double target = 0.95 * r->id;
+    r->t_steady = 0;
+    for (size_t i = 1; i < tr->n && target > 0; i++) {
+        const gs_diag *a = &tr->d[i - 1], *b = &tr->d[i];
+        if (b->id < target) continue;
+        double f = b->id > a->id ? (target - a->id) / (b->id - a->id) : 1;
+        r->t_steady = a->t + fmax(0, fmin(1, f)) * (b->t - a->t);
+        break;
+    }
+}
+
+/* DIR/cases/NNNNNN/id.csv, as `granseg run` writes it. */
+static void case_output(const sw_opts *o, size_t k, const trace *tr, int m, sw_result *r)
+{
+    char dir[4200];
+    snprintf(dir, sizeof dir, "%s/cases/%06zu", o->out, k);
+    atomic_file af;
+    if (ensure_dir(dir) != 0 || afile_open(&af, dir, "id.csv") != 0) {
+        fail(r, "cannot write %s/id.csv", dir);
+        return;
+    }
+    FILE *fp = af.fp;
+    fputs("rotation,t,Id,mass_rel_err,c_min,c_max\n", fp);
+    size_t every = (size_t)fmax(1, lround(o->output_every * m));
+    for (size_t i = 0; i < tr->n; i++) {
+        if (i % every != 0 && i + 1 != tr->n) continue;
+        const gs_diag *d = &tr->d[i];
+        fprintf(fp, "%.10g,%.10g,%.10g,%.6e,%.10g,%.10g\n", d->t / TWO_PI, d->t, d->id,
+                d->mass_rel_err, d->c_min, d->c_max);
+    }
+    if (afile_commit(&af) != 0) fail(r, "cannot write %s/id.csv", dir);
+}
+
+int sw_run_case(const sw_opts *o, size_t k, sw_plans *pc, sw_result *r)
+{
+    double t0 = cli_now();
+    memset(r, 0, sizeof *r);
+    r->id = r->t_steady = r->mass_err = r->cmin = r->cmax = NAN;
+    const gs_params *p = &o->cases[k].p;
+    const gs_plan *pl = NULL;
+    gs_status st = GS_OK;
+    gs_sim *s = NULL;
+    int rc = 0;
+    if (injected_failure(k)) fail(r, "injected failure (GRANSEG_SWEEP_FAIL)");
+    else if (o->share_plans && (st = plan_get(pc, p, &pl)) != GS_OK)
+        fail(r, "cannot build the grid: %s", gs_strerror(st));
+    else if ((st = gs_sim_new_with_plan(p, pl, &s)) != GS_OK)
+        fail(r, "cannot set up the solver: %s", gs_strerror(st));
+    else {
+        trace tr = {0};
+        rc = advance(o, s, &tr, r);
+        if (rc == 0 && tr.n > 0) summarise(&tr, r);
+        if (rc == 0 && o->case_output && tr.n > 0)
+            case_output(o, k, &tr, p->steps_per_rotation, r);
+        free(tr.d);
+    }
+    gs_sim_free(s);
+    r->wall = cli_now() - t0;
+    return rc;
+}
+
+/* ---- a summary row ---- */
+
+typedef struct {
+    char *p;
+    size_t left;
+} sbuf;
+
+static void put(sbuf *b, const char *fmt, double v)
+{
+    int n = isfinite(v) ? snprintf(b->p, b->left, fmt, v) : snprintf(b->p, b->left, ",");
+    if (n < 0 || (size_t)n >= b->left) n = (int)(b->left ? b->left - 1 : 0);
+    b->p += n;
+    b->left -= (size_t)n;
+}
+
+static void put_raw(sbuf *b, const char *s)
+{
+    for (; *s && b->left > 1; s++, b->p++, b->left--) *b->p = *s;
+    *b->p = 0;
+}
+
+/* Free text in a field: commas and line ends would break the row. */
+static void put_s(sbuf *b, const char *s)
+{
+    for (; *s && b->left > 1; s++, b->p++, b->left--)
+        *b->p = *s == ',' ? ';' : (*s == '\n' || *s == '\r') ? ' ' : *s;
+    *b->p = 0;
+}
+
+size_t sw_format_row(const sw_opts *o, size_t k, const sw_result *r, char *buf, size_t len)
+{
+    const sw_case *c = &o->cases[k];
+    sbuf b = {buf, len};
+    int n = snprintf(buf, len, "%zu,%.15g,%.15g,%.15g,%.15g,%.15g,", k, c->p.lambda, c->p.pe,
+                     c->p.eps, c->p.mean, c->p.lambda * c->p.pe);
+    b.p += n;
+    b.left -= (size_t)n;
+    put(&b, "%.10g,", r->id);
+    put(&b, "%.10g,", r->t_steady);
+    put(&b, "%.10g,", r->t_steady / TWO_PI);
+    put(&b, "%.10g,", r->rotations);
+    put(&b, "%.6e,", r->mass_err);
+    put(&b, "%.10g,", r->cmin);
+    put(&b, "%.10g,", r->cmax);
+    put(&b, "%.3f,", r->wall);
+    put_s(&b, r->status);
+    put_raw(&b, ",");
+    put_s(&b, r->reason);
+    put_raw(&b, ",");
+    const gs_physical *ph = &c->ph;
+    double nan = NAN, phys[] = {ph->ds, ph->dl, ph->radius, ph->omega, ph->delta0,
+                                ph->diffusivity > 0 ? ph->diffusivity : nan};
+    for (int i = 0; i < 6; i++) put(&b, "%.10g,", c->physical ? phys[i] : nan);
+    double ts = c->physical ? r->t_steady / ph->omega : nan;
+    if (isfinite(ts)) put(&b, "%.10g", ts); /* the last field: empty, no comma */
+    put_raw(&b, "\n");
+    return strlen(buf);
+}
+
+/* ---- progress line ---- */
+
+void sw_progress_init(sw_progress *pg, const sw_opts *o, size_t total, size_t done0)
+{
+    pg->tty = isatty(STDERR_FILENO);
+    pg->on = o->progress > 0 || (o->progress == 0 && pg->tty);
+    pg->total = total;
+    pg->done0 = pg->done = done0;
+    pg->t0 = pg->last = cli_now();
+}
+
+void sw_progress_tick(sw_progress *pg, int force)
+{
+    double now = cli_now();
+    if (!pg->on || (!force && now - pg->last < (pg->tty ? 0.5 : 5))) return;
+    pg->last = now;
+    double rate = (double)(pg->done - pg->done0) / fmax(now - pg->t0, 1e-9);
+    double left = rate > 0 ? (double)(pg->total - pg->done) / rate : NAN;
+    char eta[32];
+    if (!isfinite(left)) snprintf(eta, sizeof eta, "?");
+    else if (left < 120) snprintf(eta, sizeof eta, "%.0f s", left);
+    else if (left < 7200) snprintf(eta, sizeof eta, "%.1f min", left / 60);
+    else snprintf(eta, sizeof eta, "%.1f h", left / 3600);
+    fprintf(stderr, "%sgranseg: sweep %zu/%zu cases done, %.3g cases/s, ~%s left%s",
+            pg->tty ? "\r" : "", pg->done, pg->total, rate, eta, pg->tty ? "   " : "\n");
+    fflush(stderr);
+}
+
+void sw_progress_end(sw_progress *pg)
+{
+    sw_progress_tick(pg, 1);
+    if (pg->on && pg->tty) fputc('\n', stderr);
+}
+
+/* ---- drivers ---- */
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    sw_stop = 1;
+}
+
+void sw_install_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGINT, &sa, NULL);
+}
+
+int sw_default_threads(const sw_opts *o)
+{
+    if (o->threads > 0) return o->threads;
+#ifdef _OPENMP
+    return omp_get_max_threads();
+#else
+    return 1;
+#endif
+}
+
+int sw_finish(sw_journal *j, const sw_opts *o, int interrupted)
+{
+    int rc = sw_write_summary(j, o) ? EXIT_RUNTIME : 0;
+    if (interrupted) {
+        cli_msg("sweep interrupted: %zu of %zu cases done; run the same command again to "
+                "resume", j->ndone, o->ncases);
+        return EXIT_RUNTIME;
+    }
+    if (j->nfailed) {
+        cli_msg("%zu of %zu cases failed (status 'failed' and the reason in %s/summary.csv)",
+                j->nfailed, o->ncases, o->out);
+        return EXIT_RUNTIME;
+    }
+    return rc;
+}
+
+/* Finished case k: journal it, count it, now and then refresh summary.csv. */
+static int record(sw_journal *j, const sw_opts *o, size_t k, const sw_result *r,
+                  sw_progress *pg, double *last_summary)
+{
+    char row[SW_ROW_MAX];
+    sw_format_row(o, k, r, row, sizeof row);
+    if (sw_journal_add(j, o, k, row)) return -1;
+    pg->done++;
+    sw_progress_tick(pg, 0);
+    if (cli_now() - *last_summary > 10) {
+        *last_summary = cli_now();
+        sw_write_summary(j, o);
+    }
+    return 0;
+}
+
+static int run_local(const sw_opts *o, sw_journal *j)
+{
+    size_t *todo = malloc((o->ncases + 1) * sizeof *todo), n = 0;
+    sw_plans *pc = sw_plans_new();
+    if (!todo || !pc) {
+        free(todo);
+        sw_plans_free(pc);
+        cli_msg("out of memory");
+        return -1;
+    }
+    for (size_t k = 0; k < o->ncases; k++)
+        if (!j->rows[k]) todo[n++] = k;
+    sw_progress pg;
+    sw_progress_init(&pg, o, o->ncases, j->ndone);
+    double last_summary = cli_now();
+    int nt = sw_default_threads(o), bad = 0;
+    if ((size_t)nt > n) nt = n ? (int)n : 1;
+    (void)nt;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nt)
+    for (long i = 0; i < (long)n; i++) {
+        if (sw_stop) continue;
+        sw_result r;
+        if (sw_run_case(o, todo[i], pc, &r)) continue; /* abandoned */
+#pragma omp critical(sw_record)
+        if (!sw_stop && record(j, o, todo[i], &r, &pg, &last_summary)) bad = 1, sw_stop = 1;
+    }
+    sw_progress_end(&pg);
+    sw_plans_free(pc);
+    free(todo);
+    return bad ? -1 : 0;
+}
+
+int cmd_sweep(int argc, char **argv)
+{
+    if (sw_mpi_launched()) return sw_mpi_main(argc, argv);
+    sw_opts o;
+    if (sw_parse(argc, argv, &o) != 0) {
+        sw_free(&o);
+        return EXIT_USAGE;
+    }
+    int rc = EXIT_USAGE;
+    sw_journal j = {0};
+    j.fd = -1;
+    if (ensure_dir(o.out) == 0) {
+        int jr = sw_journal_open(&j, &o);
+        if (jr == 0) {
+            double t0 = cli_now();
+            size_t before = j.ndone;
+            sw_install_signals();
+            int io = run_local(&o, &j);
+            rc = sw_finish(&j, &o, sw_stop != 0);
+            if (io) rc = EXIT_RUNTIME;
+            if (rc == 0)
+                printf("granseg: sweep of %zu cases done (%zu now, %zu from the journal) in "
+                       "%.2f s: %s/summary.csv\n", o.ncases, j.ndone - before, before,
+                       cli_now() - t0, o.out);
+        } else rc = jr == -1 ? EXIT_USAGE : EXIT_RUNTIME;
+    }
+    sw_journal_close(&j, &o);
+    sw_free(&o);
+    return rc;
+}

@@ -1,0 +1,510 @@
+/*
+ * sweep_cases.c -- the options of `granseg sweep` and its case list:
+ *   --cases FILE.csv                 one case per row (model or SI physical)
+ *   --lambda R --pe R [--eps R]      the product of the three sets
+ *   --lambda-pe R --pe R [--eps R]   Lambda = LambdaPe / Pe for every Pe
+ * where a set R is a list "0.5,1,2", a linear range "lin:A:B:N" or a
+ * logarithmic range "log:A:B:N".  Every value is checked; bad input gets a
+ * one-line message naming it (with the file line) and exit 2 upstream.
+ */
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "sweep.h"
+
+#define MAX_SET 4096
+
+static int add_case(sw_opts *o, const sw_case *c)
+{
+    static size_t cap;
+    if (o->ncases == 0) cap = 0;
+    if (o->ncases == cap) {
+        size_t nc = cap ? 2 * cap : 64;
+        sw_case *v = realloc(o->cases, nc * sizeof *v);
+        if (!v) {
+            cli_msg("out of memory for %zu cases", nc);
+            return -1;
+        }
+        o->cases = v;
+        cap = nc;
+    }
+    o->cases[o->ncases++] = *c;
+    return 0;
+}
+
+/* A set of values: list, lin:A:B:N or log:A:B:N. */
+static int parse_set(const char *flag, const char *text, double *v, int *n)
+{
+    int lin = strncmp(text, "lin:", 4) == 0, lg = strncmp(text, "log:", 4) == 0;
+    if (!lin && !lg) return cli_list(flag, text, v, MAX_SET, n);
+    double a, b;
+    int cnt;
+    char sa[64], sb[64], sn[64];
+    if (sscanf(text + 4, "%63[^:]:%63[^:]:%63s", sa, sb, sn) != 3 ||
+        cli_real(flag, sa, &a) || cli_real(flag, sb, &b) || cli_int(flag, sn, &cnt)) {
+        cli_msg("%s: '%s' is not a range (lin:A:B:N or log:A:B:N)", flag, text);
+        return -1;
+    }
+    if (cnt < 1 || cnt > MAX_SET || (cnt == 1 && a != b)) {
+        cli_msg("%s: N = %d in '%s' is out of range: accepted 2 to %d (1 when A = B)", flag,
+                cnt, text, MAX_SET);
+        return -1;
+    }
+    if (lg && !(a > 0 && b > 0)) {
+        cli_msg("%s: '%s': a logarithmic range needs A > 0 and B > 0", flag, text);
+        return -1;
+    }
+    for (int i = 0; i < cnt; i++) {
+        double f = cnt == 1 ? 0 : (double)i / (cnt - 1);
+        v[i] = lin ? a + f * (b - a) : exp(log(a) + f * (log(b) - log(a)));
+    }
+    if (cnt > 1) v[cnt - 1] = b;
+    *n = cnt;
+    return 0;
+}
+
+/* Check one case's parameters; where = "" or "FILE:LINE: ". */
+static int check_case(const gs_params *p, const char *where)
+{
+    char msg[256];
+    if (gs_params_check(p, msg, sizeof msg) == GS_OK) return 0;
+    cli_msg("%s%s", where, msg);
+    return -1;
+}
+
+/* ---- the CSV of cases ---- */
+
+enum { C_LAMBDA, C_PE, C_EPS, C_MEAN, C_LPE, C_DS, C_DL, C_RADIUS, C_OMEGA, C_DELTA0,
+       C_DIFF, C_DCONST, NCOL };
+static const char *col_names[NCOL] = {"lambda", "pe", "eps", "mean", "lambdape", "ds",
+                                      "dl", "radius", "omega", "delta0", "diffusivity",
+                                      "diffusion_constant"};
+
+static char *trim(char *s)
+{
+    while (isspace((unsigned char)*s)) s++;
+    char *e = s + strlen(s);
+    while (e > s && isspace((unsigned char)e[-1])) *--e = 0;
+    if (e - s >= 2 && *s == '"' && e[-1] == '"') { e[-1] = 0; s++; }
+    return s;
+}
+
+/* Split a line in place at commas; returns the number of fields. */
+static int split(char *line, char **f, int max)
+{
+    int n = 0;
+    for (char *p = line;; ) {
+        char *c = strchr(p, ',');
+        if (c) *c = 0;
+        if (n < max) f[n] = trim(p);
+        n++;
+        if (!c) break;
+        p = c + 1;
+    }
+    return n;
+}
+
+static int col_of(const char *name)
+{
+    char low[64];
+    size_t k = 0;
+    for (; name[k] && k < sizeof low - 1; k++) low[k] = (char)tolower((unsigned char)name[k]);
+    low[k] = 0;
+    if (strcmp(low, "lambda_pe") == 0) return C_LPE;
+    for (int c = 0; c < NCOL; c++)
+        if (strcmp(low, col_names[c]) == 0) return c;
+    return -1;
+}
+
+#define MAX_FIELDS 256
+typedef struct {
+    const char *file;
+    int pos[NCOL]; /* field index of each known column, -1 if absent */
+    int nfields, physical;
+} csv_head;
+
+static int parse_header(csv_head *h, char *line, int lineno)
+{
+    char *f[MAX_FIELDS];
+    h->nfields = split(line, f, MAX_FIELDS);
+    if (h->nfields > MAX_FIELDS) {
+        cli_msg("%s:%d: more than %d columns", h->file, lineno, MAX_FIELDS);
+        return -1;
+    }
+    for (int c = 0; c < NCOL; c++) h->pos[c] = -1;
+    for (int i = 0; i < h->nfields; i++) {
+        int c = col_of(f[i]);
+        if (f[i][0] == 0) {
+            cli_msg("%s:%d: bad header: column %d has no name", h->file, lineno, i + 1);
+            return -1;
+        }
+        if (c < 0) continue; /* other columns are allowed and ignored */
+        if (h->pos[c] >= 0) {
+            cli_msg("%s:%d: bad header: column '%s' appears twice", h->file, lineno, f[i]);
+            return -1;
+        }
+        h->pos[c] = i;
+    }
+    int model = h->pos[C_LAMBDA] >= 0 || h->pos[C_LPE] >= 0 || h->pos[C_PE] >= 0;
+    int phys = 0;
+    for (int c = C_DS; c <= C_DCONST; c++) phys |= h->pos[c] >= 0;
+    if (model && phys) {
+        cli_msg("%s:%d: bad header: give the model columns (lambda,pe,eps) or the physical "
+                "ones (ds,dl,radius,omega,delta0[,diffusivity]), not both", h->file, lineno);
+        return -1;
+    }
+    h->physical = phys;
+    const int need_m[] = {C_PE}, need_p[] = {C_DS, C_DL, C_RADIUS, C_OMEGA, C_DELTA0};
+    const int *need = phys ? need_p : need_m;
+    int nneed = phys ? 5 : 1;
+    for (int k = 0; k < nneed; k++)
+        if (h->pos[need[k]] < 0) {
+            cli_msg("%s:%d: bad header: no column '%s' (expected lambda,pe[,eps,mean] or "
+                    "ds,dl,radius,omega,delta0[,diffusivity,mean])", h->file, lineno,
+                    col_names[need[k]]);
+            return -1;
+        }
+    if (!phys && (h->pos[C_LAMBDA] >= 0) == (h->pos[C_LPE] >= 0)) {
+        cli_msg("%s:%d: bad header: give exactly one of the columns 'lambda' and 'LambdaPe'",
+                h->file, lineno);
+        return -1;
+    }
+    if (h->pos[C_DIFF] >= 0 && h->pos[C_DCONST] >= 0) {
+        cli_msg("%s:%d: bad header: give diffusivity or diffusion_constant, not both",
+                h->file, lineno);
+        return -1;
+    }
+    return 0;
+}
+
+/* Value of known column c in a row: 1 found, 0 absent or empty, -1 bad. */
+static int cell(const csv_head *h, char **f, int c, int lineno, double *v)
+{
+    if (h->pos[c] < 0 || f[h->pos[c]][0] == 0) return 0;
+    const char *t = f[h->pos[c]];
+    char *end;
+    errno = 0;
+    double x = strtod(t, &end);
+    if (end == t || *end != 0 || errno == ERANGE || !isfinite(x)) {
+        cli_msg("%s:%d: column '%s': '%s' is not a finite number", h->file, lineno,
+                col_names[c], t);
+        return -1;
+    }
+    *v = x;
+    return 1;
+}
+
+static int need_cell(const csv_head *h, char **f, int c, int lineno, double *v)
+{
+    int rc = cell(h, f, c, lineno, v);
+    if (rc == 0) cli_msg("%s:%d: column '%s' is empty", h->file, lineno, col_names[c]);
+    return rc == 1 ? 0 : -1;
+}
+
+static int phys_row(const csv_head *h, char **f, int lineno, sw_case *c, int *warned)
+{
+    gs_physical *ph = &c->ph;
+    gs_physical_default(ph);
+    ph->mean = c->p.mean;
+    if (need_cell(h, f, C_DS, lineno, &ph->ds) || need_cell(h, f, C_DL, lineno, &ph->dl) ||
+        need_cell(h, f, C_RADIUS, lineno, &ph->radius) ||
+        need_cell(h, f, C_OMEGA, lineno, &ph->omega) ||
+        need_cell(h, f, C_DELTA0, lineno, &ph->delta0) ||
+        cell(h, f, C_DIFF, lineno, &ph->diffusivity) < 0 ||
+        cell(h, f, C_DCONST, lineno, &ph->diffusion_constant) < 0)
+        return -1;
+    gs_derived d;
+    char msg[256];
+    if (gs_physical_derive(ph, &d, msg, sizeof msg) != GS_OK) {
+        cli_msg("%s:%d: %s", h->file, lineno, msg);
+        return -1;
+    }
+    for (unsigned b = 1; b <= GS_WARN_SIZE_RATIO && !*warned; b <<= 1)
+        if (d.warnings & b) {
+            cli_msg("warning: %s:%d (and maybe more rows): %s", h->file, lineno,
+                    gs_warning_text(b));
+            *warned = 1;
+        }
+    c->physical = 1;
+    c->p.lambda = d.lambda;
+    c->p.pe = d.pe;
+    c->p.eps = d.eps;
+    return 0;
+}
+
+static int parse_row(sw_opts *o, const csv_head *h, char *line, int lineno, int *warned)
+{
+    char *f[MAX_FIELDS];
+    int n = split(line, f, MAX_FIELDS);
+    if (n != h->nfields) {
+        cli_msg("%s:%d: %d fields, but the header has %d", h->file, lineno, n, h->nfields);
+        return -1;
+    }
+    sw_case c;
+    memset(&c, 0, sizeof c);
+    c.p = o->base;
+    if (cell(h, f, C_MEAN, lineno, &c.p.mean) < 0) return -1;
+    if (h->physical) {
+        if (phys_row(h, f, lineno, &c, warned)) return -1;
+    } else {
+        double lpe = 0;
+        if (need_cell(h, f, C_PE, lineno, &c.p.pe)) return -1;
+        if (h->pos[C_LAMBDA] >= 0 && need_cell(h, f, C_LAMBDA, lineno, &c.p.lambda)) return -1;
+        if (h->pos[C_LPE] >= 0) {
+            if (need_cell(h, f, C_LPE, lineno, &lpe)) return -1;
+            c.p.lambda = lpe / c.p.pe;
+        }
+        if (cell(h, f, C_EPS, lineno, &c.p.eps) < 0) return -1;
+    }
+    char where[4200];
+    snprintf(where, sizeof where, "%s:%d: ", h->file, lineno);
+    if (check_case(&c.p, where)) return -1;
+    return add_case(o, &c);
+}
+
+static int read_cases(sw_opts *o, const char *file)
+{
+    FILE *fp = fopen(file, "r");
+    if (!fp) {
+        cli_msg("--cases: cannot read %s: %s", file, strerror(errno));
+        return -1;
+    }
+    csv_head h;
+    h.file = file;
+    char *line = NULL;
+    size_t cap = 0;
+    int lineno = 0, have_head = 0, rc = 0, warned = 0;
+    while (rc == 0 && getline(&line, &cap, fp) >= 0) {
+        lineno++;
+        line[strcspn(line, "\r\n")] = 0;
+        char *t = trim(line);
+        if (*t == 0 || *t == '#') continue;
+        if (!have_head) rc = parse_header(&h, line, lineno), have_head = 1;
+        else rc = parse_row(o, &h, line, lineno, &warned);
+    }
+    free(line);
+    fclose(fp);
+    if (rc == 0 && o->ncases == 0) {
+        cli_msg("--cases: %s holds no cases%s", file, have_head ? "" : " (and no header)");
+        rc = -1;
+    }
+    return rc;
+}
+
+/* ---- sets on the command line ---- */
+
+typedef struct {
+    double lam[MAX_SET], pe[MAX_SET], eps[MAX_SET];
+    int nlam, npe, neps, lpe; /* lpe: lam holds Lambda Pe */
+} sets;
+
+static int expand_sets(sw_opts *o, const sets *s)
+{
+    for (int e = 0; e < s->neps; e++)
+        for (int a = 0; a < s->nlam; a++)
+            for (int b = 0; b < s->npe; b++) {
+                sw_case c;
+                memset(&c, 0, sizeof c);
+                c.p = o->base;
+                c.p.eps = s->eps[e];
+                c.p.pe = s->pe[b];
+                c.p.lambda = s->lpe ? s->lam[a] / s->pe[b] : s->lam[a];
+                if (check_case(&c.p, "") || add_case(o, &c)) return -1;
+            }
+    return 0;
+}
+
+/* ---- options ---- */
+
+static const char *sweep_usage =
+    "usage: granseg sweep --cases FILE.csv --out DIR [options]\n"
+    "       granseg sweep --lambda SET --pe SET [--eps SET] --out DIR [options]\n"
+    "       granseg sweep --lambda-pe SET --pe SET [--eps SET] --out DIR [options]\n"
+    "\n"
+    "Runs every case from a mixed state until Id is steady and writes\n"
+    "DIR/summary.csv (one row per case) and the journal DIR/cases.done; the\n"
+    "same command started again resumes.  Under mpirun, rank 0 hands out cases\n"
+    "to the other ranks.  SET: a list 0.5,1,2 | lin:A:B:N | log:A:B:N.\n"
+    "FILE.csv: header lambda,pe[,eps,mean] (or LambdaPe instead of lambda), or\n"
+    "ds,dl,radius,omega,delta0[,diffusivity|diffusion_constant,mean] in SI.\n"
+    "\n"
+    "  --mean C              mean small-particle concentration      [0.5]\n"
+    "  --tol T               steady: relative change of Id per rotation [2e-4]\n"
+    "  --window W            ... below T for W rotations in a row    [2]\n"
+    "  --min-rotations R     run at least R rotations                [4]\n"
+    "  --max-rotations R     stop a case after R rotations           [60]\n"
+    "  --threads K           cases in parallel (0 = all cores)       [0]\n"
+    "  --case-output         also write DIR/cases/NNNNNN/id.csv\n"
+    "  --output-every R      id.csv interval of --case-output        [0.05]\n"
+    "  --progress            progress line on stderr (default: on a terminal)\n"
+    "  --no-progress         never a progress line\n"
+    "  --no-share-plans      build the grid and matrix for every case\n"
+    "  --fresh               discard DIR/cases.done and start over\n"
+    "  --retry-failed        run the failed cases of the journal again\n"
+    "  --cells N --columns N --steps-per-rotation M --bed-cells-per-step K\n"
+    "  --quad-nodes K --max-substeps K   resolution, as for granseg run\n"
+    "\n"
+    "Exit status: 0 all cases done, 1 a case failed or the sweep was\n"
+    "interrupted (run it again to resume), 2 bad usage or input.\n";
+
+static int parse_flag(int argc, char **argv, int *i, sw_opts *o, sets *s,
+                      const char **file, unsigned *given)
+{
+    const char *v;
+    gs_params *p = &o->base;
+    if ((v = cli_opt_value(argc, argv, i, "--cases"))) *file = v;
+    else if ((v = cli_opt_value(argc, argv, i, "--lambda-pe"))) {
+        *given |= 1 | 8;
+        return parse_set("--lambda-pe", v, s->lam, &s->nlam);
+    } else if ((v = cli_opt_value(argc, argv, i, "--lambda"))) {
+        *given |= 1 | 16;
+        return parse_set("--lambda", v, s->lam, &s->nlam);
+    } else if ((v = cli_opt_value(argc, argv, i, "--pe"))) {
+        *given |= 2;
+        return parse_set("--pe", v, s->pe, &s->npe);
+    } else if ((v = cli_opt_value(argc, argv, i, "--eps"))) {
+        *given |= 4;
+        return parse_set("--eps", v, s->eps, &s->neps);
+    }
+    else if ((v = cli_opt_value(argc, argv, i, "--out"))) o->out = v;
+    else if ((v = cli_opt_value(argc, argv, i, "--mean"))) return cli_real("--mean", v, &p->mean);
+    else if ((v = cli_opt_value(argc, argv, i, "--tol"))) return cli_real("--tol", v, &o->tol);
+    else if ((v = cli_opt_value(argc, argv, i, "--window"))) return cli_int("--window", v, &o->window);
+    else if ((v = cli_opt_value(argc, argv, i, "--min-rotations"))) return cli_int("--min-rotations", v, &o->min_rot);
+    else if ((v = cli_opt_value(argc, argv, i, "--max-rotations"))) return cli_int("--max-rotations", v, &o->max_rot);
+    else if ((v = cli_opt_value(argc, argv, i, "--threads"))) return cli_int("--threads", v, &o->threads);
+    else if ((v = cli_opt_value(argc, argv, i, "--output-every"))) return cli_real("--output-every", v, &o->output_every);
+    else if ((v = cli_opt_value(argc, argv, i, "--cells"))) return cli_int("--cells", v, &p->cells);
+    else if ((v = cli_opt_value(argc, argv, i, "--columns"))) return cli_int("--columns", v, &p->columns);
+    else if ((v = cli_opt_value(argc, argv, i, "--steps-per-rotation"))) return cli_int("--steps-per-rotation", v, &p->steps_per_rotation);
+    else if ((v = cli_opt_value(argc, argv, i, "--bed-cells-per-step"))) return cli_int("--bed-cells-per-step", v, &p->bed_cells_per_step);
+    else if ((v = cli_opt_value(argc, argv, i, "--quad-nodes"))) return cli_int("--quad-nodes", v, &p->quad_nodes);
+    else if ((v = cli_opt_value(argc, argv, i, "--max-substeps"))) return cli_int("--max-substeps", v, &p->max_substeps);
+    else if (strcmp(argv[*i], "--case-output") == 0) o->case_output = 1;
+    else if (strcmp(argv[*i], "--progress") == 0) o->progress = 1;
+    else if (strcmp(argv[*i], "--no-progress") == 0) o->progress = -1;
+    else if (strcmp(argv[*i], "--no-share-plans") == 0) o->share_plans = 0;
+    else if (strcmp(argv[*i], "--fresh") == 0) o->fresh = 1;
+    else if (strcmp(argv[*i], "--retry-failed") == 0) o->retry_failed = 1;
+    else {
+        cli_msg("unknown option '%s' for sweep (see granseg sweep --help)", argv[*i]);
+        return -1;
+    }
+    return 0;
+}
+
+static int check_opts(const sw_opts *o)
+{
+    char msg[256];
+    gs_params p = o->base;
+    if (gs_params_check(&p, msg, sizeof msg) != GS_OK) {
+        for (char *c = msg; *c && *c != ' '; c++) if (*c == '_') *c = '-';
+        cli_msg("--%s", msg);
+        return -1;
+    }
+    if (!(o->tol > 0 && o->tol < 1))
+        cli_msg("--tol = %g is out of range: accepted 0 < tol < 1", o->tol);
+    else if (o->window < 1 || o->window > 1000)
+        cli_msg("--window = %d is out of range: accepted 1 to 1000", o->window);
+    else if (o->max_rot < 1 || o->max_rot > 100000)
+        cli_msg("--max-rotations = %d is out of range: accepted 1 to 100000", o->max_rot);
+    else if (o->min_rot < 1 || o->min_rot > o->max_rot)
+        cli_msg("--min-rotations = %d is out of range: accepted 1 to max-rotations (%d)",
+                o->min_rot, o->max_rot);
+    else if (o->threads < 0 || o->threads > 1024)
+        cli_msg("--threads = %d is out of range: accepted 0 to 1024 (0 = all cores)", o->threads);
+    else if (!(o->output_every > 0 && o->output_every <= o->max_rot))
+        cli_msg("--output-every = %g is out of range: accepted 0 < output-every <= "
+                "max-rotations", o->output_every);
+    else if (!o->out) cli_msg("sweep needs --out DIR");
+    else return 0;
+    return -1;
+}
+
+/* FNV-1a over the canonical text of every case and of the settings that
+ * change results: a journal belongs to exactly this list. */
+static uint64_t fnv(uint64_t h, const char *s)
+{
+    for (; *s; s++) h = (h ^ (unsigned char)*s) * 1099511628211ULL;
+    return h;
+}
+
+static uint64_t list_hash(const sw_opts *o)
+{
+    char buf[512];
+    const gs_params *b = &o->base;
+    snprintf(buf, sizeof buf, "granseg sweep 1;%.17g;%d;%d;%d;%d;%d;%d;%d;%d;%d\n", o->tol,
+             o->window, o->min_rot, o->max_rot, b->cells, b->columns, b->steps_per_rotation,
+             b->bed_cells_per_step, b->quad_nodes, b->max_substeps);
+    uint64_t h = fnv(1469598103934665603ULL, buf);
+    for (size_t k = 0; k < o->ncases; k++) {
+        const gs_params *p = &o->cases[k].p;
+        snprintf(buf, sizeof buf, "%.17g,%.17g,%.17g,%.17g\n", p->lambda, p->pe, p->eps,
+                 p->mean);
+        h = fnv(h, buf);
+    }
+    return h;
+}
+
+static void defaults(sw_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    gs_params_default(&o->base);
+    o->base.threads = 1; /* matrix builds run inside the case loop */
+    o->tol = 2e-4;
+    o->window = 2;
+    o->min_rot = 4;
+    o->max_rot = 60;
+    o->output_every = 0.05;
+    o->share_plans = 1;
+}
+
+int sw_parse(int argc, char **argv, sw_opts *o)
+{
+    defaults(o);
+    static sets s; /* large; one sweep per process */
+    memset(&s, 0, sizeof s);
+    const char *file = NULL;
+    unsigned given = 0;
+    for (int i = 2; i < argc; i++) {
+        if (strcmp(argv[i], "--help") == 0) {
+            fputs(sweep_usage, stdout);
+            exit(0);
+        }
+        if (parse_flag(argc, argv, &i, o, &s, &file, &given)) return -1;
+    }
+    if (check_opts(o)) return -1;
+    if (file && given) {
+        cli_msg("give --cases FILE or --lambda/--lambda-pe, --pe, --eps, not both");
+        return -1;
+    }
+    if ((given & 24) == 24) {
+        cli_msg("give --lambda or --lambda-pe, not both");
+        return -1;
+    }
+    if (!file && (given & 3) != 3) {
+        cli_msg("sweep needs --cases FILE.csv, or --lambda (or --lambda-pe) and --pe");
+        return -1;
+    }
+    if (file) {
+        if (read_cases(o, file)) return -1;
+    } else {
+        if (!(given & 4)) s.eps[0] = o->base.eps, s.neps = 1;
+        s.lpe = (given & 8) != 0;
+        if (expand_sets(o, &s)) return -1;
+    }
+    o->hash = list_hash(o);
+    return 0;
+}
+
+void sw_free(sw_opts *o)
+{
+    free(o->cases);
+    o->cases = NULL;
+    o->ncases = 0;
+}

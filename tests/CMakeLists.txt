@@ -11,3 +11,26 @@ endforeach()
 set_tests_properties(test_paper PROPERTIES TIMEOUT 1500)
 add_test(NAME test_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh
                                $<TARGET_FILE:granseg_cli>)
+
+# granseg sweep: input handling, resume after SIGKILL/SIGTERM, figures 10-11
+# (reduced), and MPI (skipped, exit 77, when MPI was not found).
+add_executable(sweep_check sweep_check.c)
+target_link_libraries(sweep_check PRIVATE m)
+add_test(NAME test_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep.sh
+                                 $<TARGET_FILE:granseg_cli>)
+add_test(NAME test_sweep_resume
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep_resume.sh
+                 $<TARGET_FILE:granseg_cli>)
+add_test(NAME test_sweep_paper
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep_paper.sh
+                 $<TARGET_FILE:granseg_cli> $<TARGET_FILE:sweep_check>)
+if(MPI_C_FOUND)
+  set(GS_MPIEXEC ${MPIEXEC_EXECUTABLE})
+else()
+  set(GS_MPIEXEC "")
+endif()
+add_test(NAME test_sweep_mpi
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_sweep_mpi.sh
+                 $<TARGET_FILE:granseg_cli> "${GS_MPIEXEC}")
+set_tests_properties(test_sweep_mpi PROPERTIES SKIP_RETURN_CODE 77)
+set_tests_properties(test_sweep_paper test_sweep_resume PROPERTIES TIMEOUT 300)

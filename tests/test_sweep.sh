@@ -1,0 +1,102 @@
+#!/usr/bin/env bash
+# test_sweep.sh GRANSEG -- granseg sweep: bad input is refused with exit 2 and
+# a one-line message naming the value (and the CSV line); a CSV with extra
+# columns in any order, physical SI rows and LambdaPe pair sets give the
+# documented summary.csv; a failing case is recorded and does not stop the
+# others; a journal of another case list is refused; a torn journal line is
+# ignored; nothing is printed on stderr when it is not a terminal.
+set -u
+bin=$1
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+pass=0 fail=0
+ok() { echo "ok  : $*"; pass=$((pass + 1)); }
+bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+R="--cells 12 --columns 24 --steps-per-rotation 60 --max-rotations 30"
+
+expect_usage() { # name, expected text in message, args...
+  local name=$1 want=$2; shift 2
+  "$bin" sweep "$@" --out "$tmp/out_$name" 2>"$tmp/err" >/dev/null
+  local rc=$? msg
+  msg=$(cat "$tmp/err")
+  if [ $rc -eq 2 ] && [ "$(wc -l <"$tmp/err")" -eq 1 ] && [[ "$msg" == granseg:*"$want"* ]] &&
+     [ ! -e "$tmp/out_$name/summary.csv" ]; then
+    ok "$name: exit 2, '$msg'"
+  else
+    bad "$name: exit $rc, message '$msg'"
+  fi
+}
+csv() { printf "$2" >"$tmp/$1.csv"; echo "$tmp/$1.csv"; }
+
+expect_usage unknown_flag "--bogus" --lambda 1 --pe 5 --bogus
+expect_usage no_cases "needs --cases" --pe 5
+expect_usage bad_header "no column 'pe'" --cases "$(csv h1 'lambda,eps\n1,0.1\n')"
+expect_usage both_headers "not both" --cases "$(csv h2 'lambda,pe,ds\n1,5,1\n')"
+expect_usage dup_header "appears twice" --cases "$(csv h3 'lambda,pe,pe\n1,5,5\n')"
+expect_usage non_numeric ":3: column 'pe': 'abc'" --cases "$(csv n1 'lambda,pe,eps\n1,5,0.1\n1,abc,0.1\n')"
+expect_usage empty_cell ":2: column 'lambda' is empty" --cases "$(csv n2 'lambda,pe\n,5\n')"
+expect_usage field_count ":2: 2 fields" --cases "$(csv n3 'lambda,pe,eps\n1,5\n')"
+expect_usage out_of_range ":2: eps = 0.7" --cases "$(csv n4 'lambda,pe,eps\n1,5,0.7\n')"
+expect_usage negative_lambda "lambda = -1" --lambda -1 --pe 5
+expect_usage bad_range "'log:0:1:3'" --lambda log:0:1:3 --pe 5
+expect_usage phys_range ":2: radius = -0.1" --cases "$(csv p1 'ds,dl,radius,omega,delta0\n0.001,0.003,-0.1,0.4,0.02\n')"
+expect_usage no_file "cannot read" --cases "$tmp/nope.csv"
+expect_usage tol_range "--tol = 0" --lambda 1 --pe 5 --tol 0
+expect_usage min_gt_max "--min-rotations = 9" --lambda 1 --pe 5 --min-rotations 9 --max-rotations 8
+
+# a CSV with other columns in any order, comments and CRLF
+f=$(csv good '# a comment\r\nname,eps,pe,lambda\r\na,0.1,5,1\r\nb,0.2,10,0.5\r\n')
+"$bin" sweep --cases "$f" --out "$tmp/good" $R >/dev/null 2>"$tmp/err"; rc=$?
+[ $rc -eq 0 ] && [ ! -s "$tmp/err" ] && ok "CSV sweep exits 0, stderr empty" || bad "CSV sweep: exit $rc, $(cat "$tmp/err")"
+head -1 "$tmp/good/summary.csv" | grep -q '^index,lambda,pe,eps,mean,LambdaPe,Id_steady,t_steady,rot_steady,rotations,mass_rel_err,c_min,c_max,wall_s,status,reason' \
+  && ok "summary.csv header" || bad "summary.csv header: $(head -1 "$tmp/good/summary.csv")"
+[ "$(wc -l <"$tmp/good/summary.csv")" -eq 3 ] && ok "one row per case" || bad "rows: $(wc -l <"$tmp/good/summary.csv")"
+awk -F, 'NR>1 && ($15 != "ok" || $7 < 0.2 || $7 > 0.4 || $11 > 1e-12 || $11 < -1e-12) {b=1} END {exit b}' "$tmp/good/summary.csv" \
+  && ok "both cases steady, Id in [0.2, 0.4], mass error < 1e-12" || bad "values: $(cat "$tmp/good/summary.csv")"
+awk -F, 'NR==3 && $2 == 0.5 && $3 == 10 && $4 == 0.2 {f=1} END {exit !f}' "$tmp/good/summary.csv" \
+  && ok "columns read by name, not position" || bad "column order"
+ls -a "$tmp/good" | grep -q tmp && bad "temporary files left" || ok "no temporary files left"
+
+# LambdaPe pairs and ranges
+"$bin" sweep --lambda-pe log:1:100:3 --pe 2,5 --out "$tmp/lpe" $R --max-rotations 4 --min-rotations 1 >/dev/null 2>&1
+awk -F, 'NR>1 {n++; if (($6 != 1 && $6 != 10 && $6 != 100) || ($2 * $3 - $6) > 1e-9 || ($6 - $2 * $3) > 1e-9) b=1} END {exit b || n != 6}' "$tmp/lpe/summary.csv" \
+  && ok "--lambda-pe log:1:100:3 --pe 2,5: 6 cases, Lambda Pe = 1, 10, 100" || bad "lambda-pe sets: $(cut -d, -f2,3,6 "$tmp/lpe/summary.csv" | tr '\n' ' ')"
+
+# physical SI rows (figure 6 of the paper)
+f=$(csv phys 'ds,dl,radius,omega,delta0,diffusivity\n0.001,0.003,0.14,0.4,0.02198,2.56e-6\n')
+"$bin" sweep --cases "$f" --out "$tmp/phys" $R --max-rotations 2 --min-rotations 1 >/dev/null 2>&1
+awk -F, 'NR==2 && $3 > 75 && $3 < 76 && $17 == 0.001 && $23 > 0 {f=1} END {exit !f}' "$tmp/phys/summary.csv" \
+  && ok "physical row: Pe = 75.5, ds and t_steady_s recorded" || bad "physical: $(cat "$tmp/phys/summary.csv")"
+
+# a failing case is recorded with its reason; the others finish; exit 1
+GRANSEG_SWEEP_FAIL=1 "$bin" sweep --lambda 1,2,3 --pe 5 --out "$tmp/fail" $R >/dev/null 2>"$tmp/err"; rc=$?
+st=$(cut -d, -f15,16 "$tmp/fail/summary.csv" | tail -n +2 | tr '\n' ' ')
+[ $rc -eq 1 ] && [[ "$st" == "ok, failed,injected failure (GRANSEG_SWEEP_FAIL) ok, " ]] && grep -q "1 of 3 cases failed" "$tmp/err" \
+  && ok "failed case recorded, others done, exit 1" || bad "failure: exit $rc, statuses '$st', $(cat "$tmp/err")"
+"$bin" sweep --lambda 1,2,3 --pe 5 --out "$tmp/fail" $R --retry-failed >/dev/null 2>&1; rc=$?
+[ $rc -eq 0 ] && [ "$(cut -d, -f15 "$tmp/fail/summary.csv" | grep -c '^ok$')" -eq 3 ] && ok "--retry-failed reruns it" || bad "retry: exit $rc"
+
+# the journal belongs to its case list
+"$bin" sweep --lambda 1,2 --pe 5 --out "$tmp/fail" $R 2>"$tmp/err" >/dev/null; rc=$?
+[ $rc -eq 2 ] && grep -q "belongs to another case list" "$tmp/err" && [ "$(wc -l <"$tmp/err")" -eq 1 ] \
+  && ok "other case list refused: $(cat "$tmp/err")" || bad "hash check: exit $rc"
+"$bin" sweep --lambda 1,2 --pe 5 --out "$tmp/fail" $R --fresh >/dev/null 2>&1 && [ "$(wc -l <"$tmp/fail/summary.csv")" -eq 3 ] \
+  && ok "--fresh starts over" || bad "--fresh"
+
+# a torn last line and a missing row: the resume ignores the one, reruns the other
+d="$tmp/good"; cp "$d/summary.csv" "$tmp/ref.csv"
+head -2 "$d/cases.done" >"$tmp/j" && printf '1,0.2,10,0.2,0.5,2,0.55' >>"$tmp/j" && mv "$tmp/j" "$d/cases.done"
+"$bin" sweep --cases "$tmp/good.csv" --out "$d" $R >"$tmp/outp" 2>"$tmp/err"; rc=$?
+cmpcols() { cut -d, -f1-13,15- "$1"; }
+[ $rc -eq 0 ] && grep -q "torn last line" "$tmp/err" && grep -q "(1 now, 1 from the journal)" "$tmp/outp" &&
+  diff <(cmpcols "$tmp/ref.csv") <(cmpcols "$d/summary.csv") >/dev/null \
+  && ok "torn journal line ignored, missing case rerun, summary unchanged" || bad "torn line: exit $rc, $(cat "$tmp/err" "$tmp/outp")"
+[ "$(grep -c '' "$d/cases.done")" -eq 3 ] && ok "journal repaired: header + 2 rows" || bad "journal: $(cat "$d/cases.done")"
+
+# per-case output and --progress
+"$bin" sweep --lambda 1 --pe 5 --out "$tmp/co" $R --case-output --progress >/dev/null 2>"$tmp/err"
+[ "$(head -1 "$tmp/co/cases/000000/id.csv")" = "rotation,t,Id,mass_rel_err,c_min,c_max" ] && ok "--case-output writes cases/000000/id.csv" || bad "case output"
+grep -q "1/1 cases done" "$tmp/err" && ok "--progress: $(tail -1 "$tmp/err")" || bad "progress: $(cat "$tmp/err")"
+
+echo "$pass passed, $fail failed"
+[ $fail -eq 0 ]

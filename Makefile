@@ -4,7 +4,7 @@ BUILD ?= build
 ASAN_BUILD ?= build-asan
 JOBS ?= $(shell nproc)
 
-.PHONY: all setup build demo test test-asan bench convergence clean
+.PHONY: all setup build demo test test-asan bench convergence sweep-bench clean
 
 all: build
 
@@ -31,6 +31,10 @@ bench: build
 
 convergence: build
 	$(BUILD)/bench/gs_convergence
+
+sweep-bench: build
+	@cmake --build $(BUILD) --target sweep_check >/dev/null
+	bash bench/sweep_bench.sh $(BUILD)
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD)

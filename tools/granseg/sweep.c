@@ -374,6 +374,28 @@ int sw_finish(sw_journal *j, const sw_opts *o, int interrupted)
     return rc;
 }
 
+/* Longest cases first, so that no long case starts last (dynamic schedule).
+ * A rough cost: the rotations to steady grow with Pe (figure 10), the column
+ * sub-steps with Lambda. */
+static const sw_opts *order_o;
+static double cost(size_t k)
+{
+    const gs_params *p = &order_o->cases[k].p;
+    return (1 + p->pe / 5) * (1 + p->lambda / 10);
+}
+
+static int by_cost(const void *a, const void *b)
+{
+    double x = cost(*(const size_t *)a), y = cost(*(const size_t *)b);
+    return (x < y) - (x > y);
+}
+
+void sw_order(const sw_opts *o, size_t *todo, size_t n)
+{
+    order_o = o;
+    qsort(todo, n, sizeof *todo, by_cost);
+}
+
 /* Finished case k: journal it, count it, now and then refresh summary.csv. */
 static int record(sw_journal *j, const sw_opts *o, size_t k, const sw_result *r,
                   sw_progress *pg, double *last_summary)
@@ -402,6 +424,7 @@ static int run_local(const sw_opts *o, sw_journal *j)
     }
     for (size_t k = 0; k < o->ncases; k++)
         if (!j->rows[k]) todo[n++] = k;
+    sw_order(o, todo, n);
     sw_progress pg;
     sw_progress_init(&pg, o, o->ncases, j->ndone);
     double last_summary = cli_now();

@@ -69,6 +69,8 @@ size_t sw_format_row(const sw_opts *o, size_t k, const sw_result *r, char *buf,
                      size_t len);
 #define SW_ROW_MAX 1024
 int sw_default_threads(const sw_opts *o);
+/* Sort case indices longest (estimated) first. */
+void sw_order(const sw_opts *o, size_t *todo, size_t n);
 
 /* ---- sweep_journal.c: DIR/cases.done and DIR/summary.csv ---- */
 typedef struct {

@@ -98,6 +98,7 @@ static int coordinator(const sw_opts *o, sw_journal *j, int active)
     if (!todo) return -1;
     for (size_t k = 0; k < o->ncases; k++)
         if (!j->rows[k]) todo[n++] = k;
+    sw_order(o, todo, n);
     sw_progress pg;
     sw_progress_init(&pg, o, o->ncases, j->ndone);
     double last = cli_now();

@@ -44,7 +44,7 @@ echo
 echo "| sweep | shared plans: wall s (CPU s) | a plan per case: wall s (CPU s) | speed-up (CPU) |"
 echo "|---|---|---|---|"
 short=(--lambda log:0.1:10:20 --pe 5 --eps 0.1 --min-rotations 1 --max-rotations 1 --threads 1)
-for res in "" "--cells 80 --columns 128 --steps-per-rotation 400"; do
+for res in ""; do
   a=$(wall "$bin" sweep "${short[@]}" $res --out "$tmp/s1"); ca=$(cpu)
   c=$(wall "$bin" sweep "${short[@]}" $res --no-share-plans --out "$tmp/s2"); cc=$(cpu)
   echo "| 20 cases x 1 rotation, ${res:-default resolution} | $a ($ca) | $c ($cc) | $(f3 $(echo "$cc / $ca" | bc -l)) |"

@@ -93,6 +93,17 @@ cmpcols() { cut -d, -f1-13,15- "$1"; }
   && ok "torn journal line ignored, missing case rerun, summary unchanged" || bad "torn line: exit $rc, $(cat "$tmp/err" "$tmp/outp")"
 [ "$(grep -c '' "$d/cases.done")" -eq 3 ] && ok "journal repaired: header + 2 rows" || bad "journal: $(cat "$d/cases.done")"
 
+# one sweep per directory at a time
+"$bin" sweep --lambda 1,2 --pe 5 --out "$tmp/lock" $R --min-rotations 30 >/dev/null 2>&1 &
+lpid=$!
+k=0; while [ ! -s "$tmp/lock/cases.done" ] && [ $k -lt 500 ]; do sleep 0.01; k=$((k + 1)); done
+"$bin" sweep --lambda 1,2 --pe 5 --out "$tmp/lock" $R --min-rotations 30 >/dev/null 2>"$tmp/err"; rc=$?
+kill -0 $lpid 2>/dev/null && still=1 || still=0
+wait $lpid
+if [ $still -eq 0 ]; then echo "     (the first sweep ended too soon to test the lock)"
+elif [ $rc -eq 2 ] && grep -q "another granseg sweep is running" "$tmp/err"; then ok "second sweep in the same DIR refused: $(cat "$tmp/err")"
+else bad "lock: exit $rc, $(cat "$tmp/err")"; fi
+
 # per-case output and --progress
 "$bin" sweep --lambda 1 --pe 5 --out "$tmp/co" $R --case-output --progress >/dev/null 2>"$tmp/err"
 [ "$(head -1 "$tmp/co/cases/000000/id.csv")" = "rotation,t,Id,mass_rel_err,c_min,c_max" ] && ok "--case-output writes cases/000000/id.csv" || bad "case output"

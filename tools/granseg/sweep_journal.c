@@ -8,6 +8,7 @@
  * ignores (and cuts off).  DIR/summary.csv is rewritten from the journal under
  * a temporary name and renamed into place: it is never half written.
  */
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <stdio.h>
@@ -75,12 +76,12 @@ long sw_row_index(const sw_opts *o, const char *row)
     return k;
 }
 
-static int create_journal(sw_journal *j, const sw_opts *o, const char *path)
+/* Write the header into the empty journal. */
+static int write_header(sw_journal *j, const sw_opts *o, const char *path)
 {
     char head[128];
     header_line(o, head, sizeof head);
-    j->fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_APPEND, 0666);
-    if (j->fd < 0 || write(j->fd, head, strlen(head)) != (ssize_t)strlen(head) ||
+    if (ftruncate(j->fd, 0) != 0 || write(j->fd, head, strlen(head)) != (ssize_t)strlen(head) ||
         fsync(j->fd) != 0) {
         cli_msg("cannot write %s: %s", path, strerror(errno));
         return -1;
@@ -90,23 +91,24 @@ static int create_journal(sw_journal *j, const sw_opts *o, const char *path)
     return 0;
 }
 
-static char *slurp(const char *path, size_t *len)
+/* The whole journal, read through the locked descriptor itself (closing any
+ * other descriptor of the file would drop the POSIX lock). */
+static char *slurp(int fd, size_t *len)
 {
-    FILE *fp = fopen(path, "rb");
-    if (!fp) return NULL;
     char *buf = NULL;
-    size_t cap = 0, n = 0, r;
-    do {
+    size_t cap = 0, n = 0;
+    for (;;) {
         if (n + 4096 > cap) {
             cap = 2 * cap + 8192;
             char *b = realloc(buf, cap + 1);
-            if (!b) { free(buf); fclose(fp); return NULL; }
+            if (!b) { free(buf); return NULL; }
             buf = b;
         }
-        r = fread(buf + n, 1, cap - n, fp);
-        n += r;
-    } while (r > 0);
-    fclose(fp);
+        ssize_t r = pread(fd, buf + n, cap - n, (off_t)n);
+        if (r < 0) { free(buf); return NULL; }
+        if (r == 0) break;
+        n += (size_t)r;
+    }
     buf[n] = 0;
     *len = n;
     return buf;
@@ -166,34 +168,53 @@ static void count(sw_journal *j, const sw_opts *o)
     }
 }
 
+/* One sweep per DIR at a time: a POSIX write lock on the journal.  Then the
+ * temporary summary files a killed run left are removed. */
+static int lock_dir(sw_journal *j, const sw_opts *o)
+{
+    struct flock fl;
+    memset(&fl, 0, sizeof fl);
+    fl.l_type = F_WRLCK;
+    fl.l_whence = SEEK_SET;
+    if (fcntl(j->fd, F_SETLK, &fl) != 0) {
+        cli_msg("another granseg sweep is running in %s (its journal is locked)", o->out);
+        return -1;
+    }
+    DIR *d = opendir(o->out);
+    struct dirent *e;
+    while (d && (e = readdir(d)) != NULL) {
+        if (strncmp(e->d_name, ".summary.csv.tmp.", 17) != 0) continue;
+        char path[4400];
+        snprintf(path, sizeof path, "%s/%s", o->out, e->d_name);
+        unlink(path);
+    }
+    if (d) closedir(d);
+    return 0;
+}
+
 int sw_journal_open(sw_journal *j, const sw_opts *o)
 {
     char path[4200];
     journal_path(o, path, sizeof path);
-    j->fd = -1;
     j->rows = calloc(o->ncases, sizeof *j->rows);
-    if (!j->rows) {
-        cli_msg("out of memory");
+    j->fd = open(path, O_RDWR | O_CREAT | O_APPEND, 0666);
+    if (!j->rows || j->fd < 0) {
+        cli_msg("cannot open %s: %s", path, j->rows ? strerror(errno) : "out of memory");
         return -2;
     }
-    if (o->fresh) unlink(path);
+    if (lock_dir(j, o)) return -1; /* before reading or changing anything */
     size_t len = 0;
-    char *buf = slurp(path, &len);
+    char *buf = o->fresh ? NULL : slurp(j->fd, &len);
     const char *nl = buf ? memchr(buf, '\n', len) : NULL;
-    if (!buf || !nl) { /* none yet, or its header itself was cut off */
+    if (!buf || !nl) { /* new, --fresh, or its header itself was cut off */
         free(buf);
-        return create_journal(j, o, path) ? -2 : 0;
+        return write_header(j, o, path) ? -2 : 0;
     }
     long keep = load_rows(j, o, buf, len, path);
     free(buf);
     if (keep < 0) return -1;
-    if ((size_t)keep < len && truncate(path, keep) != 0) {
+    if ((size_t)keep < len && ftruncate(j->fd, keep) != 0) {
         cli_msg("cannot cut the torn line off %s: %s", path, strerror(errno));
-        return -2;
-    }
-    j->fd = open(path, O_WRONLY | O_APPEND);
-    if (j->fd < 0) {
-        cli_msg("cannot append to %s: %s", path, strerror(errno));
         return -2;
     }
     count(j, o);

@@ -11,6 +11,9 @@ trap 'rm -rf "$tmp"' EXIT
 pass=0 fail=0
 ok() { echo "ok  : $*"; pass=$((pass + 1)); }
 bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+# Open MPI itself leaks at MPI_Finalize: no leak checks in a sanitizer build
+# (the sweep's own memory is leak-checked by the other sweep tests)
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
 mpi=("$mpiexec" --allow-run-as-root --oversubscribe -np 2)
 args=(sweep --lambda-pe 0.5,5,50 --pe 2,10 --eps 0.1,0.2 --cells 12 --columns 24
       --steps-per-rotation 60 --max-rotations 40)

@@ -4,7 +4,7 @@ BUILD ?= build
 ASAN_BUILD ?= build-asan
 JOBS ?= $(shell nproc)
 
-.PHONY: all setup build demo test test-asan bench convergence soak fuzz valgrind clean
+.PHONY: all setup build demo test test-asan bench convergence soak fuzz valgrind sweep-bench clean
 
 all: build
 
@@ -51,6 +51,10 @@ valgrind: build
 	OMP_NUM_THREADS=1 $(VG) $(BUILD)/granseg run --rotations 0.25 --raster 20 --quiet --out $(BUILD)/vg-run
 	OMP_NUM_THREADS=1 $(VG) $(BUILD)/granseg params --ds 1mm --dl 3mm --omega 0.4 --radius 140mm --delta0 21.98mm >/dev/null
 	@echo "valgrind: no errors, no leaks"
+
+sweep-bench: build
+	@cmake --build $(BUILD) --target sweep_check >/dev/null
+	bash bench/sweep_bench.sh $(BUILD)
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD) build-fuzz

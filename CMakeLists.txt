@@ -23,6 +23,9 @@ find_package(OpenMP COMPONENTS C)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+find_library(GIF_LIBRARY gif REQUIRED)
+find_path(GIF_INCLUDE_DIR gif_lib.h REQUIRED)
 
 add_library(granseg STATIC src/flow.c src/grid.c src/segdiff.c src/sim.c
                            src/params.c
@@ -33,12 +36,21 @@ if(OpenMP_C_FOUND)
   target_link_libraries(granseg PUBLIC OpenMP::OpenMP_C)
 endif()
 
-add_executable(granseg_cli tools/granseg/main.c tools/granseg/cli.c
+# drawing (cairo, giflib) and the picture commands, shared with the tests
+add_library(granseg_draw STATIC tools/granseg/plot.c tools/granseg/plotcmd.c
+                                tools/granseg/figures.c tools/granseg/cli.c)
+target_include_directories(granseg_draw PUBLIC tools/granseg ${GIF_INCLUDE_DIR}
+                                        PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_link_libraries(granseg_draw PUBLIC granseg PkgConfig::CAIRO ${GIF_LIBRARY}
+                                   ${HDF5_C_LIBRARIES})
+
+add_executable(granseg_cli tools/granseg/main.c
                            tools/granseg/physical.c
                            tools/granseg/output.c)
 set_target_properties(granseg_cli PROPERTIES OUTPUT_NAME granseg)
 target_include_directories(granseg_cli PRIVATE tools/granseg ${HDF5_C_INCLUDE_DIRS})
-target_link_libraries(granseg_cli PRIVATE granseg ${HDF5_C_LIBRARIES} PkgConfig::CJSON)
+target_link_libraries(granseg_cli PRIVATE granseg_draw granseg ${HDF5_C_LIBRARIES}
+                                          PkgConfig::CJSON)
 
 enable_testing()
 add_subdirectory(tests)

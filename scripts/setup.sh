@@ -2,7 +2,8 @@
 # Install what granseg needs to build on Debian 12 (as root, or with sudo),
 # skipping the apt step when everything is already there.
 set -euo pipefail
-pkgs=(gcc make cmake pkg-config libhdf5-dev libcjson-dev)
+pkgs=(gcc make cmake pkg-config libhdf5-dev libcjson-dev libcairo2-dev libgif-dev
+      fonts-dejavu-core)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")

@@ -3,6 +3,7 @@
  * gs_params, calls the library, and writes the output files.
  *
  *   granseg run --lambda 1 --pe 5 --eps 0.1 --rotations 8 --out DIR ...
+ *   granseg plot DIR | plot-sweep FILE.csv OUT.png | movie | figures OUTDIR
  *   granseg --help | --version
  *
  * Exit codes: 0 success, 1 runtime failure, 2 bad usage or input.
@@ -15,6 +16,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "plotcmd.h"
 
 #define TWO_PI (2 * 3.14159265358979323846)
 #define MAX_SNAP 256
@@ -22,11 +24,18 @@
 static const char *usage_text =
     "usage: granseg run [options] --out DIR\n"
     "       granseg params --ds L --dl L --omega W --radius L --delta0 L [--json]\n"
+    "       granseg plot DIR [--cmap seq|div] [--streamlines] [--closeup] [--width PX]\n"
+    "       granseg plot-sweep FILE.csv OUT.png|svg|pdf\n"
+    "       granseg movie [--lambda L --pe P --eps E --rotations R] --out FILE.gif\n"
+    "       granseg figures OUTDIR [--quick]\n"
     "       granseg --help | --version\n"
     "\n"
     "Size segregation of a 1:1 (or any) bidisperse mixture in a half-full\n"
     "rotating drum (Schlick et al., J. Fluid Mech. 2015).  Starts mixed\n"
-    "(c = mean everywhere) and writes id.csv, fields.h5 and run.json to DIR.\n"
+    "(c = mean everywhere) and writes id.csv, fields.h5 and run.json to DIR,\n"
+    "and the figures: a concentration map per snapshot (map-r<R>.png and\n"
+    "maps.pdf), id.png and profile.png (docs/formats.md).  `plot DIR` redraws\n"
+    "them from the files; `figures` redraws the paper's figures (docs/gallery.md).\n"
     "\n"
     "model (dimensionless):\n"
     "  --lambda L          segregation / advection, L >= 0          [1]\n"
@@ -47,6 +56,7 @@ static const char *usage_text =
     "  --out DIR           output directory (created if missing)\n"
     "  --raster N          also save each snapshot on a 2N x N raster  [200]\n"
     "  --quiet             print nothing on success\n"
+    "  --no-figures        do not draw the maps and plots\n"
     "resolution (defaults from the convergence study, docs/method.md):\n"
     "  --cells N           cells across the flowing layer           [40]\n"
     "  --columns N         flowing-layer columns along x            [64]\n"
@@ -65,7 +75,7 @@ typedef struct {
     int physical;
     double rotations, output_every;
     double snaps[MAX_SNAP];
-    int nsnap, raster, quiet;
+    int nsnap, raster, quiet, figures;
     const char *out;
 } run_opts;
 
@@ -79,6 +89,7 @@ static int parse_run(int argc, char **argv, run_opts *o)
     memcpy(o->snaps, def, sizeof def);
     o->raster = 200;
     o->quiet = 0;
+    o->figures = 1;
     o->out = NULL;
     int snaps_given = 0;
     unsigned seen = 0, model = 0;
@@ -112,6 +123,7 @@ static int parse_run(int argc, char **argv, run_opts *o)
         else if ((v = cli_opt_value(argc, argv, &i, "--quad-nodes"))) rc = cli_int("--quad-nodes", v, &o->p.quad_nodes);
         else if ((v = cli_opt_value(argc, argv, &i, "--threads"))) rc = cli_int("--threads", v, &o->p.threads);
         else if (strcmp(argv[i], "--quiet") == 0) o->quiet = 1;
+        else if (strcmp(argv[i], "--no-figures") == 0) o->figures = 0;
         else {
             cli_msg("unknown option '%s' (see granseg --help)", argv[i]);
             return -1;
@@ -310,12 +322,22 @@ static int cmd_run(int argc, char **argv)
     char *js_txt = run_json(&o, s, &d, tb, ts, to, !err && rc == 0, err);
     if (write_run_json(o.out, js_txt) != 0) rc = EXIT_RUNTIME;
     free(js_txt);
+    double tf = cli_now();
+    if (rc == 0 && o.figures) {
+        plot_opts po;
+        plot_opts_default(&po);
+        if (plot_run_dir(o.out, &po) != 0) rc = EXIT_RUNTIME;
+    }
+    tf = cli_now() - tf;
     if (rc == 0 && !o.quiet)
         printf("granseg: %d-cell run of %.4g rotations in %.3f s (build %.3f s): "
                "Id = %.6f, mass error %.1e, c in [%.6f, %.6f]\n"
                "granseg: wrote %s/{id.csv,fields.h5,run.json}\n",
                (int)gst.ncells, d.t / TWO_PI, tb + ts, tb, d.id, d.mass_rel_err,
                d.c_min, d.c_max, o.out);
+    if (rc == 0 && !o.quiet && o.figures)
+        printf("granseg: drew %s/{map-r*.png,maps.pdf,id.png,profile.png} in %.2f s\n",
+               o.out, tf);
     snap_free(&sn);
     gs_sim_free(s);
     return rc;
@@ -338,6 +360,10 @@ int main(int argc, char **argv)
     }
     if (strcmp(argv[1], "run") == 0) return cmd_run(argc, argv);
     if (strcmp(argv[1], "params") == 0) return cmd_params(argc, argv);
+    if (strcmp(argv[1], "plot") == 0) return cmd_plot(argc, argv);
+    if (strcmp(argv[1], "plot-sweep") == 0) return cmd_plot_sweep(argc, argv);
+    if (strcmp(argv[1], "movie") == 0) return cmd_movie(argc, argv);
+    if (strcmp(argv[1], "figures") == 0) return cmd_figures(argc, argv);
     cli_msg("unknown command '%s' (see granseg --help)", argv[1]);
     return EXIT_USAGE;
 }

@@ -1,0 +1,986 @@
+/*
+ * plot.c -- drawing for granseg: colour maps, concentration maps of the
+ * half-filled drum, line plots and GIF animations.  Drawing is cairo (image,
+ * SVG and PDF surfaces; toy text API with the fontconfig "sans-serif" face),
+ * GIF encoding is giflib.  Nothing here knows about the solver: a map asks
+ * a sampling callback for the concentration at a point.
+ *
+ * Colour maps are defined in Oklab (B. Ottosson, "A perceptual color space
+ * for image processing", 2020): a few anchor colours chosen here, joined by
+ * straight lines in Oklab, with lightness L exactly linear in the value, so
+ * equal steps of concentration are equal steps of perceived lightness and
+ * the map reads in order in grey scale too.  Points outside sRGB are brought
+ * in by lowering chroma at fixed L and hue.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cairo-pdf.h>
+#include <cairo-svg.h>
+#include <gif_lib.h>
+
+#include "cli.h"
+#include "plot.h"
+
+#define PI 3.14159265358979323846
+
+/* ---- colour ---------------------------------------------------------------- */
+
+/* Anchors as (value, L, C, hue in degrees); L linear in value. */
+typedef struct { double v, L, C, h; } anchor;
+
+static const anchor seq_anchors[] = {
+    {0.00, 0.27, 0.10, 285}, /* dark indigo */
+    {0.25, 0.435, 0.12, 255}, /* blue */
+    {0.50, 0.60, 0.10, 195}, /* teal */
+    {0.75, 0.765, 0.14, 145}, /* green */
+    {1.00, 0.93, 0.17, 105}, /* yellow */
+};
+static const anchor div_anchors[] = {
+    {0.00, 0.45, 0.14, 255}, /* blue */
+    {0.50, 0.96, 0.00, 0},   /* near white at the mean */
+    {1.00, 0.45, 0.16, 30},  /* red */
+};
+
+static double lin_to_srgb(double x)
+{
+    return x <= 0.0031308 ? 12.92 * x : 1.055 * pow(x, 1 / 2.4) - 0.055;
+}
+
+static double srgb_to_lin(double x)
+{
+    return x <= 0.04045 ? x / 12.92 : pow((x + 0.055) / 1.055, 2.4);
+}
+
+/* Oklab -> linear sRGB (Ottosson's matrices). */
+static void oklab_to_lin(const double lab[3], double rgb[3])
+{
+    double l = lab[0] + 0.3963377774 * lab[1] + 0.2158037573 * lab[2];
+    double m = lab[0] - 0.1055613458 * lab[1] - 0.0638541728 * lab[2];
+    double s = lab[0] - 0.0894841775 * lab[1] - 1.2914855480 * lab[2];
+    l = l * l * l;
+    m = m * m * m;
+    s = s * s * s;
+    rgb[0] = 4.0767416621 * l - 3.3077115913 * m + 0.2309699292 * s;
+    rgb[1] = -1.2684380046 * l + 2.6097574011 * m - 0.3413193965 * s;
+    rgb[2] = -0.0041960863 * l - 0.7034186147 * m + 1.7076147010 * s;
+}
+
+void oklab_to_srgb(const double lab[3], double rgb[3])
+{
+    oklab_to_lin(lab, rgb);
+    for (int k = 0; k < 3; k++) {
+        double v = lin_to_srgb(rgb[k] < 0 ? 0 : rgb[k] > 1 ? 1 : rgb[k]);
+        rgb[k] = v;
+    }
+}
+
+void srgb_to_oklab(const double rgb[3], double lab[3])
+{
+    double r = srgb_to_lin(rgb[0]), g = srgb_to_lin(rgb[1]), b = srgb_to_lin(rgb[2]);
+    double l = cbrt(0.4122214708 * r + 0.5363325363 * g + 0.0514459929 * b);
+    double m = cbrt(0.2119034982 * r + 0.6806995451 * g + 0.1073969566 * b);
+    double s = cbrt(0.0883024619 * r + 0.2817188376 * g + 0.6299787005 * b);
+    lab[0] = 0.2104542553 * l + 0.7936177850 * m - 0.0040720468 * s;
+    lab[1] = 1.9779984951 * l - 2.4285922050 * m + 0.4505937099 * s;
+    lab[2] = 0.0259040371 * l + 0.7827717662 * m - 0.8086757660 * s;
+}
+
+static int in_gamut(const double lab[3])
+{
+    double rgb[3];
+    oklab_to_lin(lab, rgb);
+    for (int k = 0; k < 3; k++)
+        if (rgb[k] < -1e-9 || rgb[k] > 1 + 1e-9) return 0;
+    return 1;
+}
+
+int cmap_oklab(plot_cmap m, double v, double lab[3])
+{
+    const anchor *A = m == CMAP_DIV ? div_anchors : seq_anchors;
+    int n = m == CMAP_DIV ? 3 : 5;
+    v = v < 0 ? 0 : v > 1 ? 1 : v;
+    int k = 0;
+    while (k < n - 2 && v > A[k + 1].v) k++;
+    double f = (v - A[k].v) / (A[k + 1].v - A[k].v);
+    lab[0] = A[k].L + f * (A[k + 1].L - A[k].L);
+    lab[1] = (1 - f) * A[k].C * cos(A[k].h * PI / 180) + f * A[k + 1].C * cos(A[k + 1].h * PI / 180);
+    lab[2] = (1 - f) * A[k].C * sin(A[k].h * PI / 180) + f * A[k + 1].C * sin(A[k + 1].h * PI / 180);
+    if (in_gamut(lab)) return 0;
+    double lo = 0, hi = 1, a = lab[1], b = lab[2];
+    for (int it = 0; it < 40; it++) { /* largest chroma scale that fits */
+        double mid = 0.5 * (lo + hi);
+        lab[1] = mid * a;
+        lab[2] = mid * b;
+        if (in_gamut(lab)) lo = mid; else hi = mid;
+    }
+    lab[1] = lo * a;
+    lab[2] = lo * b;
+    return 1;
+}
+
+void cmap_rgb(plot_cmap m, double v, double rgb[3])
+{
+    if (v != v) {
+        rgb[0] = rgb[1] = rgb[2] = 0.5;
+        return;
+    }
+    double lab[3];
+    cmap_oklab(m, v, lab);
+    oklab_to_srgb(lab, rgb);
+}
+
+/* 8-bit colour of v from a 4096-entry table per map (filled on first use;
+ * a race fills it twice with the same bytes). */
+static unsigned cmap_pixel(plot_cmap m, double v)
+{
+    enum { NT = 4096 };
+    static unsigned tab[2][NT];
+    static int ready[2];
+    int k = m == CMAP_DIV;
+    if (!ready[k]) {
+        for (int i = 0; i < NT; i++) {
+            double rgb[3];
+            cmap_rgb(m, i / (NT - 1.0), rgb);
+            tab[k][i] = 0xff000000u | (unsigned)lround(rgb[0] * 255) << 16 |
+                        (unsigned)lround(rgb[1] * 255) << 8 | (unsigned)lround(rgb[2] * 255);
+        }
+        ready[k] = 1;
+    }
+    v = v < 0 ? 0 : v > 1 ? 1 : v;
+    return tab[k][lround(v * (NT - 1))];
+}
+
+int cmap_parse(const char *name)
+{
+    if (strcmp(name, "seq") == 0 || strcmp(name, "sequential") == 0) return CMAP_SEQ;
+    if (strcmp(name, "div") == 0 || strcmp(name, "diverging") == 0) return CMAP_DIV;
+    return -1;
+}
+
+/* ---- pages ------------------------------------------------------------------ */
+
+static int page_kind(const char *path)
+{
+    size_t n = strlen(path);
+    if (n > 4 && strcmp(path + n - 4, ".svg") == 0) return 1;
+    if (n > 4 && strcmp(path + n - 4, ".pdf") == 0) return 2;
+    if (n > 4 && strcmp(path + n - 4, ".png") == 0) return 0;
+    return -1;
+}
+
+static void tmp_name(const plot_page *pg, char *tmp, size_t len)
+{
+    const char *slash = strrchr(pg->path, '/');
+    size_t d = slash ? (size_t)(slash - pg->path) + 1 : 0;
+    snprintf(tmp, len, "%.*s.%s.tmp", (int)d, pg->path, pg->path + d);
+}
+
+int page_open(plot_page *pg, const char *path, double w, double h)
+{
+    memset(pg, 0, sizeof *pg);
+    pg->kind = page_kind(path);
+    if (pg->kind < 0) {
+        cli_msg("%s: the picture name must end in .png, .svg or .pdf", path);
+        return -1;
+    }
+    snprintf(pg->path, sizeof pg->path, "%s", path);
+    pg->w = w;
+    pg->h = h;
+    char tmp[4200];
+    tmp_name(pg, tmp, sizeof tmp);
+    if (pg->kind == 0)
+        pg->sf = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, (int)ceil(w), (int)ceil(h));
+    else if (pg->kind == 1) {
+        pg->sf = cairo_svg_surface_create(tmp, w, h);
+    } else {
+        pg->sf = cairo_pdf_surface_create(tmp, w, h);
+        cairo_pdf_surface_set_metadata(pg->sf, CAIRO_PDF_METADATA_CREATOR, "granseg " GS_VERSION);
+    }
+    if (cairo_surface_status(pg->sf) != CAIRO_STATUS_SUCCESS) {
+        cli_msg("cannot create %s: %s", path, cairo_status_to_string(cairo_surface_status(pg->sf)));
+        cairo_surface_destroy(pg->sf);
+        pg->sf = NULL;
+        return -1;
+    }
+    pg->cr = cairo_create(pg->sf);
+    cairo_set_source_rgb(pg->cr, 1, 1, 1);
+    cairo_paint(pg->cr);
+    return 0;
+}
+
+void page_next(plot_page *pg)
+{
+    if (pg->kind != 2) return;
+    cairo_show_page(pg->cr);
+    cairo_set_source_rgb(pg->cr, 1, 1, 1);
+    cairo_paint(pg->cr);
+}
+
+int page_close(plot_page *pg)
+{
+    char tmp[4200];
+    tmp_name(pg, tmp, sizeof tmp);
+    cairo_status_t st = cairo_status(pg->cr);
+    cairo_destroy(pg->cr);
+    if (st == CAIRO_STATUS_SUCCESS && pg->kind == 0)
+        st = cairo_surface_write_to_png(pg->sf, tmp);
+    cairo_surface_finish(pg->sf);
+    if (st == CAIRO_STATUS_SUCCESS) st = cairo_surface_status(pg->sf);
+    cairo_surface_destroy(pg->sf);
+    pg->sf = NULL;
+    pg->cr = NULL;
+    if (st != CAIRO_STATUS_SUCCESS) {
+        cli_msg("cannot write %s: %s", pg->path, cairo_status_to_string(st));
+        remove(tmp);
+        return -1;
+    }
+    if (rename(tmp, pg->path) != 0) {
+        cli_msg("cannot write %s: %s", pg->path, strerror(errno));
+        remove(tmp);
+        return -1;
+    }
+    return 0;
+}
+
+/* ---- text and ticks ------------------------------------------------------------ */
+
+void plot_text(cairo_t *cr, double x, double y, double size, double ax,
+               double ay, double angle, const char *s)
+{
+    cairo_save(cr);
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_font_size(cr, size);
+    cairo_text_extents_t te;
+    cairo_text_extents(cr, s, &te);
+    cairo_font_extents_t fe;
+    cairo_font_extents(cr, &fe);
+    cairo_translate(cr, x, y);
+    cairo_rotate(cr, -angle);
+    /* vertical alignment on the font's ascent, so labels line up */
+    cairo_move_to(cr, -te.x_advance * ax, fe.ascent * (1 - ay) - 0.15 * size);
+    cairo_show_text(cr, s);
+    cairo_restore(cr);
+}
+
+/* 1, 2 or 5 times a power of ten near range / n. */
+static double nice_step(double range, int n)
+{
+    double raw = range / n, p = pow(10, floor(log10(raw))), f = raw / p;
+    return (f < 1.5 ? 1 : f < 3.5 ? 2 : f < 7.5 ? 5 : 10) * p;
+}
+
+static void tick_label(double v, double step, char *buf, size_t len)
+{
+    if (fabs(v) < 1e-9 * step) v = 0;
+    snprintf(buf, len, "%g", v);
+}
+
+/* "10" with a raised exponent, right-aligned (ax = 1) or centred (0.5). */
+static void pow10_label(cairo_t *cr, double x, double y, double size, double ax,
+                        double ay, int e)
+{
+    char ex[16];
+    snprintf(ex, sizeof ex, "%d", e);
+    cairo_save(cr);
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_font_size(cr, size);
+    cairo_text_extents_t t1, t2;
+    cairo_text_extents(cr, "10", &t1);
+    cairo_set_font_size(cr, 0.7 * size);
+    cairo_text_extents(cr, ex, &t2);
+    cairo_restore(cr);
+    double wt = t1.x_advance + t2.x_advance, x0 = x - ax * wt;
+    plot_text(cr, x0, y, size, 0, ay, 0, "10");
+    plot_text(cr, x0 + t1.x_advance, y - 0.4 * size, 0.7 * size, 0, ay, 0, ex);
+}
+
+/* ---- maps --------------------------------------------------------------------- */
+
+void plot_map_init(plot_map *m)
+{
+    memset(m, 0, sizeof *m);
+    m->cmap = CMAP_SEQ;
+    m->colorbar = m->axes = m->title = 1;
+}
+
+typedef struct {
+    double f;              /* font size */
+    double left, top;      /* device position of data (x0, z1) */
+    double s;              /* device units per R0 */
+    double x0, x1, z0, z1; /* data window */
+} map_frame;
+
+static void map_window(const plot_map *m, double *x0, double *x1, double *z0, double *z1)
+{
+    if (m->x0 == 0 && m->x1 == 0 && m->z0 == 0 && m->z1 == 0) {
+        *x0 = -1; *x1 = 1; *z0 = -1; *z1 = 0;
+    } else {
+        *x0 = m->x0; *x1 = m->x1; *z0 = m->z0; *z1 = m->z1;
+    }
+}
+
+static double map_font(const plot_map *m, double w)
+{
+    if (m->font > 0) return m->font;
+    double f = w / 45;
+    return f < 7 ? 7 : f > 15 ? 15 : f;
+}
+
+/* Margins around the plot area: left, right, top, bottom. */
+static void map_margins(const plot_map *m, double f, double mg[4])
+{
+    mg[0] = m->axes ? 3.4 * f : 0.4 * f;
+    mg[1] = m->colorbar ? 6.0 * f : 0.6 * f;
+    mg[2] = m->title ? 2.0 * f : 0.4 * f;
+    mg[3] = m->axes ? 3.0 * f : 0.4 * f;
+}
+
+static map_frame map_layout(const plot_map *m, double x, double y, double w, double h)
+{
+    map_frame fr;
+    map_window(m, &fr.x0, &fr.x1, &fr.z0, &fr.z1);
+    fr.f = map_font(m, w);
+    double mg[4];
+    map_margins(m, fr.f, mg);
+    double aw = w - mg[0] - mg[1], ah = h - mg[2] - mg[3];
+    double sx = aw / (fr.x1 - fr.x0), sz = ah / (fr.z1 - fr.z0);
+    fr.s = sx < sz ? sx : sz;
+    fr.left = floor(x + mg[0] + 0.5 * (aw - fr.s * (fr.x1 - fr.x0)));
+    fr.top = floor(y + mg[2] + 0.5 * (ah - fr.s * (fr.z1 - fr.z0)));
+    return fr;
+}
+
+double plot_map_height(const plot_map *m, double w)
+{
+    double x0, x1, z0, z1, mg[4], f = map_font(m, w);
+    map_window(m, &x0, &x1, &z0, &z1);
+    map_margins(m, f, mg);
+    return ceil(mg[2] + mg[3] + (w - mg[0] - mg[1]) * (z1 - z0) / (x1 - x0));
+}
+
+static void to_dev(const map_frame *fr, double xd, double zd, double *px, double *py)
+{
+    *px = fr->left + (xd - fr->x0) * fr->s;
+    *py = fr->top + (fr->z1 - zd) * fr->s;
+}
+
+void plot_map_where(const plot_map *m, double x, double y, double w, double h,
+                    double xd, double zd, double *px, double *py)
+{
+    map_frame fr = map_layout(m, x, y, w, h);
+    to_dev(&fr, xd, zd, px, py);
+}
+
+/* Concentration at a pixel centre, pulled just inside the particles so the
+ * antialiased clip to the drum outline finds colour under its edge. */
+static double sample_inside(const plot_map *m, double xd, double zd)
+{
+    double r = sqrt(xd * xd + zd * zd), rmax = 1 - 1e-6;
+    if (r > rmax) {
+        xd *= rmax / r;
+        zd *= rmax / r;
+    }
+    if (zd > -1e-9) zd = -1e-9;
+    return m->sample(m->ctx, xd, zd);
+}
+
+static unsigned char byte(double v)
+{
+    long b = lround(v * 255);
+    return (unsigned char)(b < 0 ? 0 : b > 255 ? 255 : b);
+}
+
+/* The field as an image of k device pixels per device unit. */
+static cairo_surface_t *map_image(const plot_map *m, const map_frame *fr, int k)
+{
+    int iw = (int)ceil(fr->s * (fr->x1 - fr->x0) * k);
+    int ih = (int)ceil(fr->s * (fr->z1 - fr->z0) * k);
+    cairo_surface_t *img = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, iw, ih);
+    if (cairo_surface_status(img) != CAIRO_STATUS_SUCCESS) return img;
+    cairo_surface_flush(img);
+    unsigned char *data = cairo_image_surface_get_data(img);
+    int stride = cairo_image_surface_get_stride(img);
+    for (int j = 0; j < ih; j++) {
+        unsigned int *row = (unsigned int *)(void *)(data + (size_t)j * (size_t)stride);
+        double zd = fr->z1 - (j + 0.5) / (k * fr->s);
+        for (int i = 0; i < iw; i++) {
+            double xd = fr->x0 + (i + 0.5) / (k * fr->s);
+            double c = sample_inside(m, xd, zd);
+            row[i] = c != c ? 0 : cmap_pixel(m->cmap, c);
+        }
+    }
+    cairo_surface_mark_dirty(img);
+    return img;
+}
+
+/* The half disk as a path in device coordinates. */
+static void disk_path(cairo_t *cr, const map_frame *fr)
+{
+    double cx, cy;
+    to_dev(fr, 0, 0, &cx, &cy);
+    cairo_new_path(cr);
+    cairo_move_to(cr, cx + fr->s, cy);
+    cairo_arc(cr, cx, cy, fr->s, 0, PI);
+    cairo_close_path(cr);
+}
+
+static void clip_frame(cairo_t *cr, const map_frame *fr)
+{
+    cairo_rectangle(cr, fr->left, fr->top, fr->s * (fr->x1 - fr->x0), fr->s * (fr->z1 - fr->z0));
+    cairo_clip(cr);
+}
+
+static void layer_bottom(cairo_t *cr, const map_frame *fr, double eps)
+{
+    cairo_new_path(cr);
+    for (int i = 0; i <= 200; i++) {
+        double xd = -cos(PI * i / 200), px, py;
+        to_dev(fr, xd, -eps * sqrt(1 - xd * xd), &px, &py);
+        if (i == 0) cairo_move_to(cr, px, py); else cairo_line_to(cr, px, py);
+    }
+    double d[2] = {0.45 * fr->f, 0.3 * fr->f};
+    cairo_set_dash(cr, d, 2, 0);
+    cairo_set_line_width(cr, fr->f / 9);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_stroke(cr);
+    cairo_set_dash(cr, NULL, 0, 0);
+}
+
+/*
+ * One streamline, the level set psi = (r^2 - 1)/2 for r in (eps, 1): in the
+ * layer psi = a (z^2/2 + delta z), a = (1 - eps^2)/eps^2, delta =
+ * eps sqrt(1 - x^2), so z = -delta + eps sqrt(xr^2 - x^2) for |x| < xr =
+ * sqrt((r^2 - eps^2)/(1 - eps^2)); in the bed psi = (x^2 + z^2 - 1)/2, the
+ * circle of radius r.  The two pieces meet on the layer bottom.
+ */
+static void streamline(cairo_t *cr, const map_frame *fr, double eps, double r)
+{
+    double xr = sqrt((r * r - eps * eps) / (1 - eps * eps)), px, py;
+    cairo_new_path(cr);
+    for (int i = 0; i <= 120; i++) {
+        double xd = -xr * cos(PI * i / 120);
+        double q = xr * xr - xd * xd;
+        to_dev(fr, xd, -eps * sqrt(1 - xd * xd) + eps * sqrt(q > 0 ? q : 0), &px, &py);
+        if (i == 0) cairo_move_to(cr, px, py); else cairo_line_to(cr, px, py);
+    }
+    double zr = -eps * sqrt(1 - xr * xr);
+    double t1 = atan2(zr, xr), t2 = atan2(zr, -xr);
+    for (int i = 1; i <= 240; i++) {
+        double th = t1 + (t2 - t1) * i / 240;
+        to_dev(fr, r * cos(th), r * sin(th), &px, &py);
+        cairo_line_to(cr, px, py);
+    }
+    cairo_close_path(cr);
+}
+
+/* Streamlines at equal steps of psi (equal flux between neighbours). */
+static void streamlines(cairo_t *cr, const map_frame *fr, double eps)
+{
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_set_line_width(cr, fr->f / 14);
+    int n = 9;
+    for (int k = 1; k <= n; k++) {
+        double r2 = eps * eps + (1 - eps * eps) * k / (n + 1.0);
+        streamline(cr, fr, eps, sqrt(r2));
+        cairo_stroke(cr);
+    }
+}
+
+static void map_axes(cairo_t *cr, const map_frame *fr)
+{
+    double f = fr->f, sx = nice_step(fr->x1 - fr->x0, 4), sz = nice_step(fr->z1 - fr->z0, 3);
+    char buf[32];
+    double px, py;
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_set_line_width(cr, f / 12);
+    for (double v = ceil(fr->x0 / sx - 1e-9) * sx; v <= fr->x1 + 1e-9 * sx; v += sx) {
+        to_dev(fr, v, fr->z0, &px, &py);
+        cairo_move_to(cr, px, py + 0.3 * f);
+        cairo_line_to(cr, px, py + 0.7 * f);
+        cairo_stroke(cr);
+        tick_label(v, sx, buf, sizeof buf);
+        plot_text(cr, px, py + 0.8 * f, 0.85 * f, 0.5, 0, 0, buf);
+    }
+    for (double v = ceil(fr->z0 / sz - 1e-9) * sz; v <= fr->z1 + 1e-9 * sz; v += sz) {
+        to_dev(fr, fr->x0, v, &px, &py);
+        cairo_move_to(cr, px - 0.3 * f, py);
+        cairo_line_to(cr, px - 0.7 * f, py);
+        cairo_stroke(cr);
+        tick_label(v, sz, buf, sizeof buf);
+        plot_text(cr, px - 0.85 * f, py, 0.85 * f, 1, 0.5, 0, buf);
+    }
+    double xm, zm;
+    to_dev(fr, 0.5 * (fr->x0 + fr->x1), fr->z0, &xm, &py);
+    plot_text(cr, xm, py + 1.9 * f, f, 0.5, 0, 0, "x/R\u2080");
+    to_dev(fr, fr->x0, 0.5 * (fr->z0 + fr->z1), &px, &zm);
+    plot_text(cr, px - 2.6 * f, zm, f, 0.5, 0.5, PI / 2, "z/R\u2080");
+}
+
+static void map_title(cairo_t *cr, const plot_map *m, const map_frame *fr)
+{
+    char buf[256];
+    if (m->label) snprintf(buf, sizeof buf, "%s", m->label);
+    else
+        snprintf(buf, sizeof buf, "\u039b = %g, Pe = %g, \u03b5 = %g, t = %g rotation%s",
+                 m->lambda, m->pe, m->eps, m->rotation, m->rotation == 1 ? "" : "s");
+    double xm = fr->left + 0.5 * fr->s * (fr->x1 - fr->x0);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    plot_text(cr, xm, fr->top - 0.5 * fr->f, fr->f, 0.5, 1, 0, buf);
+}
+
+void plot_map_draw(cairo_t *cr, const plot_map *m, double x, double y, double w, double h)
+{
+    map_frame fr = map_layout(m, x, y, w, h);
+    int vector = cairo_surface_get_type(cairo_get_target(cr)) != CAIRO_SURFACE_TYPE_IMAGE;
+    int k = vector ? 2 : 1; /* image pixels per point in SVG and PDF */
+    cairo_surface_t *img = map_image(m, &fr, k);
+    cairo_save(cr);
+    clip_frame(cr, &fr);
+    disk_path(cr, &fr);
+    cairo_clip(cr);
+    cairo_translate(cr, fr.left, fr.top);
+    cairo_scale(cr, 1.0 / k, 1.0 / k);
+    cairo_set_source_surface(cr, img, 0, 0);
+    cairo_pattern_set_filter(cairo_get_source(cr), CAIRO_FILTER_NEAREST);
+    cairo_paint(cr);
+    cairo_restore(cr);
+    cairo_surface_destroy(img);
+    cairo_save(cr);
+    cairo_rectangle(cr, fr.left - fr.f / 4, fr.top - fr.f / 4, fr.s * (fr.x1 - fr.x0) + fr.f / 2,
+                    fr.s * (fr.z1 - fr.z0) + fr.f / 2);
+    cairo_clip(cr);
+    if (m->streamlines) streamlines(cr, &fr, m->eps);
+    layer_bottom(cr, &fr, m->eps);
+    disk_path(cr, &fr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_set_line_width(cr, fr.f / 6);
+    cairo_stroke(cr);
+    cairo_restore(cr);
+    if (m->axes) map_axes(cr, &fr);
+    if (m->title) map_title(cr, m, &fr);
+    if (m->colorbar) {
+        double ph = fr.s * (fr.z1 - fr.z0), bh = ph < 8 * fr.f ? 8 * fr.f : ph;
+        plot_colorbar(cr, m->cmap, fr.left + fr.s * (fr.x1 - fr.x0) + 1.2 * fr.f,
+                      fr.top + 0.5 * (ph - bh), 1.1 * fr.f, bh, fr.f, "c (small particles)");
+    }
+}
+
+int plot_map_file(const char *path, const plot_map *m, double w)
+{
+    plot_page pg;
+    double h = plot_map_height(m, w);
+    if (page_open(&pg, path, w, h) != 0) return -1;
+    plot_map_draw(pg.cr, m, 0, 0, w, h);
+    return page_close(&pg);
+}
+
+void plot_colorbar(cairo_t *cr, plot_cmap m, double x, double y, double w,
+                   double h, double font, const char *label)
+{
+    int vert = h > w, n = 64;
+    double rgb[3];
+    /* value rises upwards / rightwards; 64 stops, linear in between */
+    cairo_pattern_t *g = vert ? cairo_pattern_create_linear(0, y + h, 0, y)
+                              : cairo_pattern_create_linear(x, 0, x + w, 0);
+    for (int i = 0; i <= n; i++) {
+        cmap_rgb(m, (double)i / n, rgb);
+        cairo_pattern_add_color_stop_rgb(g, (double)i / n, rgb[0], rgb[1], rgb[2]);
+    }
+    cairo_rectangle(cr, x, y, w, h);
+    cairo_set_source(cr, g);
+    cairo_fill(cr);
+    cairo_pattern_destroy(g);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_set_line_width(cr, font / 14);
+    cairo_rectangle(cr, x, y, w, h);
+    cairo_stroke(cr);
+    char buf[16];
+    for (int i = 0; i <= 4; i++) {
+        double v = i / 4.0, p = vert ? y + h - v * h : x + v * w;
+        snprintf(buf, sizeof buf, "%g", v);
+        if (vert) {
+            cairo_move_to(cr, x + w, p);
+            cairo_line_to(cr, x + w + 0.3 * font, p);
+            cairo_stroke(cr);
+            plot_text(cr, x + w + 0.45 * font, p, 0.8 * font, 0, 0.5, 0, buf);
+        } else {
+            cairo_move_to(cr, p, y + h);
+            cairo_line_to(cr, p, y + h + 0.3 * font);
+            cairo_stroke(cr);
+            plot_text(cr, p, y + h + 0.4 * font, 0.8 * font, 0.5, 0, 0, buf);
+        }
+    }
+    if (!label) return;
+    if (vert) plot_text(cr, x + w + 3.0 * font, y + 0.5 * h, 0.9 * font, 0.5, 0.5, PI / 2, label);
+    else plot_text(cr, x + 0.5 * w, y + h + 1.6 * font, 0.9 * font, 0.5, 0, 0, label);
+}
+
+/* ---- line plots ---------------------------------------------------------------- */
+
+void plot_chart_init(plot_chart *c)
+{
+    memset(c, 0, sizeof *c);
+    c->legend = 1;
+}
+
+typedef struct {
+    double l, t, w, h;    /* plot area */
+    double lo[2], hi[2];  /* axis limits (log10 of them on log axes) */
+    int log[2];
+    double f;
+} chart_frame;
+
+static double ax_val(const chart_frame *fr, int a, double v)
+{
+    return fr->log[a] ? (v > 0 ? log10(v) : NAN) : v;
+}
+
+static int chart_dev(const chart_frame *fr, double xd, double yd, double *px, double *py)
+{
+    double u = ax_val(fr, 0, xd), v = ax_val(fr, 1, yd);
+    *px = fr->l + (u - fr->lo[0]) / (fr->hi[0] - fr->lo[0]) * fr->w;
+    *py = fr->t + fr->h - (v - fr->lo[1]) / (fr->hi[1] - fr->lo[1]) * fr->h;
+    return u == u && v == v;
+}
+
+/* Limits of axis a from the data when not given; a little padding on
+ * linear axes, whole decades on log axes. */
+static void chart_limits(const plot_chart *c, int a, double *lo, double *hi)
+{
+    double given_lo = a ? c->ymin : c->xmin, given_hi = a ? c->ymax : c->xmax;
+    int lg = a ? c->logy : c->logx;
+    if (given_hi > given_lo) {
+        *lo = lg ? log10(given_lo) : given_lo;
+        *hi = lg ? log10(given_hi) : given_hi;
+        return;
+    }
+    double mn = INFINITY, mx = -INFINITY;
+    for (int k = 0; k < c->ns; k++)
+        for (int i = 0; i < c->s[k].n; i++) {
+            double v = a ? c->s[k].y[i] : c->s[k].x[i];
+            if (lg) v = v > 0 ? log10(v) : NAN;
+            if (v == v && isfinite(v)) { mn = v < mn ? v : mn; mx = v > mx ? v : mx; }
+        }
+    if (!(mx >= mn)) { mn = 0; mx = 1; }
+    if (mx - mn < 1e-12) { mn -= 0.5; mx += 0.5; }
+    if (lg) { *lo = floor(mn); *hi = ceil(mx); if (*hi == *lo) *hi += 1; return; }
+    double st = nice_step(mx - mn, 5);
+    *lo = floor(mn / st) * st;
+    *hi = ceil(mx / st) * st;
+}
+
+static void chart_ticks_lin(cairo_t *cr, const chart_frame *fr, int a)
+{
+    double st = nice_step(fr->hi[a] - fr->lo[a], a ? 5 : 6), f = fr->f;
+    char buf[32];
+    for (double v = ceil(fr->lo[a] / st - 1e-9) * st; v <= fr->hi[a] + 1e-9 * st; v += st) {
+        double px, py;
+        chart_dev(fr, a ? NAN : v, a ? v : NAN, &px, &py);
+        tick_label(v, st, buf, sizeof buf);
+        if (a == 0) {
+            cairo_move_to(cr, px, fr->t + fr->h);
+            cairo_line_to(cr, px, fr->t + fr->h - 0.4 * f);
+            plot_text(cr, px, fr->t + fr->h + 0.35 * f, 0.85 * f, 0.5, 0, 0, buf);
+        } else {
+            cairo_move_to(cr, fr->l, py);
+            cairo_line_to(cr, fr->l + 0.4 * f, py);
+            plot_text(cr, fr->l - 0.35 * f, py, 0.85 * f, 1, 0.5, 0, buf);
+        }
+        cairo_stroke(cr);
+    }
+}
+
+static void chart_ticks_log(cairo_t *cr, const chart_frame *fr, int a)
+{
+    double f = fr->f;
+    for (int e = (int)floor(fr->lo[a]); e <= (int)ceil(fr->hi[a]); e++)
+        for (int m = 1; m <= 9; m++) {
+            double u = e + log10(m);
+            if (u < fr->lo[a] - 1e-9 || u > fr->hi[a] + 1e-9) continue;
+            double len = m == 1 ? 0.45 * f : 0.22 * f, px, py;
+            chart_dev(fr, a ? NAN : pow(10, u), a ? pow(10, u) : NAN, &px, &py);
+            if (a == 0) {
+                cairo_move_to(cr, px, fr->t + fr->h);
+                cairo_line_to(cr, px, fr->t + fr->h - len);
+                if (m == 1) pow10_label(cr, px, fr->t + fr->h + 0.55 * f, 0.85 * f, 0.5, 0, e);
+            } else {
+                cairo_move_to(cr, fr->l, py);
+                cairo_line_to(cr, fr->l + len, py);
+                if (m == 1) pow10_label(cr, fr->l - 0.35 * f, py, 0.85 * f, 1, 0.5, e);
+            }
+            cairo_stroke(cr);
+        }
+}
+
+static void set_dash(cairo_t *cr, int dash, double f)
+{
+    double d1[2] = {0.5 * f, 0.3 * f}, d2[2] = {0.12 * f, 0.25 * f};
+    if (dash == 1) cairo_set_dash(cr, d1, 2, 0);
+    else if (dash == 2) cairo_set_dash(cr, d2, 2, 0);
+    else cairo_set_dash(cr, NULL, 0, 0);
+}
+
+static void chart_series(cairo_t *cr, const chart_frame *fr, const plot_series *s)
+{
+    cairo_set_source_rgb(cr, s->rgb[0], s->rgb[1], s->rgb[2]);
+    cairo_set_line_width(cr, fr->f / 8);
+    set_dash(cr, s->dash, fr->f);
+    int pen = 0;
+    for (int i = 0; i < s->n; i++) {
+        double px, py;
+        int ok = chart_dev(fr, s->x[i], s->y[i], &px, &py);
+        if (!ok) { pen = 0; continue; }
+        if (s->marker) {
+            cairo_new_sub_path(cr);
+            cairo_arc(cr, px, py, 0.28 * fr->f, 0, 2 * PI);
+            cairo_fill(cr);
+        } else if (!pen) { cairo_move_to(cr, px, py); pen = 1; }
+        else cairo_line_to(cr, px, py);
+    }
+    if (!s->marker) cairo_stroke(cr);
+    cairo_set_dash(cr, NULL, 0, 0);
+}
+
+static void chart_marks(cairo_t *cr, const chart_frame *fr, const plot_chart *c)
+{
+    cairo_set_line_width(cr, fr->f / 12);
+    set_dash(cr, 1, fr->f);
+    for (int k = 0; k < c->nmarks; k++) {
+        const plot_mark *mk = &c->marks[k];
+        double px, py;
+        cairo_set_source_rgb(cr, mk->rgb[0], mk->rgb[1], mk->rgb[2]);
+        if (mk->vertical) {
+            double u = ax_val(fr, 0, mk->v);
+            chart_dev(fr, mk->v, fr->log[1] ? pow(10, fr->lo[1]) : fr->lo[1], &px, &py);
+            if (u != u) continue;
+            cairo_move_to(cr, px, fr->t);
+            cairo_line_to(cr, px, fr->t + fr->h);
+        } else {
+            chart_dev(fr, fr->log[0] ? pow(10, fr->lo[0]) : fr->lo[0], mk->v, &px, &py);
+            cairo_move_to(cr, fr->l, py);
+            cairo_line_to(cr, fr->l + fr->w, py);
+        }
+        cairo_stroke(cr);
+    }
+    cairo_set_dash(cr, NULL, 0, 0);
+}
+
+static void chart_legend(cairo_t *cr, const chart_frame *fr, const plot_chart *c)
+{
+    int n = 0;
+    double wmax = 0, f = fr->f;
+    cairo_save(cr);
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_font_size(cr, 0.8 * f);
+    for (int k = 0; k < c->ns; k++) {
+        if (!c->s[k].label) continue;
+        cairo_text_extents_t te;
+        cairo_text_extents(cr, c->s[k].label, &te);
+        wmax = te.x_advance > wmax ? te.x_advance : wmax;
+        n++;
+    }
+    cairo_restore(cr);
+    if (n == 0 || c->legend == 0) return;
+    double bw = wmax + 3.2 * f, bh = n * 1.2 * f + 0.5 * f;
+    double bx = (c->legend == 2 || c->legend == 3) ? fr->l + fr->w - bw - 0.5 * f : fr->l + 0.5 * f;
+    double by = (c->legend >= 3) ? fr->t + fr->h - bh - 0.5 * f : fr->t + 0.5 * f;
+    cairo_rectangle(cr, bx, by, bw, bh);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgb(cr, 0.6, 0.6, 0.6);
+    cairo_set_line_width(cr, f / 16);
+    cairo_stroke(cr);
+    int i = 0;
+    for (int k = 0; k < c->ns; k++) {
+        const plot_series *s = &c->s[k];
+        if (!s->label) continue;
+        double yy = by + 0.85 * f + 1.2 * f * i++;
+        cairo_set_source_rgb(cr, s->rgb[0], s->rgb[1], s->rgb[2]);
+        if (s->marker) {
+            cairo_arc(cr, bx + 1.3 * f, yy, 0.28 * f, 0, 2 * PI);
+            cairo_fill(cr);
+        } else {
+            cairo_set_line_width(cr, f / 8);
+            set_dash(cr, s->dash, f);
+            cairo_move_to(cr, bx + 0.4 * f, yy);
+            cairo_line_to(cr, bx + 2.2 * f, yy);
+            cairo_stroke(cr);
+            cairo_set_dash(cr, NULL, 0, 0);
+        }
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        plot_text(cr, bx + 2.6 * f, yy, 0.8 * f, 0, 0.5, 0, s->label);
+    }
+}
+
+void plot_chart_draw(cairo_t *cr, const plot_chart *c, double x, double y,
+                     double w, double h)
+{
+    chart_frame fr;
+    fr.f = c->font > 0 ? c->font : (w < h ? w : h) / 28;
+    if (fr.f < 7) fr.f = 7;
+    if (fr.f > 15) fr.f = 15;
+    double f = fr.f;
+    fr.l = floor(x + 4.6 * f);
+    fr.t = floor(y + (c->title ? 2.0 * f : 0.8 * f));
+    fr.w = x + w - 1.2 * f - fr.l;
+    fr.h = y + h - 3.2 * f - fr.t;
+    fr.log[0] = c->logx;
+    fr.log[1] = c->logy;
+    chart_limits(c, 0, &fr.lo[0], &fr.hi[0]);
+    chart_limits(c, 1, &fr.lo[1], &fr.hi[1]);
+    cairo_save(cr);
+    cairo_rectangle(cr, fr.l, fr.t, fr.w, fr.h);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_fill(cr);
+    cairo_rectangle(cr, fr.l, fr.t, fr.w, fr.h);
+    cairo_clip(cr);
+    chart_marks(cr, &fr, c);
+    for (int k = 0; k < c->ns; k++) chart_series(cr, &fr, &c->s[k]);
+    cairo_restore(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_set_line_width(cr, f / 12);
+    cairo_rectangle(cr, fr.l, fr.t, fr.w, fr.h);
+    cairo_stroke(cr);
+    for (int a = 0; a < 2; a++) {
+        if (fr.log[a]) chart_ticks_log(cr, &fr, a);
+        else chart_ticks_lin(cr, &fr, a);
+    }
+    if (c->xlabel) plot_text(cr, fr.l + 0.5 * fr.w, fr.t + fr.h + 1.8 * f, f, 0.5, 0, 0, c->xlabel);
+    if (c->ylabel) plot_text(cr, x + 0.3 * f, fr.t + 0.5 * fr.h, f, 0.5, 0, PI / 2, c->ylabel);
+    if (c->title) plot_text(cr, fr.l + 0.5 * fr.w, fr.t - 0.5 * f, f, 0.5, 1, 0, c->title);
+    chart_legend(cr, &fr, c);
+}
+
+/* ---- GIF ------------------------------------------------------------------------- */
+
+struct plot_gif {
+    GifFileType *gf;
+    int w, h;
+    int delay;
+    GifColorType pal[256];
+    unsigned char *lut;  /* 64^3 nearest palette entries */
+    GifPixelType *line;
+    char path[4096];
+};
+
+/* 224 entries of the colour map, then 32 greys from black to white. */
+static void gif_palette(plot_gif *g, plot_cmap m)
+{
+    double rgb[3];
+    for (int i = 0; i < 224; i++) {
+        cmap_rgb(m, i / 223.0, rgb);
+        g->pal[i].Red = byte(rgb[0]);
+        g->pal[i].Green = byte(rgb[1]);
+        g->pal[i].Blue = byte(rgb[2]);
+    }
+    for (int i = 0; i < 32; i++) {
+        unsigned char v = byte(i / 31.0);
+        g->pal[224 + i].Red = g->pal[224 + i].Green = g->pal[224 + i].Blue = v;
+    }
+}
+
+static void gif_lut(plot_gif *g)
+{
+    for (int q = 0; q < 64 * 64 * 64; q++) {
+        int r = ((q >> 12) & 63) * 4 + 2, gr = ((q >> 6) & 63) * 4 + 2, b = (q & 63) * 4 + 2;
+        long best = -1, bd = 0;
+        for (int i = 0; i < 256; i++) {
+            long dr = r - g->pal[i].Red, dg = gr - g->pal[i].Green, db = b - g->pal[i].Blue;
+            long d = 3 * dr * dr + 4 * dg * dg + 2 * db * db;
+            if (best < 0 || d < bd) { best = i; bd = d; }
+        }
+        g->lut[q] = (unsigned char)best;
+    }
+}
+
+static int gif_fail(plot_gif *g, int err)
+{
+    cli_msg("cannot write %s: %s", g->path, GifErrorString(err));
+    return -1;
+}
+
+static int gif_loop_ext(plot_gif *g)
+{
+    static const unsigned char app[11] = {'N', 'E', 'T', 'S', 'C', 'A', 'P', 'E', '2', '.', '0'};
+    static const unsigned char loop[3] = {1, 0, 0}; /* loop for ever */
+    if (EGifPutExtensionLeader(g->gf, APPLICATION_EXT_FUNC_CODE) == GIF_ERROR ||
+        EGifPutExtensionBlock(g->gf, 11, app) == GIF_ERROR ||
+        EGifPutExtensionBlock(g->gf, 3, loop) == GIF_ERROR ||
+        EGifPutExtensionTrailer(g->gf) == GIF_ERROR)
+        return -1;
+    return 0;
+}
+
+plot_gif *gif_open(const char *path, int w, int h, int delay_cs, plot_cmap m)
+{
+    plot_gif *g = calloc(1, sizeof *g);
+    if (!g) return NULL;
+    snprintf(g->path, sizeof g->path, "%s", path);
+    g->w = w;
+    g->h = h;
+    g->delay = delay_cs;
+    g->lut = malloc(64 * 64 * 64);
+    g->line = malloc((size_t)w);
+    int err = 0;
+    if (g->lut && g->line) g->gf = EGifOpenFileName(path, false, &err);
+    if (!g->gf) {
+        if (g->lut && g->line) gif_fail(g, err);
+        free(g->lut);
+        free(g->line);
+        free(g);
+        return NULL;
+    }
+    gif_palette(g, m);
+    gif_lut(g);
+    ColorMapObject *cm = GifMakeMapObject(256, g->pal);
+    EGifSetGifVersion(g->gf, true);
+    int bad = !cm || EGifPutScreenDesc(g->gf, w, h, 8, 0, cm) == GIF_ERROR || gif_loop_ext(g) != 0;
+    GifFreeMapObject(cm);
+    if (bad) {
+        gif_fail(g, g->gf->Error);
+        gif_close(g);
+        return NULL;
+    }
+    return g;
+}
+
+int gif_frame(plot_gif *g, cairo_surface_t *img)
+{
+    if (cairo_image_surface_get_width(img) != g->w || cairo_image_surface_get_height(img) != g->h) {
+        cli_msg("%s: frame of the wrong size", g->path);
+        return -1;
+    }
+    GraphicsControlBlock gcb = {DISPOSE_DO_NOT, false, g->delay, NO_TRANSPARENT_COLOR};
+    GifByteType ext[4];
+    EGifGCBToExtension(&gcb, ext);
+    if (EGifPutExtension(g->gf, GRAPHICS_EXT_FUNC_CODE, 4, ext) == GIF_ERROR ||
+        EGifPutImageDesc(g->gf, 0, 0, g->w, g->h, false, NULL) == GIF_ERROR)
+        return gif_fail(g, g->gf->Error);
+    cairo_surface_flush(img);
+    const unsigned char *data = cairo_image_surface_get_data(img);
+    int stride = cairo_image_surface_get_stride(img);
+    for (int j = 0; j < g->h; j++) {
+        const unsigned int *row = (const unsigned int *)(const void *)(data + (size_t)j * (size_t)stride);
+        for (int i = 0; i < g->w; i++) { /* opaque pages: no un-premultiplying */
+            unsigned p = row[i];
+            unsigned q = ((p >> 18) & 63) << 12 | ((p >> 10) & 63) << 6 | ((p >> 2) & 63);
+            g->line[i] = g->lut[q];
+        }
+        if (EGifPutLine(g->gf, g->line, g->w) == GIF_ERROR) return gif_fail(g, g->gf->Error);
+    }
+    return 0;
+}
+
+int gif_close(plot_gif *g)
+{
+    int err = 0, rc = 0;
+    if (EGifCloseFile(g->gf, &err) == GIF_ERROR) rc = gif_fail(g, err);
+    free(g->lut);
+    free(g->line);
+    free(g);
+    return rc;
+}

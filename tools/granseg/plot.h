@@ -1,0 +1,136 @@
+/*
+ * plot.h -- pictures and plots of granseg results, drawn with cairo (PNG,
+ * SVG and PDF surfaces, toy text API) and written as GIF with giflib.
+ *
+ * Coordinates: data in units of R0 (x downhill along the free surface, z up,
+ * the particles fill x^2 + z^2 <= 1, z <= 0); device in pixels (PNG) or
+ * points (SVG, PDF), y down.  Colours are sRGB components in [0, 1].
+ */
+#ifndef GS_PLOT_H
+#define GS_PLOT_H
+
+#include <cairo.h>
+
+/* ---- colour maps (Oklab, see plot.c) ------------------------------------ */
+
+typedef enum {
+    CMAP_SEQ, /* sequential: dark indigo (0) -> blue -> teal -> green -> yellow (1) */
+    CMAP_DIV  /* diverging about 0.5: blue (0) -> near white (0.5) -> red (1) */
+} plot_cmap;
+
+/* sRGB colour of value v (clamped to [0, 1]); NaN gives mid grey. */
+void cmap_rgb(plot_cmap m, double v, double rgb[3]);
+/* The map's Oklab point at v (L, a, b) after gamut mapping; 1 if chroma
+ * had to be reduced to fit sRGB. */
+int cmap_oklab(plot_cmap m, double v, double lab[3]);
+/* Oklab <-> sRGB (components in [0, 1], sRGB gamma-encoded). */
+void oklab_to_srgb(const double lab[3], double rgb[3]);
+void srgb_to_oklab(const double rgb[3], double lab[3]);
+/* "seq" / "div" -> map; -1 for an unknown name. */
+int cmap_parse(const char *name);
+
+/* ---- pages ---------------------------------------------------------------- */
+
+/* A drawing target chosen by the file extension: .png, .svg or .pdf.  The
+ * page is cleared to white.  PDF and SVG output carry no date. */
+typedef struct {
+    cairo_surface_t *sf;
+    cairo_t *cr;
+    int kind; /* 0 png, 1 svg, 2 pdf */
+    double w, h;
+    char path[4096];
+} plot_page;
+
+int page_open(plot_page *pg, const char *path, double w, double h);
+/* Start a further page (PDF; for other kinds a no-op). */
+void page_next(plot_page *pg);
+/* Finish and write the file; -1 with a message on failure. */
+int page_close(plot_page *pg);
+
+/* Text at (x, y) aligned by ax, ay in [0, 1] (0 left/top, 1 right/bottom),
+ * rotated by angle (radians, counter-clockwise on the page). */
+void plot_text(cairo_t *cr, double x, double y, double size, double ax,
+               double ay, double angle, const char *s);
+
+/* ---- concentration maps --------------------------------------------------- */
+
+/* The field: concentration at (x, z), NaN outside the particles. */
+typedef double (*plot_sample_fn)(const void *ctx, double x, double z);
+
+typedef struct {
+    plot_sample_fn sample;
+    const void *ctx;
+    double lambda, pe, eps, rotation; /* for the title and the layer bottom */
+    plot_cmap cmap;
+    int streamlines;   /* overlay streamlines of the mean flow */
+    int colorbar;      /* draw a colour bar at the right */
+    int axes;          /* tick labels and axis names */
+    int title;         /* title with Lambda, Pe, eps, t */
+    double x0, x1, z0, z1; /* data window; all 0: the half disk [-1,1]x[-1,0] */
+    double font;       /* font size; 0: from the panel size */
+    const char *label; /* title text instead of the parameters (or NULL) */
+} plot_map;
+
+/* Fill *m with defaults: sequential map, colour bar, axes, title. */
+void plot_map_init(plot_map *m);
+/* Draw into the box (x, y, w, h) of the page. */
+void plot_map_draw(cairo_t *cr, const plot_map *m, double x, double y,
+                   double w, double h);
+/* Device position of data point (xd, zd) for the same box (for tests). */
+void plot_map_where(const plot_map *m, double x, double y, double w, double h,
+                    double xd, double zd, double *px, double *py);
+/* A file holding one map of width w (height from the window's aspect). */
+int plot_map_file(const char *path, const plot_map *m, double w);
+/* The height plot_map_file uses for width w. */
+double plot_map_height(const plot_map *m, double w);
+
+/* A colour bar alone, in the box (x, y, w, h), vertical when h > w. */
+void plot_colorbar(cairo_t *cr, plot_cmap m, double x, double y, double w,
+                   double h, double font, const char *label);
+
+/* ---- line plots ----------------------------------------------------------- */
+
+typedef struct {
+    const double *x, *y;
+    int n;
+    double rgb[3];
+    int dash;    /* 0 solid, 1 dashed, 2 dotted */
+    int marker;  /* 0 line, 1 circles only */
+    const char *label; /* legend text, NULL for none */
+} plot_series;
+
+typedef struct {
+    double v;     /* position in data units */
+    int vertical; /* 1: x = v; 0: y = v */
+    double rgb[3];
+} plot_mark;
+
+typedef struct {
+    const char *title, *xlabel, *ylabel;
+    int logx, logy;
+    double xmin, xmax, ymin, ymax; /* limits; xmin == xmax: from the data */
+    const plot_series *s;
+    int ns;
+    const plot_mark *marks; /* dashed reference lines */
+    int nmarks;
+    int legend; /* 0 none, 1 top left, 2 top right, 3 bottom right, 4 bottom left */
+    double font; /* 0: from the box size */
+} plot_chart;
+
+void plot_chart_init(plot_chart *c);
+void plot_chart_draw(cairo_t *cr, const plot_chart *c, double x, double y,
+                     double w, double h);
+
+/* ---- GIF animation (giflib) ----------------------------------------------- */
+
+typedef struct plot_gif plot_gif;
+
+/* Open an animated GIF of w x h pixels, looping, delay_cs hundredths of a
+ * second per frame; the fixed palette holds map m and greys. */
+plot_gif *gif_open(const char *path, int w, int h, int delay_cs, plot_cmap m);
+/* Append an ARGB32 image surface of the same size as a frame. */
+int gif_frame(plot_gif *g, cairo_surface_t *img);
+/* Finish the file; -1 with a message on failure (frees g in any case). */
+int gif_close(plot_gif *g);
+
+#endif

@@ -1,0 +1,649 @@
+/*
+ * plotcmd.c -- picture commands of the granseg tool:
+ *
+ *   granseg plot DIR [--cmap seq|div] [--streamlines] [--closeup] [--width PX]
+ *       redraw the figures of a run directory from fields.h5 and id.csv
+ *   granseg plot-sweep FILE.csv OUT.png|svg|pdf
+ *       steady Id against Lambda Pe (columns lambda,pe,Id_steady or LambdaPe,Id)
+ *   granseg movie [--lambda L --pe P --eps E --rotations R] --out FILE.gif
+ *       an animated GIF of a run from the mixed state
+ *
+ * Maps are drawn on the cells of the saved snapshots (/snapshots/c), located
+ * with a simulation rebuilt from the file's parameters (building costs about
+ * 15 ms); a file whose cells do not match is drawn from /raster/c instead.
+ */
+#include <errno.h>
+#include <hdf5.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "plotcmd.h"
+
+#define TWO_PI (2 * 3.14159265358979323846)
+
+double field_sample(const void *ctx, double x, double z)
+{
+    const field_ref *f = ctx;
+    long i = gs_sim_locate(f->s, x, z);
+    return i < 0 ? NAN : f->c[i];
+}
+
+void field_profile(const field_ref *f, int n, double *z, double *c)
+{
+    for (int i = 0; i < n; i++) {
+        z[i] = -(i + 0.5) / n;
+        c[i] = field_sample(f, 0, z[i]);
+    }
+}
+
+/* Nearest pixel of a saved raster (the fallback when cells do not match). */
+typedef struct {
+    const double *r;
+    int nx, nz;
+} raster_ref;
+
+static double raster_sample(const void *ctx, double x, double z)
+{
+    const raster_ref *r = ctx;
+    int q = (int)floor((x + 1) / 2 * r->nx), k = (int)floor(-z * r->nz);
+    if (q < 0 || q >= r->nx || k < 0 || k >= r->nz) return NAN;
+    return r->r[(size_t)k * (size_t)r->nx + (size_t)q];
+}
+
+/* ---- id.csv --------------------------------------------------------------- */
+
+static int csv_columns(char *line, const char **names, int nn, int *col)
+{
+    for (int k = 0; k < nn; k++) col[k] = -1;
+    int j = 0;
+    for (char *save = NULL, *tok = strtok_r(line, ",\r\n", &save); tok;
+         tok = strtok_r(NULL, ",\r\n", &save), j++)
+        for (int k = 0; k < nn; k++)
+            if (strcmp(tok, names[k]) == 0) col[k] = j;
+    return j;
+}
+
+/* Values of the given columns of one data row; 0 when all were found. */
+static int csv_values(char *line, const int *col, int nn, double *v)
+{
+    int j = 0, got = 0;
+    for (char *save = NULL, *tok = strtok_r(line, ",\r\n", &save); tok;
+         tok = strtok_r(NULL, ",\r\n", &save), j++)
+        for (int k = 0; k < nn; k++)
+            if (col[k] == j) {
+                char *end;
+                v[k] = strtod(tok, &end);
+                if (end != tok) got++;
+            }
+    return got == nn ? 0 : -1;
+}
+
+int id_read(const char *path, id_series *s)
+{
+    memset(s, 0, sizeof *s);
+    FILE *fp = fopen(path, "r");
+    if (!fp) {
+        cli_msg("cannot read %s: %s", path, strerror(errno));
+        return -1;
+    }
+    char line[1024];
+    const char *names[3] = {"rotation", "t", "Id"};
+    int col[3], cap = 0, rc = 0;
+    if (!fgets(line, sizeof line, fp) || (csv_columns(line, names, 3, col), col[2] < 0 || col[0] < 0 || col[1] < 0)) {
+        cli_msg("%s: no header with columns rotation, t, Id", path);
+        fclose(fp);
+        return -1;
+    }
+    while (fgets(line, sizeof line, fp)) {
+        double v[3] = {0, 0, 0};
+        if (csv_values(line, col, 3, v) != 0) continue;
+        if (s->n == cap) {
+            cap = cap ? 2 * cap : 256;
+            double *a = realloc(s->rot, (size_t)cap * sizeof(double)), *b, *c;
+            if (a) s->rot = a;
+            b = realloc(s->t, (size_t)cap * sizeof(double));
+            if (b) s->t = b;
+            c = realloc(s->id, (size_t)cap * sizeof(double));
+            if (c) s->id = c;
+            if (!a || !b || !c) { rc = -1; break; }
+        }
+        s->rot[s->n] = v[0];
+        s->t[s->n] = v[1];
+        s->id[s->n++] = v[2];
+    }
+    fclose(fp);
+    if (rc || s->n == 0) {
+        cli_msg("%s: %s", path, rc ? "out of memory" : "no data rows");
+        id_free(s);
+        return -1;
+    }
+    return 0;
+}
+
+void id_free(id_series *s)
+{
+    free(s->rot);
+    free(s->t);
+    free(s->id);
+    memset(s, 0, sizeof *s);
+}
+
+/* ---- fields.h5 ------------------------------------------------------------ */
+
+typedef struct {
+    gs_params p;
+    int nsnap;
+    size_t ncells;
+    double *rot, *c;    /* nsnap; nsnap x ncells */
+    double *raster;     /* nsnap x rz x rx, or NULL */
+    int rx, rz;
+} fields;
+
+static int h5_attr(hid_t f, const char *name, double *v)
+{
+    hid_t a = H5Aopen(f, name, H5P_DEFAULT);
+    if (a < 0) return -1;
+    int bad = H5Aread(a, H5T_NATIVE_DOUBLE, v) < 0;
+    H5Aclose(a);
+    return bad ? -1 : 0;
+}
+
+/* Read a dataset of doubles; dims (up to 3) into d, the data malloc'ed. */
+static double *h5_read(hid_t f, const char *name, int rank, hsize_t *d)
+{
+    hid_t ds = H5Dopen2(f, name, H5P_DEFAULT);
+    if (ds < 0) return NULL;
+    hid_t sp = H5Dget_space(ds);
+    double *buf = NULL;
+    if (H5Sget_simple_extent_ndims(sp) == rank) {
+        H5Sget_simple_extent_dims(sp, d, NULL);
+        size_t n = 1;
+        for (int k = 0; k < rank; k++) n *= (size_t)d[k];
+        buf = malloc((n ? n : 1) * sizeof(double));
+        if (buf && H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0) {
+            free(buf);
+            buf = NULL;
+        }
+    }
+    H5Sclose(sp);
+    H5Dclose(ds);
+    return buf;
+}
+
+static int fields_params(hid_t f, gs_params *p)
+{
+    double v[10];
+    const char *names[10] = {"lambda", "pe", "eps", "mean", "cells", "columns",
+                             "steps_per_rotation", "bed_cells_per_step",
+                             "quad_nodes", "max_substeps"};
+    for (int k = 0; k < 10; k++)
+        if (h5_attr(f, names[k], &v[k]) != 0) return -1;
+    gs_params_default(p);
+    p->lambda = v[0]; p->pe = v[1]; p->eps = v[2]; p->mean = v[3];
+    p->cells = (int)v[4]; p->columns = (int)v[5]; p->steps_per_rotation = (int)v[6];
+    p->bed_cells_per_step = (int)v[7]; p->quad_nodes = (int)v[8]; p->max_substeps = (int)v[9];
+    p->threads = 1;
+    return 0;
+}
+
+static void fields_free(fields *F)
+{
+    free(F->rot);
+    free(F->c);
+    free(F->raster);
+    memset(F, 0, sizeof *F);
+}
+
+static int fields_read(const char *path, fields *F)
+{
+    memset(F, 0, sizeof *F);
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f < 0) {
+        cli_msg("cannot read %s (not an HDF5 file written by granseg run?)", path);
+        return -1;
+    }
+    hsize_t d1[1], d2[2], d3[3];
+    int bad = fields_params(f, &F->p);
+    if (!bad) F->rot = h5_read(f, "/snapshots/rotation", 1, d1);
+    if (!bad && F->rot) F->c = h5_read(f, "/snapshots/c", 2, d2);
+    bad = bad || !F->rot || !F->c || d2[0] != d1[0] || d1[0] == 0;
+    if (!bad) {
+        F->nsnap = (int)d1[0];
+        F->ncells = (size_t)d2[1];
+        F->raster = h5_read(f, "/raster/c", 3, d3);
+        if (F->raster && d3[0] == d1[0]) {
+            F->rz = (int)d3[1];
+            F->rx = (int)d3[2];
+        } else {
+            free(F->raster);
+            F->raster = NULL;
+        }
+    }
+    H5Fclose(f);
+    if (bad) {
+        cli_msg("%s: missing the parameters or /snapshots (docs/formats.md)", path);
+        fields_free(F);
+        return -1;
+    }
+    return 0;
+}
+
+/* ---- the figures of one run ----------------------------------------------- */
+
+void plot_opts_default(plot_opts *o)
+{
+    o->cmap = CMAP_SEQ;
+    o->streamlines = o->closeup = o->quiet = 0;
+    o->width = 720;
+}
+
+typedef struct {
+    const fields *F;
+    const gs_sim *s;  /* geometry for the cells, NULL: use the raster */
+    field_ref fr;
+    raster_ref rr;
+} snap_view;
+
+/* Point the sampler at snapshot k. */
+static void view_snap(snap_view *v, int k, plot_map *m)
+{
+    plot_map_init(m);
+    m->lambda = v->F->p.lambda;
+    m->pe = v->F->p.pe;
+    m->eps = v->F->p.eps;
+    m->rotation = round(v->F->rot[k] * 1e6) / 1e6;
+    if (v->s) {
+        v->fr.s = v->s;
+        v->fr.c = v->F->c + (size_t)k * v->F->ncells;
+        m->sample = field_sample;
+        m->ctx = &v->fr;
+    } else {
+        v->rr.r = v->F->raster + (size_t)k * (size_t)v->F->rx * (size_t)v->F->rz;
+        v->rr.nx = v->F->rx;
+        v->rr.nz = v->F->rz;
+        m->sample = raster_sample;
+        m->ctx = &v->rr;
+    }
+}
+
+static void closeup_window(plot_map *m)
+{
+    m->x0 = -1.02;
+    m->x1 = 1.02;
+    m->z0 = -3 * m->eps;
+    m->z1 = 0.02;
+    m->streamlines = 1;
+}
+
+static int run_maps(const char *dir, snap_view *v, const plot_opts *o)
+{
+    char path[4200];
+    plot_map m;
+    view_snap(v, 0, &m);
+    double w = o->width, h = plot_map_height(&m, w);
+    plot_page pdf;
+    snprintf(path, sizeof path, "%s/maps.pdf", dir);
+    if (page_open(&pdf, path, w, h) != 0) return -1;
+    int rc = 0;
+    for (int k = 0; k < v->F->nsnap && rc == 0; k++) {
+        view_snap(v, k, &m);
+        m.cmap = o->cmap;
+        m.streamlines = o->streamlines;
+        snprintf(path, sizeof path, "%s/map-r%g.png", dir, m.rotation);
+        rc = plot_map_file(path, &m, w);
+        if (k) page_next(&pdf);
+        plot_map_draw(pdf.cr, &m, 0, 0, w, h);
+        if (rc == 0 && o->closeup) {
+            closeup_window(&m);
+            snprintf(path, sizeof path, "%s/closeup-r%g.png", dir, m.rotation);
+            rc = plot_map_file(path, &m, 1.6 * w);
+        }
+    }
+    if (page_close(&pdf) != 0) rc = -1;
+    return rc;
+}
+
+/* Id against rotations, eps t and t / Pe, side by side. */
+static int run_id_plot(const char *dir, const gs_params *p, const id_series *s)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/id.png", dir);
+    double *x = malloc(2 * (size_t)s->n * sizeof(double));
+    if (!x) return -1;
+    for (int i = 0; i < s->n; i++) {
+        x[i] = p->eps * s->t[i];
+        x[s->n + i] = s->t[i] / p->pe;
+    }
+    plot_page pg;
+    if (page_open(&pg, path, 1200, 400) != 0) { free(x); return -1; }
+    char title[128];
+    snprintf(title, sizeof title, "\u039b = %g, Pe = %g, \u03b5 = %g", p->lambda, p->pe, p->eps);
+    const double *xs[3] = {s->rot, x, x + s->n};
+    const char *xl[3] = {"t (rotations)", "\u03b5t", "t/Pe"};
+    for (int k = 0; k < 3; k++) {
+        plot_series se = {xs[k], s->id, s->n, {0.1, 0.2, 0.6}, 0, 0, NULL};
+        plot_chart c;
+        plot_chart_init(&c);
+        c.title = k == 1 ? title : NULL;
+        c.xlabel = xl[k];
+        c.ylabel = "Id";
+        c.s = &se;
+        c.ns = 1;
+        c.ymin = 0;
+        c.ymax = s->id[s->n - 1] > 0.5 ? 1 : (s->id[s->n - 1] > 0.1 ? 0.5 : 0.1);
+        c.font = 13;
+        plot_chart_draw(pg.cr, &c, 400 * k, 0, 400, 400);
+    }
+    free(x);
+    return page_close(&pg);
+}
+
+/* A colour for curve k of n, dark to light along the sequential map. */
+static void ramp(int k, int n, double rgb[3])
+{
+    cmap_rgb(CMAP_SEQ, n > 1 ? 0.8 * k / (n - 1) : 0, rgb);
+}
+
+/* c along x = 0 for every snapshot, with the layer bottom z = -eps. */
+static int run_profile_plot(const char *dir, snap_view *v)
+{
+    enum { NZ = 400 };
+    int ns = v->F->nsnap;
+    double *buf = malloc((size_t)(ns + 1) * NZ * sizeof(double));
+    plot_series *se = calloc((size_t)ns, sizeof *se);
+    char (*lab)[48] = calloc((size_t)ns, sizeof *lab);
+    int rc = -1;
+    if (buf && se && lab) {
+        for (int k = 0; k < ns; k++) {
+            plot_map m;
+            view_snap(v, k, &m);
+            for (int i = 0; i < NZ; i++) {
+                buf[i] = -(i + 0.5) / NZ;
+                buf[(size_t)(k + 1) * NZ + (size_t)i] = m.sample(m.ctx, 0, buf[i]);
+            }
+            snprintf(lab[k], sizeof lab[k], "t = %g rot.", m.rotation);
+            se[k] = (plot_series){buf + (size_t)(k + 1) * NZ, buf, NZ, {0, 0, 0}, 0, 0, lab[k]};
+            ramp(k, ns, se[k].rgb);
+        }
+        plot_mark mk = {-v->F->p.eps, 0, {0, 0, 0}};
+        plot_chart c;
+        plot_chart_init(&c);
+        c.title = "radial slice x = 0 (dashed: layer bottom z = -\u03b5)";
+        c.xlabel = "c (small particles)";
+        c.ylabel = "z/R\u2080";
+        c.xmin = 0; c.xmax = 1; c.ymin = -1; c.ymax = 0;
+        c.s = se; c.ns = ns; c.marks = &mk; c.nmarks = 1; c.legend = 3;
+        c.font = 13;
+        char path[4200];
+        snprintf(path, sizeof path, "%s/profile.png", dir);
+        plot_page pg;
+        if (page_open(&pg, path, 560, 560) == 0) {
+            plot_chart_draw(pg.cr, &c, 0, 0, 560, 560);
+            rc = page_close(&pg);
+        }
+    }
+    free(buf);
+    free(se);
+    free(lab);
+    return rc;
+}
+
+int plot_run_dir(const char *dir, const plot_opts *o)
+{
+    char path[4200];
+    fields F;
+    id_series ids;
+    snprintf(path, sizeof path, "%s/fields.h5", dir);
+    if (fields_read(path, &F) != 0) return -1;
+    snprintf(path, sizeof path, "%s/id.csv", dir);
+    if (id_read(path, &ids) != 0) { fields_free(&F); return -1; }
+    gs_sim *s = NULL;
+    if (gs_sim_new(&F.p, &s) == GS_OK && gs_sim_ncells(s) != F.ncells) {
+        gs_sim_free(s);
+        s = NULL;
+    }
+    int rc = 0;
+    if (!s && !F.raster) {
+        cli_msg("%s/fields.h5: cells do not match this granseg and no /raster", dir);
+        rc = -1;
+    }
+    snap_view v = {&F, s, {0}, {0}};
+    if (rc == 0) rc = run_maps(dir, &v, o);
+    if (rc == 0) rc = run_id_plot(dir, &F.p, &ids);
+    if (rc == 0) rc = run_profile_plot(dir, &v);
+    gs_sim_free(s);
+    id_free(&ids);
+    fields_free(&F);
+    return rc;
+}
+
+/* ---- commands ------------------------------------------------------------- */
+
+static int plot_flag(int argc, char **argv, int *i, plot_opts *o)
+{
+    const char *v;
+    if ((v = cli_opt_value(argc, argv, i, "--cmap"))) {
+        int m = cmap_parse(v);
+        if (m < 0) { cli_msg("--cmap: '%s' is not a colour map (seq, div)", v); return -1; }
+        o->cmap = (plot_cmap)m;
+    } else if ((v = cli_opt_value(argc, argv, i, "--width"))) {
+        if (cli_real("--width", v, &o->width) != 0) return -1;
+        if (!(o->width >= 200 && o->width <= 4000)) {
+            cli_msg("--width = %g is out of range: accepted 200 to 4000 pixels", o->width);
+            return -1;
+        }
+    } else if (strcmp(argv[*i], "--streamlines") == 0) o->streamlines = 1;
+    else if (strcmp(argv[*i], "--closeup") == 0) o->closeup = 1;
+    else if (strcmp(argv[*i], "--quiet") == 0) o->quiet = 1;
+    else {
+        cli_msg("unknown option '%s' (see granseg --help)", argv[*i]);
+        return -1;
+    }
+    return 0;
+}
+
+int cmd_plot(int argc, char **argv)
+{
+    plot_opts o;
+    plot_opts_default(&o);
+    const char *dir = NULL;
+    for (int i = 2; i < argc; i++) {
+        if (strncmp(argv[i], "--", 2) != 0 && !dir) dir = argv[i];
+        else if (plot_flag(argc, argv, &i, &o) != 0) return EXIT_USAGE;
+    }
+    if (!dir) {
+        cli_msg("plot needs a run directory (granseg plot DIR)");
+        return EXIT_USAGE;
+    }
+    double t0 = cli_now();
+    if (plot_run_dir(dir, &o) != 0) return EXIT_RUNTIME;
+    if (!o.quiet)
+        printf("granseg: drew %s/{map-r*.png,maps.pdf,id.png,profile.png} in %.2f s\n",
+               dir, cli_now() - t0);
+    return 0;
+}
+
+int sweep_plot(const double *lp, const double *id, const double *pe, int n,
+               const char *path, const char *title)
+{
+    /* the slope-2 line through the point of smallest Lambda Pe */
+    int k0 = 0;
+    for (int i = 1; i < n; i++) if (lp[i] < lp[k0]) k0 = i;
+    double lx[2] = {1e-2, 1e3}, ly[2];
+    for (int j = 0; j < 2; j++) ly[j] = id[k0] * (lx[j] / lp[k0]) * (lx[j] / lp[k0]);
+    plot_series se[2] = {
+        {lp, id, n, {0.1, 0.2, 0.6}, 0, 1, "steady Id"},
+        {lx, ly, 2, {0.5, 0.5, 0.5}, 1, 0, "\u221d (\u039bPe)\u00b2"},
+    };
+    (void)pe;
+    plot_chart c;
+    plot_chart_init(&c);
+    c.title = title;
+    c.xlabel = "\u039bPe";
+    c.ylabel = "Id";
+    c.logx = c.logy = 1;
+    c.s = se;
+    c.ns = 2;
+    c.legend = 4;
+    c.font = 13;
+    double xl = INFINITY, xh = -INFINITY, yl = INFINITY;
+    for (int i = 0; i < n; i++) {
+        xl = lp[i] < xl ? lp[i] : xl;
+        xh = lp[i] > xh ? lp[i] : xh;
+        if (id[i] > 0) yl = id[i] < yl ? id[i] : yl;
+    }
+    c.xmin = pow(10, floor(log10(xl)));
+    c.xmax = pow(10, ceil(log10(xh)));
+    c.ymin = pow(10, floor(log10(yl)));
+    c.ymax = 1.5;
+    plot_page pg;
+    if (page_open(&pg, path, 600, 480) != 0) return -1;
+    plot_chart_draw(pg.cr, &c, 0, 0, 600, 480);
+    return page_close(&pg);
+}
+
+/* summary.csv: lambda,pe,...,Id_steady (the sweep) or LambdaPe,Id. */
+static int sweep_read(const char *path, double **lp, double **id, int *n)
+{
+    FILE *fp = fopen(path, "r");
+    if (!fp) { cli_msg("cannot read %s: %s", path, strerror(errno)); return -1; }
+    char line[2048];
+    const char *names[5] = {"lambda", "pe", "Id_steady", "LambdaPe", "Id"};
+    int col[5], cap = 0, rc = 0;
+    *n = 0; *lp = NULL; *id = NULL;
+    if (!fgets(line, sizeof line, fp)) line[0] = 0;
+    csv_columns(line, names, 5, col);
+    int pairs = col[3] >= 0 && (col[4] >= 0 || col[2] >= 0);
+    int full = col[0] >= 0 && col[1] >= 0 && col[2] >= 0;
+    if (!pairs && !full) {
+        cli_msg("%s: needs columns lambda,pe,Id_steady or LambdaPe,Id", path);
+        fclose(fp);
+        return -1;
+    }
+    int use[2] = {pairs ? col[3] : col[0], pairs ? (col[4] >= 0 ? col[4] : col[2]) : col[2]};
+    int pc[1] = {col[1]};
+    while (fgets(line, sizeof line, fp)) {
+        char copy[2048];
+        double v[2] = {0, 0}, p[1] = {1};
+        memcpy(copy, line, sizeof copy);
+        if (csv_values(line, use, 2, v) != 0) continue;
+        if (!pairs && csv_values(copy, pc, 1, p) != 0) continue;
+        if (!(v[0] > 0) || !(v[1] >= 0)) continue;
+        if (*n == cap) {
+            cap = cap ? 2 * cap : 64;
+            double *a = realloc(*lp, (size_t)cap * sizeof(double)), *b;
+            if (a) *lp = a;
+            b = realloc(*id, (size_t)cap * sizeof(double));
+            if (b) *id = b;
+            if (!a || !b) { rc = -1; break; }
+        }
+        (*lp)[*n] = pairs ? v[0] : v[0] * p[0];
+        (*id)[(*n)++] = v[1];
+    }
+    fclose(fp);
+    if (rc == 0 && *n == 0) { cli_msg("%s: no data rows", path); rc = -1; }
+    return rc;
+}
+
+int cmd_plot_sweep(int argc, char **argv)
+{
+    if (argc != 4) {
+        cli_msg("usage: granseg plot-sweep FILE.csv OUT.png|svg|pdf");
+        return EXIT_USAGE;
+    }
+    double *lp, *id;
+    int n;
+    if (sweep_read(argv[2], &lp, &id, &n) != 0) {
+        free(lp);
+        free(id);
+        return EXIT_USAGE;
+    }
+    int rc = sweep_plot(lp, id, NULL, n, argv[3], "steady intensity of segregation");
+    free(lp);
+    free(id);
+    return rc ? EXIT_RUNTIME : 0;
+}
+
+/* One frame: the map with title and colour bar on a white page. */
+static int movie_frame(plot_gif *g, cairo_surface_t *img, const gs_sim *s,
+                       plot_cmap cm, int w, int h)
+{
+    cairo_t *cr = cairo_create(img);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_paint(cr);
+    const gs_params *p = gs_sim_params(s);
+    field_ref fr = {s, gs_sim_conc(s)};
+    plot_map m;
+    plot_map_init(&m);
+    m.sample = field_sample;
+    m.ctx = &fr;
+    m.lambda = p->lambda;
+    m.pe = p->pe;
+    m.eps = p->eps;
+    m.cmap = cm;
+    m.rotation = round(gs_sim_time(s) / TWO_PI * 1000) / 1000;
+    plot_map_draw(cr, &m, 0, 0, w, h);
+    cairo_destroy(cr);
+    return gif_frame(g, img);
+}
+
+int movie_write(const gs_params *p, double rotations, int frames_per_rot,
+                plot_cmap cm, const char *path)
+{
+    gs_sim *s;
+    gs_status st = gs_sim_new(p, &s);
+    if (st != GS_OK) { cli_msg("cannot set up the solver: %s", gs_strerror(st)); return -1; }
+    plot_map m;
+    plot_map_init(&m);
+    int w = 560, h = (int)plot_map_height(&m, w);
+    cairo_surface_t *img = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
+    plot_gif *g = gif_open(path, w, h, 8, cm);
+    int rc = g ? 0 : -1;
+    long nf = lround(rotations * frames_per_rot);
+    for (long k = 0; k <= nf && rc == 0; k++) {
+        st = gs_sim_run_to(s, TWO_PI * (double)k / frames_per_rot);
+        if (st != GS_OK) { cli_msg("solver: %s", gs_strerror(st)); rc = -1; break; }
+        rc = movie_frame(g, img, s, cm, w, h);
+    }
+    if (g && gif_close(g) != 0) rc = -1;
+    cairo_surface_destroy(img);
+    gs_sim_free(s);
+    return rc;
+}
+
+int cmd_movie(int argc, char **argv)
+{
+    gs_params p;
+    gs_params_default(&p);
+    p.lambda = 1.5; p.pe = 30; p.eps = 0.1;
+    double rot = 1.5, fpr = 40;
+    const char *out = NULL, *v;
+    plot_opts o;
+    plot_opts_default(&o);
+    for (int i = 2; i < argc; i++) {
+        int rc = 0;
+        if ((v = cli_opt_value(argc, argv, &i, "--lambda"))) rc = cli_real("--lambda", v, &p.lambda);
+        else if ((v = cli_opt_value(argc, argv, &i, "--pe"))) rc = cli_real("--pe", v, &p.pe);
+        else if ((v = cli_opt_value(argc, argv, &i, "--eps"))) rc = cli_real("--eps", v, &p.eps);
+        else if ((v = cli_opt_value(argc, argv, &i, "--mean"))) rc = cli_real("--mean", v, &p.mean);
+        else if ((v = cli_opt_value(argc, argv, &i, "--rotations"))) rc = cli_real("--rotations", v, &rot);
+        else if ((v = cli_opt_value(argc, argv, &i, "--frames-per-rotation"))) rc = cli_real("--frames-per-rotation", v, &fpr);
+        else if ((v = cli_opt_value(argc, argv, &i, "--out"))) out = v;
+        else rc = plot_flag(argc, argv, &i, &o);
+        if (rc) return EXIT_USAGE;
+    }
+    char msg[256];
+    if (gs_params_check(&p, msg, sizeof msg) != GS_OK) { cli_msg("--%s", msg); return EXIT_USAGE; }
+    if (!(rot > 0 && rot <= 100)) { cli_msg("--rotations = %g is out of range: accepted 0 < rotations <= 100", rot); return EXIT_USAGE; }
+    if (!(fpr >= 1 && fpr <= 400 && fpr == floor(fpr))) { cli_msg("--frames-per-rotation = %g is out of range: accepted whole numbers 1 to 400", fpr); return EXIT_USAGE; }
+    size_t n = out ? strlen(out) : 0;
+    if (n < 5 || strcmp(out + n - 4, ".gif") != 0) { cli_msg("movie needs --out FILE.gif"); return EXIT_USAGE; }
+    double t0 = cli_now();
+    if (movie_write(&p, rot, (int)fpr, o.cmap, out) != 0) return EXIT_RUNTIME;
+    if (!o.quiet) printf("granseg: wrote %s (%ld frames) in %.2f s\n", out, lround(rot * fpr) + 1, cli_now() - t0);
+    return 0;
+}

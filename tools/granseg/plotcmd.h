@@ -1,0 +1,60 @@
+/*
+ * plotcmd.h -- the picture commands of the granseg tool (plotcmd.c:
+ * `plot`, `plot-sweep`, `movie` and the figures `run` writes; figures.c:
+ * `figures`) and the glue between the solver and plot.h.
+ */
+#ifndef GS_PLOTCMD_H
+#define GS_PLOTCMD_H
+
+#include "granseg.h"
+#include "plot.h"
+
+/* A concentration field on a simulation's cells: c[i] for the cell holding
+ * the point (c may be a saved snapshot, not the simulation's own field). */
+typedef struct {
+    const gs_sim *s;
+    const double *c;
+} field_ref;
+
+/* plot_sample_fn for a field_ref; NaN outside the particles. */
+double field_sample(const void *ctx, double x, double z);
+/* c along the radial slice x = 0 at z_i = -(i + 0.5)/n, i = 0..n-1. */
+void field_profile(const field_ref *f, int n, double *z, double *c);
+
+/* Columns rotation, t, Id of an id.csv. */
+typedef struct {
+    int n;
+    double *rot, *t, *id;
+} id_series;
+
+int id_read(const char *path, id_series *s); /* -1 with a message */
+void id_free(id_series *s);
+
+typedef struct {
+    plot_cmap cmap;
+    int streamlines, closeup, quiet;
+    double width; /* width of a map in pixels */
+} plot_opts;
+
+void plot_opts_default(plot_opts *o);
+
+/* Draw the figures of a run directory from its fields.h5 and id.csv:
+ * map-r<R>.png per snapshot, maps.pdf (a page per snapshot), id.png and
+ * profile.png (docs/formats.md).  -1 with a message on failure. */
+int plot_run_dir(const char *dir, const plot_opts *o);
+
+/* Id against Lambda Pe on log-log axes with a (Lambda Pe)^2 slope line. */
+int sweep_plot(const double *lp, const double *id, const double *pe, int n,
+               const char *path, const char *title);
+
+/* An animated GIF of a run from the mixed state, frames_per_rot frames per
+ * rotation.  -1 with a message on failure. */
+int movie_write(const gs_params *p, double rotations, int frames_per_rot,
+                plot_cmap cm, const char *path);
+
+int cmd_plot(int argc, char **argv);
+int cmd_plot_sweep(int argc, char **argv);
+int cmd_movie(int argc, char **argv);
+int cmd_figures(int argc, char **argv);
+
+#endif

@@ -11,3 +11,8 @@ endforeach()
 set_tests_properties(test_paper PROPERTIES TIMEOUT 1500)
 add_test(NAME test_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh
                                $<TARGET_FILE:granseg_cli>)
+add_executable(test_plot test_plot.c)
+target_link_libraries(test_plot PRIVATE granseg_draw)
+add_test(NAME test_plot COMMAND test_plot)
+add_test(NAME test_plot_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_plot_cli.sh
+                                    $<TARGET_FILE:granseg_cli>)

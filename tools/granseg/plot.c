@@ -13,10 +13,12 @@
  * in by lowering chroma at fixed L and hue.
  */
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <cairo-pdf.h>
 #include <cairo-svg.h>
@@ -864,7 +866,8 @@ struct plot_gif {
     GifColorType pal[256];
     unsigned char *lut;  /* 64^3 nearest palette entries */
     GifPixelType *line;
-    char path[4096];
+    int failed; /* a frame could not be written: no rename on close */
+    char path[4096], tmp[4200];
 };
 
 /* 224 entries of the colour map, then 32 greys from black to white. */
@@ -925,10 +928,15 @@ plot_gif *gif_open(const char *path, int w, int h, int delay_cs, plot_cmap m)
     g->delay = delay_cs;
     g->lut = malloc(64 * 64 * 64);
     g->line = malloc((size_t)w);
-    int err = 0;
-    if (g->lut && g->line) g->gf = EGifOpenFileName(path, false, &err);
+    int err = 0, fd = -1;
+    const char *slash = strrchr(path, '/');
+    size_t d = slash ? (size_t)(slash - path) + 1 : 0;
+    snprintf(g->tmp, sizeof g->tmp, "%.*s.%s.tmp", (int)d, path, path + d);
+    if (g->lut && g->line) fd = open(g->tmp, O_WRONLY | O_CREAT | O_TRUNC, 0666);
+    if (fd >= 0) g->gf = EGifOpenFileHandle(fd, &err);
     if (!g->gf) {
-        if (g->lut && g->line) gif_fail(g, err);
+        if (fd < 0) cli_msg("cannot write %s: %s", g->tmp, strerror(errno));
+        else { gif_fail(g, err); close(fd); unlink(g->tmp); }
         free(g->lut);
         free(g->line);
         free(g);
@@ -942,7 +950,7 @@ plot_gif *gif_open(const char *path, int w, int h, int delay_cs, plot_cmap m)
     GifFreeMapObject(cm);
     if (bad) {
         gif_fail(g, g->gf->Error);
-        gif_close(g);
+        gif_close(g, 0);
         return NULL;
     }
     return g;
@@ -958,8 +966,10 @@ int gif_frame(plot_gif *g, cairo_surface_t *img)
     GifByteType ext[4];
     EGifGCBToExtension(&gcb, ext);
     if (EGifPutExtension(g->gf, GRAPHICS_EXT_FUNC_CODE, 4, ext) == GIF_ERROR ||
-        EGifPutImageDesc(g->gf, 0, 0, g->w, g->h, false, NULL) == GIF_ERROR)
+        EGifPutImageDesc(g->gf, 0, 0, g->w, g->h, false, NULL) == GIF_ERROR) {
+        g->failed = 1;
         return gif_fail(g, g->gf->Error);
+    }
     cairo_surface_flush(img);
     const unsigned char *data = cairo_image_surface_get_data(img);
     int stride = cairo_image_surface_get_stride(img);
@@ -970,15 +980,23 @@ int gif_frame(plot_gif *g, cairo_surface_t *img)
             unsigned q = ((p >> 18) & 63) << 12 | ((p >> 10) & 63) << 6 | ((p >> 2) & 63);
             g->line[i] = g->lut[q];
         }
-        if (EGifPutLine(g->gf, g->line, g->w) == GIF_ERROR) return gif_fail(g, g->gf->Error);
+        if (EGifPutLine(g->gf, g->line, g->w) == GIF_ERROR) {
+            g->failed = 1;
+            return gif_fail(g, g->gf->Error);
+        }
     }
     return 0;
 }
 
-int gif_close(plot_gif *g)
+int gif_close(plot_gif *g, int keep)
 {
-    int err = 0, rc = 0;
-    if (EGifCloseFile(g->gf, &err) == GIF_ERROR) rc = gif_fail(g, err);
+    int err = 0, rc = g->failed || !keep ? -1 : 0;
+    if (EGifCloseFile(g->gf, &err) == GIF_ERROR && rc == 0) rc = gif_fail(g, err);
+    if (rc == 0 && rename(g->tmp, g->path) != 0) {
+        cli_msg("cannot write %s: %s", g->path, strerror(errno));
+        rc = -1;
+    }
+    if (rc != 0) unlink(g->tmp);
     free(g->lut);
     free(g->line);
     free(g);

@@ -130,7 +130,9 @@ typedef struct plot_gif plot_gif;
 plot_gif *gif_open(const char *path, int w, int h, int delay_cs, plot_cmap m);
 /* Append an ARGB32 image surface of the same size as a frame. */
 int gif_frame(plot_gif *g, cairo_surface_t *img);
-/* Finish the file; -1 with a message on failure (frees g in any case). */
-int gif_close(plot_gif *g);
+/* Finish the file (written under a temporary name, renamed into place
+ * here when keep is 1, removed when 0); -1 with a message on failure or
+ * when not kept (frees g in any case). */
+int gif_close(plot_gif *g, int keep);
 
 #endif

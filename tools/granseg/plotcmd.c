@@ -609,7 +609,7 @@ int movie_write(const gs_params *p, double rotations, int frames_per_rot,
         if (st != GS_OK) { cli_msg("solver: %s", gs_strerror(st)); rc = -1; break; }
         rc = movie_frame(g, img, s, cm, w, h);
     }
-    if (g && gif_close(g) != 0) rc = -1;
+    if (g && gif_close(g, rc == 0) != 0) rc = -1;
     cairo_surface_destroy(img);
     gs_sim_free(s);
     return rc;

@@ -1,10 +1,521 @@
-/* figures.c -- granseg figures OUTDIR: the paper's figures (placeholder). */
+/*
+ * figures.c -- `granseg figures OUTDIR [--quick]`: solve the cases of the
+ * paper's figures 3, 4, 7, 8, 9, 10 and 11 (Schlick et al., J. Fluid Mech.
+ * 2015) and the supplementary-movie case, draw them, and write
+ * OUTDIR/index.html putting each picture beside the claim it checks, with
+ * the numbers measured here.
+ *
+ * Every case starts mixed (c = 0.5) and runs on the library's default
+ * resolution; cases run in parallel (OpenMP, one simulation per thread,
+ * grids shared per eps through gs_plan).  --quick divides every run length
+ * by 8 (a smoke test, not the paper's figures).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
 #include "cli.h"
 #include "plotcmd.h"
 
+#define TWO_PI (2 * 3.14159265358979323846)
+#define MAXSNAP 6
+#define ID_EVERY 0.05 /* rotations between Id samples */
+
+typedef struct {
+    double lambda, pe, eps, rotations;
+    int nsnap;
+    double snaps[MAXSNAP];
+    /* results */
+    gs_sim *s;
+    double *snapc; /* nsnap x ncells */
+    int nid;
+    double *id_t, *id; /* t (dimensionless) and Id */
+    double id_end, id_prev; /* Id at the end and one rotation earlier */
+    int failed;
+} fcase;
+
+/* The figures' cases; [0..2] fig 3, [3..5] fig 7, [6..14] fig 9 (row Pe,
+ * column Lambda Pe; the Pe = 10 row is fig 3), [15..] fig 11 extra points. */
+enum { F3 = 0, F7 = 3, F9 = 6, F11 = 15, NCASE = 25 };
+static const double lp9[3] = {1, 5, 20}, pe9[3] = {2, 10, 50};
+static const double lp11[5] = {0.1, 0.3, 3, 10, 60}, pe11[2] = {2, 10};
+
+static void set_case(fcase *c, double lambda, double pe, double eps, double rot)
+{
+    memset(c, 0, sizeof *c);
+    c->lambda = lambda;
+    c->pe = pe;
+    c->eps = eps;
+    c->rotations = rot;
+    c->nsnap = 1;
+    c->snaps[0] = rot;
+}
+
+static void make_cases(fcase *c, double scale)
+{
+    const double l3[3] = {2, 0.5, 0.1}, e7[3] = {0.05, 0.1, 0.2};
+    for (int k = 0; k < 3; k++) {
+        set_case(&c[F3 + k], l3[k], 10, 0.1, 8 * scale);
+        double s3[5] = {0.25, 0.5, 1, 4, 8};
+        c[F3 + k].nsnap = 5;
+        for (int j = 0; j < 5; j++) c[F3 + k].snaps[j] = s3[j] * scale;
+        /* equal eps t at the end: 16, 8 and 4 rotations */
+        set_case(&c[F7 + k], 1, 5, e7[k], 0.8 / e7[k] * scale);
+    }
+    for (int r = 0; r < 3; r++)
+        for (int q = 0; q < 3; q++) { /* steady takes ~ Pe: 8, (fig 3), 40 rotations */
+            fcase *f = &c[F9 + 3 * r + q];
+            if (r == 1) { *f = c[F3 + 2 - q]; continue; }
+            set_case(f, lp9[q] / pe9[r], pe9[r], 0.1, (r == 0 ? 8 : 40) * scale);
+        }
+    for (int k = 0; k < 10; k++)
+        set_case(&c[F11 + k], lp11[k % 5] / pe11[k / 5], pe11[k / 5], 0.1,
+                 (k < 5 ? 8 : 12) * scale);
+}
+
+/* Run one case on a shared plan, keeping snapshots and Id(t). */
+static int run_case(fcase *c, const gs_plan *pl)
+{
+    gs_params p;
+    gs_params_default(&p);
+    p.lambda = c->lambda;
+    p.pe = c->pe;
+    p.eps = c->eps;
+    p.threads = 1;
+    if (gs_sim_new_with_plan(&p, pl, &c->s) != GS_OK) return -1;
+    size_t n = gs_sim_ncells(c->s);
+    int nid = (int)lround(c->rotations / ID_EVERY) + 1;
+    c->snapc = malloc((size_t)c->nsnap * n * sizeof(double));
+    c->id_t = malloc((size_t)nid * sizeof(double));
+    c->id = malloc((size_t)nid * sizeof(double));
+    if (!c->snapc || !c->id_t || !c->id) return -1;
+    int js = 0;
+    for (int k = 0; k < nid; k++) {
+        double rot = k * ID_EVERY;
+        if (gs_sim_run_to(c->s, rot * TWO_PI) != GS_OK) return -1;
+        gs_diag d;
+        gs_sim_diag(c->s, &d);
+        c->id_t[k] = d.t;
+        c->id[k] = d.id;
+        while (js < c->nsnap && fabs(c->snaps[js] - rot) < 0.5 * ID_EVERY)
+            memcpy(c->snapc + (size_t)js++ * n, gs_sim_conc(c->s), n * sizeof(double));
+    }
+    c->nid = nid;
+    c->id_end = c->id[nid - 1];
+    int back = (int)lround(1 / ID_EVERY);
+    c->id_prev = c->id[nid - 1 - (back < nid ? back : nid - 1)];
+    return js == c->nsnap ? 0 : -1;
+}
+
+static int is_copy(int k)
+{
+    return k >= F9 + 3 && k < F9 + 6; /* the Pe = 10 row of fig 9 is fig 3 */
+}
+
+static int run_all(fcase *c)
+{
+    double eps[3] = {0.05, 0.1, 0.2};
+    gs_plan *pl[3] = {NULL, NULL, NULL};
+    for (int e = 0; e < 3; e++) {
+        gs_params p;
+        gs_params_default(&p);
+        p.eps = eps[e];
+        if (gs_plan_new(&p, &pl[e]) != GS_OK) {
+            cli_msg("cannot build the grid for eps = %g", eps[e]);
+            for (int k = 0; k < e; k++) gs_plan_free(pl[k]);
+            return -1;
+        }
+    }
+    int bad = 0;
+#pragma omp parallel for schedule(dynamic, 1) reduction(| : bad)
+    for (int k = NCASE - 1; k >= 0; k--) { /* long runs (fig 9, Pe = 50) first */
+        if (is_copy(k)) continue;
+        int e = c[k].eps < 0.07 ? 0 : c[k].eps < 0.15 ? 1 : 2;
+        c[k].failed = run_case(&c[k], pl[e]) != 0;
+        bad |= c[k].failed;
+    }
+    for (int k = F9 + 3; k < F9 + 6; k++) c[k] = c[F3 + 2 - (k - F9 - 3)];
+    if (bad) cli_msg("a figure case failed to run");
+    return bad ? -1 : 0;
+}
+
+static void free_all(fcase *c)
+{
+    for (int k = 0; k < NCASE; k++) {
+        if (is_copy(k)) continue;
+        gs_sim_free(c[k].s);
+        free(c[k].snapc);
+        free(c[k].id_t);
+        free(c[k].id);
+    }
+}
+
+/* ---- drawing -------------------------------------------------------------- */
+
+static const double curve_rgb[3][3] = {{0.0, 0.35, 0.75}, {0.8, 0.15, 0.1}, {0.2, 0.6, 0.2}};
+
+/* A map panel of snapshot j of case c, titled with label. */
+static void panel(cairo_t *cr, const fcase *c, int j, const char *label, double x,
+                  double y, double w, double h, int axes)
+{
+    field_ref fr = {c->s, c->snapc + (size_t)j * gs_sim_ncells(c->s)};
+    plot_map m;
+    plot_map_init(&m);
+    m.sample = field_sample;
+    m.ctx = &fr;
+    m.lambda = c->lambda;
+    m.pe = c->pe;
+    m.eps = c->eps;
+    m.rotation = c->snaps[j];
+    m.colorbar = 0;
+    m.axes = axes;
+    m.label = label;
+    m.font = 11;
+    plot_map_draw(cr, &m, x, y, w, h);
+}
+
+static void path_in(char *buf, size_t len, const char *dir, const char *name)
+{
+    snprintf(buf, len, "%s/%s", dir, name);
+}
+
+static void page_title(cairo_t *cr, double w, const char *s)
+{
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    plot_text(cr, w / 2, 8, 15, 0.5, 0, 0, s);
+}
+
+static int fig3(const char *dir, const fcase *c)
+{
+    char path[4200];
+    path_in(path, sizeof path, dir, "fig3.png");
+    double pw = 330, ph = 190, w = 3 * pw, h = 40 + 5 * ph + 70;
+    plot_page pg;
+    if (page_open(&pg, path, w, h) != 0) return -1;
+    page_title(pg.cr, w, "Figure 3: Pe = 10, \u03b5 = 0.1, from mixed; columns \u039b = 2, 0.5, 0.1");
+    for (int q = 0; q < 3; q++)
+        for (int j = 0; j < 5; j++) {
+            char lab[96];
+            snprintf(lab, sizeof lab, "\u039b = %g, t = %g rot.", c[F3 + q].lambda, c[F3 + q].snaps[j]);
+            panel(pg.cr, &c[F3 + q], j, lab, q * pw, 40 + j * ph, pw, ph, 0);
+        }
+    plot_colorbar(pg.cr, CMAP_SEQ, w / 2 - 200, h - 60, 400, 14, 11, "c (small particles)");
+    return page_close(&pg);
+}
+
+static int fig4(const char *dir, const fcase *c)
+{
+    char path[4200];
+    path_in(path, sizeof path, dir, "fig4.png");
+    field_ref fr = {c[F3].s, c[F3].snapc};
+    plot_map m;
+    plot_map_init(&m);
+    m.sample = field_sample;
+    m.ctx = &fr;
+    m.lambda = c[F3].lambda;
+    m.pe = c[F3].pe;
+    m.eps = c[F3].eps;
+    m.rotation = c[F3].snaps[0];
+    m.streamlines = 1;
+    m.x0 = -1.02; m.x1 = 1.02; m.z0 = -0.25; m.z1 = 0.01;
+    return plot_map_file(path, &m, 1300);
+}
+
+static int fig7(const char *dir, const fcase *c)
+{
+    char path[4200];
+    path_in(path, sizeof path, dir, "fig7.png");
+    double pw = 400, ph = 230, w = 3 * pw, h = 40 + ph + 60;
+    plot_page pg;
+    if (page_open(&pg, path, w, h) != 0) return -1;
+    page_title(pg.cr, w, "Figure 7: steady state, \u039b = 1, Pe = 5");
+    for (int q = 0; q < 3; q++) {
+        char lab[96];
+        snprintf(lab, sizeof lab, "\u03b5 = %g, t = %g rot.", c[F7 + q].eps, c[F7 + q].rotations);
+        panel(pg.cr, &c[F7 + q], 0, lab, q * pw, 40, pw, ph, 1);
+    }
+    plot_colorbar(pg.cr, CMAP_SEQ, w / 2 - 200, h - 45, 400, 14, 11, "c (small particles)");
+    return page_close(&pg);
+}
+
+/* Profiles c(z) at x = 0 of the final states of n cases into a chart box. */
+static void profiles(cairo_t *cr, const fcase *const *cs, int n, const char *const *labels,
+                     const char *title, double x, double y, double w, double h)
+{
+    enum { NZ = 400 };
+    double z[NZ], cv[3][NZ];
+    plot_series se[3];
+    plot_mark mk[3];
+    for (int k = 0; k < n; k++) {
+        field_ref fr = {cs[k]->s, cs[k]->snapc + (size_t)(cs[k]->nsnap - 1) * gs_sim_ncells(cs[k]->s)};
+        field_profile(&fr, NZ, z, cv[k]);
+        se[k] = (plot_series){cv[k], z, NZ, {curve_rgb[k][0], curve_rgb[k][1], curve_rgb[k][2]}, 0, 0, labels[k]};
+        mk[k] = (plot_mark){-cs[k]->eps, 0, {curve_rgb[k][0], curve_rgb[k][1], curve_rgb[k][2]}};
+    }
+    plot_chart ch;
+    plot_chart_init(&ch);
+    ch.title = title;
+    ch.xlabel = "c (small particles)";
+    ch.ylabel = "z/R\u2080";
+    ch.xmin = 0; ch.xmax = 1; ch.ymin = -1; ch.ymax = 0;
+    ch.s = se; ch.ns = n; ch.legend = 3; ch.font = 12;
+    ch.marks = mk; ch.nmarks = n;
+    plot_chart_draw(cr, &ch, x, y, w, h);
+}
+
+static int fig8(const char *dir, const fcase *c)
+{
+    char path[4200];
+    path_in(path, sizeof path, dir, "fig8.png");
+    plot_page pg;
+    if (page_open(&pg, path, 1100, 520) != 0) return -1;
+    const fcase *cs[3] = {&c[F7], &c[F7 + 1], &c[F7 + 2]};
+    const char *lab[3] = {"\u03b5 = 0.05", "\u03b5 = 0.1", "\u03b5 = 0.2"};
+    profiles(pg.cr, cs, 3, lab, "(a) x = 0, steady (dashed: z = -\u03b5)", 0, 0, 500, 520);
+    double *et[3];
+    plot_series se[3], si[3];
+    for (int k = 0; k < 3; k++) {
+        const fcase *f = cs[k];
+        et[k] = malloc((size_t)f->nid * sizeof(double));
+        if (!et[k]) { for (int j = 0; j < k; j++) free(et[j]); page_close(&pg); return -1; }
+        for (int i = 0; i < f->nid; i++) et[k][i] = f->eps * f->id_t[i];
+        se[k] = (plot_series){et[k], f->id, f->nid, {curve_rgb[k][0], curve_rgb[k][1], curve_rgb[k][2]}, 0, 0, lab[k]};
+        si[k] = (plot_series){f->id_t, f->id, f->nid, {curve_rgb[k][0], curve_rgb[k][1], curve_rgb[k][2]}, 0, 0, NULL};
+    }
+    plot_chart ch;
+    plot_chart_init(&ch);
+    ch.title = "(b) Id against \u03b5t; inset: against t";
+    ch.xlabel = "\u03b5t";
+    ch.ylabel = "Id";
+    ch.ymin = 0; ch.ymax = 0.4;
+    ch.s = se; ch.ns = 3; ch.legend = 1; ch.font = 12;
+    plot_chart_draw(pg.cr, &ch, 520, 0, 580, 520);
+    cairo_rectangle(pg.cr, 800, 250, 290, 210);
+    cairo_set_source_rgb(pg.cr, 1, 1, 1);
+    cairo_fill(pg.cr);
+    plot_chart in;
+    plot_chart_init(&in);
+    in.xlabel = "t";
+    in.ylabel = "Id";
+    in.ymin = 0; in.ymax = 0.4;
+    in.s = si; in.ns = 3; in.font = 9;
+    plot_chart_draw(pg.cr, &in, 800, 250, 290, 210);
+    for (int k = 0; k < 3; k++) free(et[k]);
+    return page_close(&pg);
+}
+
+static int fig9(const char *dir, const fcase *c)
+{
+    char path[4200];
+    path_in(path, sizeof path, dir, "fig9.png");
+    double pw = 360, ph = 205, w = 3 * pw, h = 40 + 3 * ph + 60 + 380;
+    plot_page pg;
+    if (page_open(&pg, path, w, h) != 0) return -1;
+    page_title(pg.cr, w, "Figure 9: steady state, \u03b5 = 0.1; columns \u039bPe = 1, 5, 20; rows Pe = 2, 10, 50");
+    for (int r = 0; r < 3; r++)
+        for (int q = 0; q < 3; q++) {
+            const fcase *f = &c[F9 + 3 * r + q];
+            char lab[96];
+            snprintf(lab, sizeof lab, "\u039b = %g, Pe = %g (%g rot.)", f->lambda, f->pe, f->rotations);
+            panel(pg.cr, f, f->nsnap - 1, lab, q * pw, 40 + r * ph, pw, ph, 0);
+        }
+    plot_colorbar(pg.cr, CMAP_SEQ, w / 2 - 200, 40 + 3 * ph + 10, 400, 14, 11, "c (small particles)");
+    const char *lab[3] = {"Pe = 2", "Pe = 10", "Pe = 50"};
+    for (int q = 0; q < 3; q++) {
+        const fcase *cs[3] = {&c[F9 + q], &c[F9 + 3 + q], &c[F9 + 6 + q]};
+        char t[64];
+        snprintf(t, sizeof t, "\u039bPe = %g, x = 0", lp9[q]);
+        profiles(pg.cr, cs, 3, lab, t, q * pw, h - 380, pw, 380);
+    }
+    return page_close(&pg);
+}
+
+static int fig10(const char *dir, const fcase *c)
+{
+    char path[4200];
+    path_in(path, sizeof path, dir, "fig10.png");
+    plot_series se[9];
+    double *x[9];
+    char lab[9][48];
+    int rc = 0;
+    for (int k = 0; k < 9; k++) {
+        const fcase *f = &c[F9 + k];
+        x[k] = malloc((size_t)f->nid * sizeof(double));
+        if (!x[k]) rc = -1;
+        for (int i = 0; x[k] && i < f->nid; i++) x[k][i] = f->id_t[i] / f->pe;
+        snprintf(lab[k], sizeof lab[k], "\u039bPe = %g, Pe = %g", lp9[k % 3], pe9[k / 3]);
+        se[k] = (plot_series){x[k], f->id, x[k] ? f->nid : 0,
+                              {curve_rgb[k % 3][0], curve_rgb[k % 3][1], curve_rgb[k % 3][2]},
+                              k / 3, 0, lab[k]};
+    }
+    plot_page pg;
+    if (rc == 0 && page_open(&pg, path, 760, 520) == 0) {
+        plot_chart ch;
+        plot_chart_init(&ch);
+        ch.title = "Figure 10: Id against t/Pe, \u03b5 = 0.1 (solid Pe = 2, dashed 10, dotted 50)";
+        ch.xlabel = "t/Pe";
+        ch.ylabel = "Id";
+        ch.xmin = 0; ch.xmax = 5; ch.ymin = 0; ch.ymax = 1;
+        ch.s = se; ch.ns = 9; ch.legend = 1; ch.font = 12;
+        plot_chart_draw(pg.cr, &ch, 0, 0, 760, 520);
+        rc = page_close(&pg);
+    } else rc = -1;
+    for (int k = 0; k < 9; k++) free(x[k]);
+    return rc;
+}
+
+/* summary.csv of the steady Id of every eps = 0.1 case, and figure 11. */
+static int fig11(const char *dir, const fcase *c)
+{
+    char path[4200];
+    path_in(path, sizeof path, dir, "summary.csv");
+    FILE *fp = fopen(path, "w");
+    if (!fp) { cli_msg("cannot write %s", path); return -1; }
+    fputs("lambda,pe,eps,LambdaPe,rotations,Id_steady,Id_one_rotation_earlier\n", fp);
+    double lp[NCASE], id[NCASE];
+    int n = 0;
+    for (int k = F9; k < NCASE; k++) {
+        const fcase *f = &c[k];
+        fprintf(fp, "%g,%g,%g,%g,%g,%.8g,%.8g\n", f->lambda, f->pe, f->eps, f->lambda * f->pe,
+                f->rotations, f->id_end, f->id_prev);
+        lp[n] = f->lambda * f->pe;
+        id[n++] = f->id_end;
+    }
+    if (fclose(fp) != 0) { cli_msg("cannot write %s", path); return -1; }
+    path_in(path, sizeof path, dir, "fig11.png");
+    return sweep_plot(lp, id, NULL, n, path, "Figure 11: steady Id, \u03b5 = 0.1, Pe = 2, 10, 50");
+}
+
+/* ---- index.html ----------------------------------------------------------- */
+
+/* Largest |Id_a - Id_b| over eps t of the fig 7 runs (linear interpolation). */
+static double collapse_gap(const fcase *a, const fcase *b, double t_from)
+{
+    double gap = 0;
+    for (int i = 0; i < a->nid; i++) {
+        double et = a->eps * a->id_t[i];
+        if (et < t_from) continue;
+        for (int j = 1; j < b->nid; j++) {
+            double e0 = b->eps * b->id_t[j - 1], e1 = b->eps * b->id_t[j];
+            if (et < e0 || et > e1) continue;
+            double v = b->id[j - 1] + (b->id[j] - b->id[j - 1]) * (et - e0) / (e1 - e0);
+            gap = fmax(gap, fabs(a->id[i] - v));
+            break;
+        }
+    }
+    return gap;
+}
+
+/* Id of case c at rotation r. */
+static double id_at(const fcase *c, double r)
+{
+    int k = (int)lround(r / ID_EVERY);
+    return c->id[k < c->nid ? k : c->nid - 1];
+}
+
+static void html_fig(FILE *fp, const char *img, const char *claim)
+{
+    fprintf(fp, "<div class=fig><img src=\"%s\"><div class=claim>%s", img, claim);
+}
+
+static void html_3(FILE *fp, const fcase *c)
+{
+    html_fig(fp, "fig3.png", "<h2>Figure 3</h2><p><b>Paper:</b> small particles gather in the centre of the bed, large near the wall; "
+             "segregation is strongest for the largest &Lambda; and steady after about 1 rotation; the middle &Lambda; takes about 4 "
+             "rotations; the smallest shows only a weak core after about 4 rotations.  (The paper does not give its three &Lambda;; "
+             "chosen here: 2, 0.5, 0.1.)</p><p><b>Measured</b> I<sub>d</sub> at 1 / 4 / 8 rotations:</p><ul>");
+    for (int q = 0; q < 3; q++) {
+        const fcase *f = &c[F3 + q];
+        fprintf(fp, "<li>&Lambda; = %g: %.3f / %.3f / %.3f</li>", f->lambda, id_at(f, 1), id_at(f, 4), id_at(f, 8));
+    }
+    fputs("</ul></div></div>\n", fp);
+}
+
+static void html_8(FILE *fp, const fcase *c)
+{
+    html_fig(fp, "fig8.png", "<h2>Figure 8</h2><p><b>Paper:</b> (a) the three x = 0 profiles agree in the bed z/R<sub>0</sub> &lt; -&epsilon; "
+             "and differ near the surface; (b) I<sub>d</sub> tends to about 0.3 for all three, and the curves collapse against &epsilon;t.</p>"
+             "<p><b>Measured</b> final I<sub>d</sub>: ");
+    for (int k = 0; k < 3; k++) fprintf(fp, "&epsilon; = %g: %.3f%s", c[F7 + k].eps, c[F7 + k].id_end, k < 2 ? ", " : ". ");
+    fprintf(fp, "Largest gap between the curves against &epsilon;t (&epsilon;t &ge; 0.5): %.3f (0.05 vs 0.1), %.3f (0.2 vs 0.1).</p></div></div>\n",
+            collapse_gap(&c[F7], &c[F7 + 1], 0.5), collapse_gap(&c[F7 + 2], &c[F7 + 1], 0.5));
+}
+
+static void html_9_11(FILE *fp, const fcase *c)
+{
+    html_fig(fp, "fig9.png", "<h2>Figure 9</h2><p><b>Paper:</b> for equal &Lambda;Pe (a column) the steady patterns and the x = 0 "
+             "profiles are nearly the same whatever Pe.  (Values of the paper's grid are not legible in our copy; chosen here: "
+             "&Lambda;Pe = 1, 5, 20 and Pe = 2, 10, 50.)</p><p><b>Measured</b> steady I<sub>d</sub> (Pe = 2 / 10 / 50):</p><ul>");
+    for (int q = 0; q < 3; q++)
+        fprintf(fp, "<li>&Lambda;Pe = %g: %.3f / %.3f / %.3f</li>", lp9[q], c[F9 + q].id_end, c[F9 + 3 + q].id_end, c[F9 + 6 + q].id_end);
+    fputs("</ul></div></div>\n", fp);
+    html_fig(fp, "fig10.png", "<h2>Figure 10</h2><p><b>Paper:</b> I<sub>d</sub>(t) for equal &Lambda;Pe collapse when time is "
+             "rescaled by Pe; the largest &Lambda;Pe segregates most.</p></div></div>\n");
+    double lo = c[F11].id_end, lo2 = c[F11 + 1].id_end;
+    fprintf(fp, "<div class=fig><img src=\"fig11.png\"><div class=claim><h2>Figure 11</h2><p><b>Paper:</b> steady I<sub>d</sub> "
+            "depends only on &Lambda;Pe, grows as (&Lambda;Pe)<sup>2</sup> for &Lambda;Pe &lt; O(1) and tends to 1 for large "
+            "&Lambda;Pe.</p><p><b>Measured</b> (data in <a href=\"summary.csv\">summary.csv</a>): slope of log I<sub>d</sub> "
+            "between &Lambda;Pe = 0.1 and 0.3 at Pe = 2: %.2f; I<sub>d</sub> at &Lambda;Pe = 60: %.3f (Pe = 2), %.3f (Pe = 10).</p></div></div>\n",
+            log(lo2 / lo) / log(3.0), c[F11 + 4].id_end, c[F11 + 9].id_end);
+}
+
+static int write_index(const char *dir, const fcase *c, double seconds, int quick)
+{
+    char path[4200];
+    path_in(path, sizeof path, dir, "index.html");
+    FILE *fp = fopen(path, "w");
+    if (!fp) { cli_msg("cannot write %s", path); return -1; }
+    fprintf(fp, "<!doctype html><meta charset=utf-8><title>granseg: the paper's figures</title>\n"
+            "<style>body{font-family:sans-serif;max-width:1400px;margin:auto}.fig{display:flex;gap:1em;"
+            "align-items:flex-start;border-top:1px solid #ccc;padding:1em 0}.fig img{max-width:62%%}.claim{flex:1}</style>\n"
+            "<h1>granseg %s: figures of Schlick et al. (J. Fluid Mech. 2015)</h1>\n"
+            "<p>Every case starts mixed (c = 0.5) at the default resolution. %s"
+            "Made by <code>granseg figures</code> in %.1f s wall clock.  Colour: sequential Oklab map, dark = large particles "
+            "(c = 0), yellow = small (c = 1); dashed curve: bottom of the flowing layer z = -&epsilon;&radic;(1-x&sup2;).</p>\n",
+            gs_version(), quick ? "<b>--quick: run lengths divided by 8; these are not the paper's states.</b> " : "", seconds);
+    html_3(fp, c);
+    html_fig(fp, "fig4.png", "<h2>Figure 4</h2><p><b>Paper:</b> close-up of the flowing layer after 1/4 rotation (first column of "
+             "figure 3): particles enter the layer mixed on the left and segregate as they flow left to right. Solid curves: "
+             "streamlines of the mean flow (level sets of the stream function, equal flux between neighbours).</p></div></div>\n");
+    html_fig(fp, "fig7.png", "<h2>Figure 7</h2><p><b>Paper:</b> for the same &Lambda; and Pe the steady patterns for &epsilon; = 0.05, "
+             "0.1, 0.2 are qualitatively alike. Runs end at the same &epsilon;t &asymp; 5.</p></div></div>\n");
+    html_8(fp, c);
+    html_9_11(fp, c);
+    fprintf(fp, "<div class=fig><img src=\"movie.gif\"><div class=claim><h2>Supplementary movie</h2><p>&epsilon; = 0.1, "
+            "&Lambda; = 1.5, Pe = 30, 1.5 rotations from mixed, 40 frames per rotation.</p></div></div>\n");
+    return fclose(fp) == 0 ? 0 : -1;
+}
+
 int cmd_figures(int argc, char **argv)
 {
-    (void)argc; (void)argv;
-    cli_msg("figures: not yet");
-    return EXIT_RUNTIME;
+    const char *dir = NULL;
+    int quick = 0;
+    for (int i = 2; i < argc; i++) {
+        if (strcmp(argv[i], "--quick") == 0) quick = 1;
+        else if (strncmp(argv[i], "--", 2) != 0 && !dir) dir = argv[i];
+        else { cli_msg("unknown option '%s' (see granseg --help)", argv[i]); return EXIT_USAGE; }
+    }
+    if (!dir) { cli_msg("figures needs an output directory (granseg figures OUTDIR)"); return EXIT_USAGE; }
+    if (ensure_dir(dir) != 0) return EXIT_USAGE;
+    double t0 = cli_now();
+    static fcase c[NCASE];
+    make_cases(c, quick ? 0.125 : 1);
+    int rc = run_all(c);
+    double ts = cli_now() - t0;
+    char path[4200];
+    path_in(path, sizeof path, dir, "movie.gif");
+    gs_params mp;
+    gs_params_default(&mp);
+    mp.lambda = 1.5; mp.pe = 30; mp.eps = 0.1;
+    if (rc == 0) rc = fig3(dir, c) | fig4(dir, c) | fig7(dir, c) | fig8(dir, c) | fig9(dir, c) |
+                      fig10(dir, c) | fig11(dir, c);
+    if (rc == 0) rc = movie_write(&mp, quick ? 0.25 : 1.5, 40, CMAP_SEQ, path);
+    double all = cli_now() - t0;
+    if (rc == 0) rc = write_index(dir, c, all, quick);
+    free_all(c);
+    if (rc != 0) return EXIT_RUNTIME;
+    printf("granseg: %d cases solved in %.1f s, figures drawn; %.1f s in all; see %s/index.html\n",
+           NCASE - 3, ts, all, dir);
+    return 0;
 }

@@ -27,7 +27,7 @@ static const char *usage_text =
     "       granseg plot DIR [--cmap seq|div] [--streamlines] [--closeup] [--width PX]\n"
     "       granseg plot-sweep FILE.csv OUT.png|svg|pdf\n"
     "       granseg movie [--lambda L --pe P --eps E --rotations R] --out FILE.gif\n"
-    "       granseg figures OUTDIR [--quick]\n"
+    "       granseg figures OUTDIR [--quick]    (the paper's figures, docs/gallery.md)\n"
     "       granseg --help | --version\n"
     "\n"
     "Size segregation of a 1:1 (or any) bidisperse mixture in a half-full\n"

@@ -291,7 +291,7 @@ static int fig8(const char *dir, const fcase *c)
     ch.ymin = 0; ch.ymax = 0.4;
     ch.s = se; ch.ns = 3; ch.legend = 1; ch.font = 12;
     plot_chart_draw(pg.cr, &ch, 520, 0, 580, 520);
-    cairo_rectangle(pg.cr, 800, 250, 290, 210);
+    cairo_rectangle(pg.cr, 790, 240, 285, 210);
     cairo_set_source_rgb(pg.cr, 1, 1, 1);
     cairo_fill(pg.cr);
     plot_chart in;
@@ -300,7 +300,7 @@ static int fig8(const char *dir, const fcase *c)
     in.ylabel = "Id";
     in.ymin = 0; in.ymax = 0.4;
     in.s = si; in.ns = 3; in.font = 9;
-    plot_chart_draw(pg.cr, &in, 800, 250, 290, 210);
+    plot_chart_draw(pg.cr, &in, 790, 240, 285, 210);
     for (int k = 0; k < 3; k++) free(et[k]);
     return page_close(&pg);
 }
@@ -357,7 +357,7 @@ static int fig10(const char *dir, const fcase *c)
         ch.xlabel = "t/Pe";
         ch.ylabel = "Id";
         ch.xmin = 0; ch.xmax = 5; ch.ymin = 0; ch.ymax = 1;
-        ch.s = se; ch.ns = 9; ch.legend = 1; ch.font = 12;
+        ch.s = se; ch.ns = 9; ch.legend = 5; ch.font = 12;
         plot_chart_draw(pg.cr, &ch, 0, 0, 760, 520);
         rc = page_close(&pg);
     } else rc = -1;

@@ -335,7 +335,7 @@ static double map_font(const plot_map *m, double w)
 /* Margins around the plot area: left, right, top, bottom. */
 static void map_margins(const plot_map *m, double f, double mg[4])
 {
-    mg[0] = m->axes ? 3.4 * f : 0.4 * f;
+    mg[0] = m->axes ? 3.9 * f : 0.4 * f;
     mg[1] = m->colorbar ? 6.0 * f : 0.6 * f;
     mg[2] = m->title ? 2.0 * f : 0.4 * f;
     mg[3] = m->axes ? 3.0 * f : 0.4 * f;
@@ -519,7 +519,7 @@ static void map_axes(cairo_t *cr, const map_frame *fr)
     to_dev(fr, 0.5 * (fr->x0 + fr->x1), fr->z0, &xm, &py);
     plot_text(cr, xm, py + 1.9 * f, f, 0.5, 0, 0, "x/R\u2080");
     to_dev(fr, fr->x0, 0.5 * (fr->z0 + fr->z1), &px, &zm);
-    plot_text(cr, px - 2.6 * f, zm, f, 0.5, 0.5, PI / 2, "z/R\u2080");
+    plot_text(cr, px - 3.1 * f, zm, f, 0.5, 0.5, PI / 2, "z/R\u2080");
 }
 
 static void map_title(cairo_t *cr, const plot_map *m, const map_frame *fr)
@@ -789,7 +789,10 @@ static void chart_legend(cairo_t *cr, const chart_frame *fr, const plot_chart *c
     if (n == 0 || c->legend == 0) return;
     double bw = wmax + 3.2 * f, bh = n * 1.2 * f + 0.5 * f;
     double bx = (c->legend == 2 || c->legend == 3) ? fr->l + fr->w - bw - 0.5 * f : fr->l + 0.5 * f;
-    double by = (c->legend >= 3) ? fr->t + fr->h - bh - 0.5 * f : fr->t + 0.5 * f;
+    double bx5 = fr->l + fr->w - bw - 0.5 * f;
+    double by = c->legend == 5 ? fr->t + 0.5 * (fr->h - bh)
+                : (c->legend >= 3) ? fr->t + fr->h - bh - 0.5 * f : fr->t + 0.5 * f;
+    if (c->legend == 5) bx = bx5;
     cairo_rectangle(cr, bx, by, bw, bh);
     cairo_set_source_rgb(cr, 1, 1, 1);
     cairo_fill_preserve(cr);

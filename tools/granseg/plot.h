@@ -113,7 +113,8 @@ typedef struct {
     int ns;
     const plot_mark *marks; /* dashed reference lines */
     int nmarks;
-    int legend; /* 0 none, 1 top left, 2 top right, 3 bottom right, 4 bottom left */
+    int legend; /* 0 none, 1 top left, 2 top right, 3 bottom right, 4 bottom left,
+                   5 middle right */
     double font; /* 0: from the box size */
 } plot_chart;
 

@@ -488,7 +488,7 @@ int sweep_plot(const double *lp, const double *id, const double *pe, int n,
     c.logx = c.logy = 1;
     c.s = se;
     c.ns = 2;
-    c.legend = 4;
+    c.legend = 1;
     c.font = 13;
     double xl = INFINITY, xh = -INFINITY, yl = INFINITY;
     for (int i = 0; i < n; i++) {
@@ -496,10 +496,10 @@ int sweep_plot(const double *lp, const double *id, const double *pe, int n,
         xh = lp[i] > xh ? lp[i] : xh;
         if (id[i] > 0) yl = id[i] < yl ? id[i] : yl;
     }
-    c.xmin = pow(10, floor(log10(xl)));
-    c.xmax = pow(10, ceil(log10(xh)));
-    c.ymin = pow(10, floor(log10(yl)));
-    c.ymax = 1.5;
+    c.xmin = 0.5 * xl;
+    c.xmax = 2 * xh;
+    c.ymin = 0.5 * yl;
+    c.ymax = 2;
     plot_page pg;
     if (page_open(&pg, path, 600, 480) != 0) return -1;
     plot_chart_draw(pg.cr, &c, 0, 0, 600, 480);

@@ -16,3 +16,4 @@ target_link_libraries(test_plot PRIVATE granseg_draw)
 add_test(NAME test_plot COMMAND test_plot)
 add_test(NAME test_plot_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_plot_cli.sh
                                     $<TARGET_FILE:granseg_cli>)
+set_tests_properties(test_plot_cli PROPERTIES TIMEOUT 900)

@@ -59,5 +59,19 @@ expect2 movie_eps "eps" movie --eps 2 --out "$tmp/m.gif"
 "$bin" plot "$tmp/nowhere" 2>"$tmp/err"; rc=$?
 [ $rc -eq 1 ] && ok "plot of a missing directory: exit 1, $(cat "$tmp/err")" || bad "plot missing dir: exit $rc"
 
+# figures --quick: every picture and index.html (run lengths / 8: a smoke test)
+fig="$tmp/figs"
+if "$bin" figures "$fig" --quick >/dev/null; then
+  missing=""
+  for f in fig3.png fig4.png fig7.png fig8.png fig9.png fig10.png fig11.png movie.gif index.html summary.csv; do
+    [ -s "$fig/$f" ] || missing="$missing $f"
+  done
+  [ -z "$missing" ] && ok "figures --quick wrote every figure and index.html" || bad "figures lacks$missing"
+  n=$(grep -c '<img src=' "$fig/index.html")
+  [ "$n" -eq 8 ] && ok "index.html shows 8 pictures" || bad "index.html shows $n pictures"
+  is_png "$fig/fig3.png" && [ "$(head -c 6 "$fig/movie.gif")" = "GIF89a" ] && ok "fig3.png is PNG, movie.gif is GIF89a" || bad "figure formats"
+else bad "figures --quick failed"; fi
+expect2 figures_no_dir "needs an output directory" figures
+
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]

@@ -201,6 +201,8 @@ int page_open(plot_page *pg, const char *path, double w, double h)
     } else {
         pg->sf = cairo_pdf_surface_create(tmp, w, h);
         cairo_pdf_surface_set_metadata(pg->sf, CAIRO_PDF_METADATA_CREATOR, "granseg " GS_VERSION);
+        /* no creation date, so the same picture is the same bytes */
+        cairo_pdf_surface_set_metadata(pg->sf, CAIRO_PDF_METADATA_CREATE_DATE, "");
     }
     if (cairo_surface_status(pg->sf) != CAIRO_STATUS_SUCCESS) {
         cli_msg("cannot create %s: %s", path, cairo_status_to_string(cairo_surface_status(pg->sf)));

@@ -17,3 +17,8 @@ add_test(NAME test_plot COMMAND test_plot)
 add_test(NAME test_plot_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_plot_cli.sh
                                     $<TARGET_FILE:granseg_cli>)
 set_tests_properties(test_plot_cli PROPERTIES TIMEOUT 900)
+if(GS_SANITIZE)
+  get_property(gs_all_tests DIRECTORY PROPERTY TESTS)
+  set_tests_properties(${gs_all_tests} PROPERTIES ENVIRONMENT
+                       "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+endif()

@@ -113,17 +113,19 @@ static int is_copy(int k)
     return k >= F9 + 3 && k < F9 + 6; /* the Pe = 10 row of fig 9 is fig 3 */
 }
 
+/* The grids of eps = 0.05, 0.1, 0.2, shared by the cases; they must outlive
+ * the simulations (freed in free_all). */
+static gs_plan *pl[3];
+
 static int run_all(fcase *c)
 {
     double eps[3] = {0.05, 0.1, 0.2};
-    gs_plan *pl[3] = {NULL, NULL, NULL};
     for (int e = 0; e < 3; e++) {
         gs_params p;
         gs_params_default(&p);
         p.eps = eps[e];
         if (gs_plan_new(&p, &pl[e]) != GS_OK) {
             cli_msg("cannot build the grid for eps = %g", eps[e]);
-            for (int k = 0; k < e; k++) gs_plan_free(pl[k]);
             return -1;
         }
     }
@@ -148,6 +150,10 @@ static void free_all(fcase *c)
         free(c[k].snapc);
         free(c[k].id_t);
         free(c[k].id);
+    }
+    for (int e = 0; e < 3; e++) {
+        gs_plan_free(pl[e]);
+        pl[e] = NULL;
     }
 }
 

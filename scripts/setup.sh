@@ -3,9 +3,10 @@
 # skipping the apt step when everything is already there.
 set -euo pipefail
 # libopenmpi-dev/openmpi-bin: granseg sweep under mpirun; bc: sweep-bench;
-# clang/libclang-rt: make fuzz; valgrind: make valgrind; hdf5-tools: tests
+# clang/libclang-rt: make fuzz; valgrind: make valgrind; hdf5-tools: tests;
+# cairo, giflib, fonts: pictures
 pkgs=(gcc make cmake pkg-config libhdf5-dev hdf5-tools libcjson-dev libopenmpi-dev openmpi-bin bc
-      clang libclang-rt-14-dev valgrind)
+      clang libclang-rt-14-dev valgrind libcairo2-dev libgif-dev fonts-dejavu-core)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")

@@ -7,13 +7,12 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 secs=${1:-60}
 b=build-fuzz
-inc="-Iinclude -Isrc -Itools/granseg $(pkg-config --cflags hdf5 libcjson)"
-libs="$(pkg-config --libs hdf5 libcjson) -lm"
+inc="-Iinclude -Isrc -Itools/granseg $(pkg-config --cflags hdf5 libcjson cairo)"
+libs="$(pkg-config --libs hdf5 libcjson cairo) -lgif -lpthread -lm"
+tools=$(ls tools/granseg/*.c | grep -v '/main.c$')
 mkdir -p $b
 clang -std=c11 -D_POSIX_C_SOURCE=200809L -g -O1 -fsanitize=fuzzer,address,undefined \
-  -fno-sanitize-recover=undefined $inc tests/fuzz/fuzz_args.c tools/granseg/cli.c \
-  tools/granseg/physical.c tools/granseg/output.c tools/granseg/checkpoint.c \
-  src/flow.c src/grid.c src/segdiff.c src/sim.c src/params.c src/physics.c \
+  -fno-sanitize-recover=undefined $inc tests/fuzz/fuzz_args.c $tools src/*.c \
   $libs -o $b/fuzz_args
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT

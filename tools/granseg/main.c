@@ -4,6 +4,7 @@
  *
  *   granseg run --lambda 1 --pe 5 --eps 0.1 --rotations 8 --out DIR ...
  *   granseg sweep --cases FILE.csv --out DIR ...   (sweep.c)
+ *   granseg plot DIR | plot-sweep FILE.csv OUT.png | movie | figures OUTDIR
  *   granseg --help | --version
  *
  * Exit codes: 0 success, 1 runtime failure, 2 bad usage or input,
@@ -19,6 +20,7 @@
 
 #include "cli.h"
 #include "sweep.h"
+#include "plotcmd.h"
 
 #define TWO_PI (2 * 3.14159265358979323846)
 #define MAX_SNAP 256
@@ -28,11 +30,18 @@ static const char *usage_text =
     "       granseg params --ds L --dl L --omega W --radius L --delta0 L [--json]\n"
     "       granseg analyze DIR [--json]\n"
     "       granseg sweep --cases FILE.csv --out DIR [options]  (granseg sweep --help)\n"
+    "       granseg plot DIR [--cmap seq|div] [--streamlines] [--closeup] [--width PX]\n"
+    "       granseg plot-sweep FILE.csv OUT.png|svg|pdf\n"
+    "       granseg movie [--lambda L --pe P --eps E --rotations R] --out FILE.gif\n"
+    "       granseg figures OUTDIR [--quick]    (the paper's figures, docs/gallery.md)\n"
     "       granseg --help | --version\n"
     "\n"
     "Size segregation of a 1:1 (or any) bidisperse mixture in a half-full\n"
     "rotating drum (Schlick et al., J. Fluid Mech. 2015).  Starts mixed\n"
-    "(c = mean everywhere) and writes id.csv, fields.h5 and run.json to DIR.\n"
+    "(c = mean everywhere) and writes id.csv, fields.h5 and run.json to DIR,\n"
+    "and the figures: a concentration map per snapshot (map-r<R>.png and\n"
+    "maps.pdf), id.png and profile.png (docs/formats.md).  `plot DIR` redraws\n"
+    "them from the files; `figures` redraws the paper's figures (docs/gallery.md).\n"
     "\n"
     "model (dimensionless):\n"
     "  --lambda L          segregation / advection, L >= 0          [1]\n"
@@ -61,6 +70,7 @@ static const char *usage_text =
     "  --quiet             print nothing on success\n"
     "  --checkpoint-every R  save the full state every R rotations    [0: never]\n"
     "  --resume DIR        continue an interrupted run from DIR/checkpoint.h5\n"
+    "  --no-figures        do not draw the maps and plots\n"
     "resolution (defaults from the convergence study, docs/method.md):\n"
     "  --cells N           cells across the flowing layer           [40]\n"
     "  --columns N         flowing-layer columns along x            [64]\n"
@@ -80,7 +90,7 @@ typedef struct {
     int physical;
     double rotations, output_every, checkpoint_every;
     double snaps[MAX_SNAP];
-    int nsnap, raster, quiet;
+    int nsnap, raster, quiet, figures;
     const char *out;
     /* modulated flow */
     double eps_low, sched_period;
@@ -258,6 +268,7 @@ static int parse_run(int argc, char **argv, run_opts *o)
     memcpy(o->snaps, def, sizeof def);
     o->raster = 200;
     o->quiet = 0;
+    o->figures = 1;
     o->out = NULL;
     int snaps_given = 0;
     unsigned seen = 0, model = 0;
@@ -299,6 +310,7 @@ static int parse_run(int argc, char **argv, run_opts *o)
         else if ((v = cli_opt_value(argc, argv, &i, "--quad-nodes"))) rc = cli_int("--quad-nodes", v, &o->p.quad_nodes);
         else if ((v = cli_opt_value(argc, argv, &i, "--threads"))) rc = cli_int("--threads", v, &o->p.threads);
         else if (strcmp(argv[i], "--quiet") == 0) o->quiet = 1;
+        else if (strcmp(argv[i], "--no-figures") == 0) o->figures = 0;
         else {
             cli_msg("unknown option '%s' (see granseg --help)", argv[i]);
             return -1;
@@ -651,6 +663,13 @@ static int cmd_run(int argc, char **argv)
         snprintf(ckp, sizeof ckp, "%s/checkpoint.h5", o.out);
         unlink(ckp); /* finished: nothing to resume */
     }
+    double tf = cli_now();
+    if (rc == 0 && o.figures) {
+        plot_opts po;
+        plot_opts_default(&po);
+        if (plot_run_dir(o.out, &po) != 0) rc = EXIT_RUNTIME;
+    }
+    tf = cli_now() - tf;
     if (rc == 0 && !o.quiet)
         printf("granseg: %d-cell run of %.4g rotations in %.3f s (build %.3f s): "
                "Id = %.6f, mass error %.1e, c in [%.6f, %.6f]\n"
@@ -659,6 +678,9 @@ static int cmd_run(int argc, char **argv)
                d.c_min, d.c_max, o.out);
     free(rb.v);
     free(o.phases);
+    if (rc == 0 && !o.quiet && o.figures)
+        printf("granseg: drew %s/{map-r*.png,maps.pdf,id.png,profile.png} in %.2f s\n",
+               o.out, tf);
     snap_free(&sn);
     gs_sim_free(s);
     return rc;
@@ -727,6 +749,10 @@ int main(int argc, char **argv)
     if (strcmp(argv[1], "params") == 0) return cmd_params(argc, argv);
     if (strcmp(argv[1], "analyze") == 0) return cmd_analyze(argc, argv);
     if (strcmp(argv[1], "sweep") == 0) return cmd_sweep(argc, argv);
+    if (strcmp(argv[1], "plot") == 0) return cmd_plot(argc, argv);
+    if (strcmp(argv[1], "plot-sweep") == 0) return cmd_plot_sweep(argc, argv);
+    if (strcmp(argv[1], "movie") == 0) return cmd_movie(argc, argv);
+    if (strcmp(argv[1], "figures") == 0) return cmd_figures(argc, argv);
     cli_msg("unknown command '%s' (see granseg --help)", argv[1]);
     return EXIT_USAGE;
 }

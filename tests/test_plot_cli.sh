@@ -63,12 +63,12 @@ expect2 movie_eps "eps" movie --eps 2 --out "$tmp/m.gif"
 fig="$tmp/figs"
 if "$bin" figures "$fig" --quick >/dev/null; then
   missing=""
-  for f in fig3.png fig4.png fig7.png fig8.png fig9.png fig10.png fig11.png movie.gif index.html summary.csv; do
+  for f in fig3.png fig4.png fig7.png fig8.png fig9.png fig10.png fig11.png fig12.png movie.gif index.html summary.csv; do
     [ -s "$fig/$f" ] || missing="$missing $f"
   done
   [ -z "$missing" ] && ok "figures --quick wrote every figure and index.html" || bad "figures lacks$missing"
   n=$(grep -c '<img src=' "$fig/index.html")
-  [ "$n" -eq 8 ] && ok "index.html shows 8 pictures" || bad "index.html shows $n pictures"
+  [ "$n" -eq 9 ] && ok "index.html shows 9 pictures" || bad "index.html shows $n pictures"
   is_png "$fig/fig3.png" && [ "$(head -c 6 "$fig/movie.gif")" = "GIF89a" ] && ok "fig3.png is PNG, movie.gif is GIF89a" || bad "figure formats"
 else bad "figures --quick failed"; fi
 expect2 figures_no_dir "needs an output directory" figures

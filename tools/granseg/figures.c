@@ -396,6 +396,81 @@ static int fig11(const char *dir, const fcase *c)
 /* ---- index.html ----------------------------------------------------------- */
 
 /* Largest |Id_a - Id_b| over eps t of the fig 7 runs (linear interpolation). */
+/* ---- figure 12: modulated flow ----------------------------------------- */
+
+static void html_fig(FILE *fp, const char *img, const char *claim);
+
+typedef struct {
+    int fe;
+    gs_sim *s;
+    gs_lobes lb;
+    double id;
+    int failed;
+} mcase;
+
+/* Lambda = 2, Pe = 10, mean 1/3; eps = 0.1 for the first half of each of fE
+ * modulation periods per rotation, 0.05 for the second (eq. 6.1). */
+static int run_mod(mcase *m, double rot)
+{
+    gs_params p;
+    gs_params_default(&p);
+    p.mean = 1.0 / 3;
+    p.threads = 1;
+    p.steps_per_rotation = 2 * m->fe * (int)ceil(200.0 / (2 * m->fe));
+    double T = TWO_PI / m->fe;
+    gs_phase ph[2] = {{0, 0.1, 2, 10}, {T / 2, 0.05, 2, 10}};
+    if (gs_sim_new_modulated(&p, ph, 2, T, &m->s) != GS_OK) return -1;
+    if (gs_sim_run_to(m->s, rot * TWO_PI) != GS_OK) return -1;
+    gs_sim_lobes(m->s, &m->lb);
+    gs_diag d;
+    gs_sim_diag(m->s, &d);
+    m->id = d.id;
+    return 0;
+}
+
+static int fig12(const char *dir, mcase *m, double rot)
+{
+    char path[4200];
+    path_in(path, sizeof path, dir, "fig12.png");
+    double pw = 330, ph = 200, w = 4 * pw, h = 40 + 2 * ph + 70;
+    plot_page pg;
+    if (page_open(&pg, path, w, h) != 0) return -1;
+    page_title(pg.cr, w, "Figure 12: \u03b5 switched 0.1 / 0.05, fE per rotation; \u039b = 2, Pe = 10, mean 1/3");
+    for (int k = 0; k < 8; k++) {
+        field_ref fr = {m[k].s, gs_sim_conc(m[k].s)};
+        char lab[128];
+        snprintf(lab, sizeof lab, "fE = %d: mode %d (%.0f%%), t = %g rot.", m[k].fe,
+                 m[k].lb.dominant_mode, 100 * m[k].lb.strength, rot);
+        plot_map mp;
+        plot_map_init(&mp);
+        mp.sample = field_sample;
+        mp.ctx = &fr;
+        mp.lambda = 2;
+        mp.pe = 10;
+        mp.eps = 0.1;
+        mp.rotation = rot;
+        mp.colorbar = 0;
+        mp.axes = 0;
+        mp.label = lab;
+        mp.font = 11;
+        plot_map_draw(pg.cr, &mp, (k % 4) * pw, 40 + (k / 4) * ph, pw, ph);
+    }
+    plot_colorbar(pg.cr, CMAP_SEQ, w / 2 - 200, h - 60, 400, 14, 11, "c (small particles)");
+    return page_close(&pg);
+}
+
+static void html_12(FILE *fp, const mcase *m, double rot)
+{
+    html_fig(fp, "fig12.png", "<h2>Figure 12</h2><p><b>Paper:</b> switching &epsilon; between 0.1 and 0.05 (eq. 6.1) "
+             "with forcing frequency f<sub>E</sub>: even f<sub>E</sub> gives f<sub>E</sub>/2 lobes, odd f<sub>E</sub> a radial "
+             "core without distinct lobes (slight incursions of large particles).</p><p><b>Measured</b> by the lobe analysis "
+             "(azimuthal Fourier modes of c on bed arcs; 0 = no mode stands out):</p><ul>");
+    for (int k = 0; k < 8; k++)
+        fprintf(fp, "<li>f<sub>E</sub> = %d: dominant mode %d (strongest %d, %.0f%% of the power, RMS %.3f), I<sub>d</sub> %.3f</li>",
+                m[k].fe, m[k].lb.dominant_mode, m[k].lb.peak_mode, 100 * m[k].lb.strength, m[k].lb.rms, m[k].id);
+    fprintf(fp, "</ul><p>After %g rotations from mixed.</p></div></div>\n", rot);
+}
+
 static double collapse_gap(const fcase *a, const fcase *b, double t_from)
 {
     double gap = 0;
@@ -466,7 +541,8 @@ static void html_9_11(FILE *fp, const fcase *c)
             log(lo2 / lo) / log(3.0), c[F11 + 4].id_end, c[F11 + 9].id_end);
 }
 
-static int write_index(const char *dir, const fcase *c, double seconds, int quick)
+static int write_index(const char *dir, const fcase *c, const mcase *m, double mrot,
+                       double seconds, int quick)
 {
     char path[4200];
     path_in(path, sizeof path, dir, "index.html");
@@ -488,6 +564,7 @@ static int write_index(const char *dir, const fcase *c, double seconds, int quic
              "0.1, 0.2 are qualitatively alike. Runs end at the same &epsilon;t &asymp; 5.</p></div></div>\n");
     html_8(fp, c);
     html_9_11(fp, c);
+    html_12(fp, m, mrot);
     fprintf(fp, "<div class=fig><img src=\"movie.gif\"><div class=claim><h2>Supplementary movie</h2><p>&epsilon; = 0.1, "
             "&Lambda; = 1.5, Pe = 30, 1.5 rotations from mixed, 40 frames per rotation.</p></div></div>\n");
     return fclose(fp) == 0 ? 0 : -1;
@@ -508,6 +585,19 @@ int cmd_figures(int argc, char **argv)
     static fcase c[NCASE];
     make_cases(c, quick ? 0.125 : 1);
     int rc = run_all(c);
+    static mcase m[8];
+    double mrot = quick ? 1 : 6;
+    int mbad = 0;
+#pragma omp parallel for schedule(dynamic, 1) reduction(| : mbad)
+    for (int k = 0; k < 8; k++) {
+        m[k].fe = k + 1;
+        m[k].failed = run_mod(&m[k], mrot) != 0;
+        mbad |= m[k].failed;
+    }
+    if (mbad) {
+        cli_msg("a figure 12 case failed to run");
+        rc = -1;
+    }
     double ts = cli_now() - t0;
     char path[4200];
     path_in(path, sizeof path, dir, "movie.gif");
@@ -515,13 +605,14 @@ int cmd_figures(int argc, char **argv)
     gs_params_default(&mp);
     mp.lambda = 1.5; mp.pe = 30; mp.eps = 0.1;
     if (rc == 0) rc = fig3(dir, c) | fig4(dir, c) | fig7(dir, c) | fig8(dir, c) | fig9(dir, c) |
-                      fig10(dir, c) | fig11(dir, c);
+                      fig10(dir, c) | fig11(dir, c) | fig12(dir, m, mrot);
     if (rc == 0) rc = movie_write(&mp, quick ? 0.25 : 1.5, 40, CMAP_SEQ, path);
     double all = cli_now() - t0;
-    if (rc == 0) rc = write_index(dir, c, all, quick);
+    if (rc == 0) rc = write_index(dir, c, m, mrot, all, quick);
     free_all(c);
+    for (int k = 0; k < 8; k++) gs_sim_free(m[k].s);
     if (rc != 0) return EXIT_RUNTIME;
     printf("granseg: %d cases solved in %.1f s, figures drawn; %.1f s in all; see %s/index.html\n",
-           NCASE - 3, ts, all, dir);
+           NCASE - 3 + 8, ts, all, dir);
     return 0;
 }

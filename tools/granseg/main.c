@@ -604,6 +604,8 @@ static int cmd_run(int argc, char **argv)
         gs_sim_diag(s, &d);
         if (row_add(&rb, &d, omega) != 0) rc = EXIT_RUNTIME;
     }
+    char *cmd_keep = ck.cmd; /* rargv and the options point into it */
+    ck.cmd = NULL;
     ckpt_free(&ck);
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
@@ -678,6 +680,7 @@ static int cmd_run(int argc, char **argv)
                d.c_min, d.c_max, o.out);
     free(rb.v);
     free(o.phases);
+    free(cmd_keep);
     if (rc == 0 && !o.quiet && o.figures)
         printf("granseg: drew %s/{map-r*.png,maps.pdf,id.png,profile.png} in %.2f s\n",
                o.out, tf);

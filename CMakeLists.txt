@@ -25,6 +25,7 @@ find_package(MPI COMPONENTS C) # optional: granseg sweep under mpirun
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
+pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_library(GIF_LIBRARY gif REQUIRED)
 find_path(GIF_INCLUDE_DIR gif_lib.h REQUIRED)
@@ -33,7 +34,7 @@ add_library(granseg STATIC src/flow.c src/grid.c src/segdiff.c src/sim.c
                            src/params.c
                            src/physics.c src/remap.c src/lobes.c)
 target_include_directories(granseg PUBLIC include PRIVATE src)
-target_link_libraries(granseg PUBLIC m)
+target_link_libraries(granseg PUBLIC PkgConfig::GSL m)
 if(OpenMP_C_FOUND)
   target_link_libraries(granseg PUBLIC OpenMP::OpenMP_C)
 endif()

@@ -41,7 +41,8 @@ fuzz: setup
 	bash tests/fuzz/run.sh $(FUZZ_SECONDS)
 
 # the fast unit tests and a short CLI run under valgrind memcheck
-VG = valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect
+VG = valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite,indirect \
+     --suppressions=tests/valgrind.supp
 valgrind: build
 	@command -v valgrind >/dev/null || (echo "valgrind missing"; exit 1)
 	OMP_NUM_THREADS=1 $(VG) $(BUILD)/tests/test_column >/dev/null
@@ -49,6 +50,7 @@ valgrind: build
 	OMP_NUM_THREADS=1 $(VG) $(BUILD)/tests/test_physics >/dev/null
 	OMP_NUM_THREADS=1 $(VG) $(BUILD)/tests/test_advection >/dev/null
 	OMP_NUM_THREADS=1 $(VG) $(BUILD)/granseg run --rotations 0.25 --raster 20 --quiet --out $(BUILD)/vg-run
+	OMP_NUM_THREADS=1 $(VG) $(BUILD)/granseg run --eps-low 0.05 --forcing-frequency 2 --rotations 0.25 --raster 20 --no-figures --quiet --out $(BUILD)/vg-mod
 	OMP_NUM_THREADS=1 $(VG) $(BUILD)/granseg params --ds 1mm --dl 3mm --omega 0.4 --radius 140mm --delta0 21.98mm >/dev/null
 	@echo "valgrind: no errors, no leaks"
 

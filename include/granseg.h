@@ -139,6 +139,9 @@ gs_status gs_sim_new_with_plan(const gs_params *p, const gs_plan *plan,
 typedef struct {
     double t;                /* start of the phase (dimensionless time) */
     double eps, lambda, pe;
+    double rate; /* rotation speed / reference speed (0 or 1: the reference);
+                  * eps, lambda, pe are those of this speed, time is scaled by
+                  * the reference speed */
 } gs_phase;
 
 gs_status gs_sim_new_modulated(const gs_params *p, const gs_phase *ph, int nph,
@@ -164,7 +167,7 @@ const gs_params *gs_sim_params(const gs_sim *s);
 
 /* Number of cells, and read-only per-cell arrays of length ncells (in a
  * modulated run: of the grid of phase 0; gs_sim_conc() is then valid until
- * the next call on the handle). */
+ * the next call on the handle, and NULL if memory ran out). */
 size_t gs_sim_ncells(const gs_sim *s);
 const double *gs_sim_conc(const gs_sim *s);  /* small-particle concentration */
 const double *gs_sim_area(const gs_sim *s);  /* cell areas (units of R0^2)   */
@@ -295,6 +298,11 @@ void gs_physical_default(gs_physical *ph);
  * input and its range when an input is not physical. */
 gs_status gs_physical_derive(const gs_physical *ph, gs_derived *out, char *msg,
                              size_t len);
+
+/* Fit delta0 = delta_ref (omega/omega_ref)^beta to n measurements (least
+ * squares on the logarithms, GSL); beta_err: standard error of beta. */
+gs_status gs_fit_power_law(const double *omega, const double *delta0, int n, double omega_ref,
+                           double *beta, double *delta_ref, double *beta_err);
 
 /* Text of one warning bit (static string), NULL for an unknown bit. */
 const char *gs_warning_text(unsigned bit);

@@ -6,7 +6,7 @@ set -euo pipefail
 # clang/libclang-rt: make fuzz; valgrind: make valgrind; hdf5-tools: tests;
 # cairo, giflib, fonts: pictures
 pkgs=(gcc make cmake pkg-config libhdf5-dev hdf5-tools libcjson-dev libopenmpi-dev openmpi-bin bc
-      clang libclang-rt-14-dev valgrind libcairo2-dev libgif-dev fonts-dejavu-core)
+      clang libclang-rt-14-dev valgrind libcairo2-dev libgif-dev fonts-dejavu-core libgsl-dev)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")

@@ -8,6 +8,7 @@
  *   eps = delta0/R0, Lambda = S (1 - eps^2)/(R0 eps^3), Pe = omega delta0^2/D
  *   Fr = omega^2 R0 / g
  */
+#include <gsl/gsl_fit.h>
 #include <math.h>
 #include <stdio.h>
 
@@ -98,4 +99,29 @@ const char *gs_warning_text(unsigned bit)
                "only to size ratios 1.5 to 3 (mm-sized glass spheres)";
     }
     return NULL;
+}
+
+/*
+ * delta0 = delta_ref (omega / omega_ref)^beta by least squares on the logs
+ * (GSL's gsl_fit_linear): ln delta0 = ln delta_ref + beta ln(omega/omega_ref).
+ * beta_err is the standard error of the slope (0 for two points).
+ */
+gs_status gs_fit_power_law(const double *omega, const double *delta0, int n, double omega_ref,
+                           double *beta, double *delta_ref, double *beta_err)
+{
+    if (!omega || !delta0 || n < 2 || n > 1000 || !(omega_ref > 0)) return GS_EINVAL;
+    double x[1000], y[1000];
+    for (int i = 0; i < n; i++) {
+        if (!(omega[i] > 0 && delta0[i] > 0)) return GS_EINVAL;
+        x[i] = log(omega[i] / omega_ref);
+        y[i] = log(delta0[i]);
+    }
+    double c0, c1, cov00, cov01, cov11, sumsq;
+    if (gsl_fit_linear(x, 1, y, 1, (size_t)n, &c0, &c1, &cov00, &cov01, &cov11, &sumsq))
+        return GS_EINVAL;
+    *beta = c1;
+    *delta_ref = exp(c0);
+    /* gsl's cov is scaled by the residual variance sumsq/(n - 2) */
+    if (beta_err) *beta_err = n > 2 ? sqrt(cov11) : 0;
+    return GS_OK;
 }

@@ -177,8 +177,13 @@ gs_status gs_remap_build(gs_remap *r, const gs_grid *from, const gs_grid *to)
     for (long i = 1; i <= to->ncells; i++)
         if (r->rowptr[i] < r->rowptr[i - 1]) r->rowptr[i] = r->rowptr[i - 1];
     free(t);
+    /* the triplets merged into nnz entries: give back the rest */
+    long *ci = realloc(r->colidx, (size_t)(nnz ? nnz : 1) * sizeof(long));
+    double *vv = realloc(r->val, (size_t)(nnz ? nnz : 1) * sizeof(double));
+    if (ci) r->colidx = ci;
+    if (vv) r->val = vv;
     /* Sinkhorn balancing of the margins */
-    for (int it = 0; it < 5000; it++) {
+    for (int it = 0; it < 300; it++) /* the fixer covers what does not converge */ {
         double err = 0;
         for (long i = 0; i < to->ncells; i++) {
             double s = 0;

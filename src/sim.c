@@ -23,6 +23,7 @@
 struct gs_plan {
     gs_grid g;
     gs_params key; /* the fields the grid depends on */
+    double dt;     /* the map's time step */
     double build_s;
 };
 
@@ -33,6 +34,7 @@ struct gs_sim {
     gs_segdiff sd;
     double *c, *tmp, *prev, *work;
     double t, mass0, build_s;
+    double dt;         /* time step 2 pi / M (a phase's plan may use rate * dt) */
     long nsteps;
     long fault_step; /* testing: the step that produces a NaN, 0 = none */
     /* modulated flow (nph > 0) */
@@ -65,23 +67,31 @@ static double total_mass(const gs_sim *s)
     return m;
 }
 
-gs_status gs_plan_new(const gs_params *p, gs_plan **out)
+/* A plan whose map advances time dt (a phase turning at rate times the
+ * reference speed uses rate * 2 pi / M). */
+static gs_status plan_new_dt(const gs_params *p, double dt, gs_plan **out)
 {
-    if (!out) return GS_EINVAL;
     *out = NULL;
-    if (gs_params_check(p, NULL, 0) != GS_OK) return GS_EINVAL;
+    if (gs_params_check(p, NULL, 0) != GS_OK || !(dt > 0)) return GS_EINVAL;
     gs_plan *pl = calloc(1, sizeof *pl);
     if (!pl) return GS_ENOMEM;
     double t0 = gs_wall_seconds();
-    gs_status st = gs_grid_build(&pl->g, p, 2 * M_PI / p->steps_per_rotation);
+    gs_status st = gs_grid_build(&pl->g, p, dt);
     if (st != GS_OK) {
         free(pl);
         return st;
     }
     pl->key = *p;
+    pl->dt = dt;
     pl->build_s = gs_wall_seconds() - t0;
     *out = pl;
     return GS_OK;
+}
+
+gs_status gs_plan_new(const gs_params *p, gs_plan **out)
+{
+    if (!out || !p) return GS_EINVAL;
+    return plan_new_dt(p, 2 * M_PI / p->steps_per_rotation, out);
 }
 
 void gs_plan_free(gs_plan *pl)
@@ -96,6 +106,7 @@ int gs_plan_matches(const gs_plan *pl, const gs_params *p)
     const gs_params *k = &pl->key;
     return k->eps == p->eps && k->cells == p->cells && k->columns == p->columns &&
            k->steps_per_rotation == p->steps_per_rotation &&
+           pl->dt == 2 * M_PI / p->steps_per_rotation &&
            k->bed_cells_per_step == p->bed_cells_per_step && k->quad_nodes == p->quad_nodes;
 }
 
@@ -132,6 +143,7 @@ gs_status gs_sim_new_with_plan(const gs_params *p, const gs_plan *plan, gs_sim *
     }
     for (long i = 0; i < s->g->ncells; i++) s->c[i] = p->mean;
     s->mass0 = total_mass(s);
+    s->dt = 2 * M_PI / p->steps_per_rotation;
     s->build_s = gs_wall_seconds() - t0;
     *out = s;
     return GS_OK;
@@ -142,12 +154,12 @@ gs_status gs_sim_new(const gs_params *p, gs_sim **out)
     return gs_sim_new_with_plan(p, NULL, out);
 }
 
-/* Plan index for eps, building a new plan when none matches. */
-static gs_status plan_for(gs_sim *s, const gs_params *q, int *idx)
+/* Plan index for eps and map step dt, building a new plan when none matches. */
+static gs_status plan_for(gs_sim *s, const gs_params *q, double dt, int *idx)
 {
     for (int a = 0; a < s->npl; a++)
-        if (gs_plan_matches(s->pl[a], q)) { *idx = a; return GS_OK; }
-    gs_status st = gs_plan_new(q, &s->pl[s->npl]);
+        if (s->pl[a]->key.eps == q->eps && s->pl[a]->dt == dt) { *idx = a; return GS_OK; }
+    gs_status st = plan_new_dt(q, dt, &s->pl[s->npl]);
     if (st == GS_OK) *idx = s->npl++;
     return st;
 }
@@ -171,7 +183,9 @@ gs_status gs_sim_new_modulated(const gs_params *p, const gs_phase *ph, int nph,
         q.eps = ph[k].eps;
         q.lambda = ph[k].lambda;
         q.pe = ph[k].pe;
-        if (gs_params_check(&q, NULL, 0) != GS_OK || !on_step(ph[k].t, dt)) return GS_EINVAL;
+        if (gs_params_check(&q, NULL, 0) != GS_OK || !on_step(ph[k].t, dt) ||
+            !(ph[k].rate >= 0 && ph[k].rate < 1e3))
+            return GS_EINVAL;
         if (k > 0 && !(ph[k].t > ph[k - 1].t)) return GS_EINVAL;
     }
     if (period > 0 && (!(period > ph[nph - 1].t) || !on_step(period, dt))) return GS_EINVAL;
@@ -197,7 +211,8 @@ gs_status gs_sim_new_modulated(const gs_params *p, const gs_phase *ph, int nph,
         q.eps = ph[k].eps;
         q.lambda = ph[k].lambda;
         q.pe = ph[k].pe;
-        st = plan_for(s, &q, &s->ph_plan[k]);
+        double rate = ph[k].rate > 0 ? ph[k].rate : 1;
+        st = plan_for(s, &q, rate * dt, &s->ph_plan[k]);
         if (st == GS_OK) st = gs_segdiff_build(&s->sds[k], &s->pl[s->ph_plan[k]]->g, &q);
         if (st == GS_OK && s->sds[k].nmax > nmax) nmax = s->sds[k].nmax;
     }
@@ -206,12 +221,10 @@ gs_status gs_sim_new_modulated(const gs_params *p, const gs_phase *ph, int nph,
     for (int k = 0; k < nph && st == GS_OK; k++) {
         int a = s->ph_plan[k], b = s->ph_plan[(k + 1) % nph];
         if (period == 0 && k + 1 == nph) b = a;
-        int pairs[2][2] = {{a, b}, {a, 0}};
-        for (int q = 0; q < 2 && st == GS_OK; q++) {
-            int x = pairs[q][0], y = pairs[q][1];
-            if (x != y && !s->rm[x * s->npl + y].rowptr)
-                st = gs_remap_build(&s->rm[x * s->npl + y], &s->pl[x]->g, &s->pl[y]->g);
-        }
+        /* transitions of the schedule; remaps to the base grid (for the
+         * accessors) are built on first use */
+        if (a != b && !s->rm[a * s->npl + b].rowptr)
+            st = gs_remap_build(&s->rm[a * s->npl + b], &s->pl[a]->g, &s->pl[b]->g);
     }
     for (int a = 0; a < s->npl && st == GS_OK; a++)
         if (s->pl[a]->g.ncells > maxc) maxc = s->pl[a]->g.ncells;
@@ -229,6 +242,7 @@ gs_status gs_sim_new_modulated(const gs_params *p, const gs_phase *ph, int nph,
     }
     s->cur = 0;
     s->g = &s->pl[0]->g;
+    s->dt = dt;
     for (long i = 0; i < s->g->ncells; i++) s->c[i] = p->mean;
     s->mass0 = total_mass(s);
     s->build_s = gs_wall_seconds() - t0;
@@ -274,7 +288,7 @@ static gs_status check_field(const gs_sim *s)
 /* Phase of the schedule in force during step n. */
 static int phase_of_step(const gs_sim *s, long n)
 {
-    double t = (n + 0.5) * s->g->dt;
+    double t = (n + 0.5) * s->dt;
     if (s->period > 0) t = fmod(t, s->period);
     int k = 0;
     while (k + 1 < s->nph && s->ph[k + 1].t <= t) k++;
@@ -326,14 +340,14 @@ gs_status gs_sim_step(gs_sim *s)
         return st;
     }
     s->nsteps++;
-    s->t = s->nsteps * s->g->dt;
+    s->t = s->nsteps * s->dt;
     return GS_OK;
 }
 
 gs_status gs_sim_run_to(gs_sim *s, double t)
 {
     if (!s || !(t >= 0)) return GS_EINVAL;
-    long target = lround(t / s->g->dt);
+    long target = lround(t / s->dt);
     while (s->nsteps < target) {
         gs_status st = gs_sim_step(s);
         if (st != GS_OK) return st;
@@ -359,8 +373,11 @@ const int *gs_sim_band(const gs_sim *s) { return base_grid(s)->band; }
 const double *gs_sim_conc(const gs_sim *s)
 {
     if (!s->nph || s->cur == 0) return s->c;
-    /* the buffer is scratch owned by the handle, not part of its state */
-    gs_remap_apply(&s->rm[s->cur * s->npl], s->c, s->basebuf);
+    /* the remap to the base grid and the buffer are caches owned by the
+     * handle, not part of its state: built here on first use */
+    gs_remap *r = (gs_remap *)&s->rm[s->cur * s->npl];
+    if (!r->rowptr && gs_remap_build(r, &s->pl[s->cur]->g, &s->pl[0]->g) != GS_OK) return NULL;
+    gs_remap_apply(r, s->c, s->basebuf);
     return s->basebuf;
 }
 
@@ -384,7 +401,7 @@ gs_status gs_sim_restore(gs_sim *s, const double *c, size_t n, long nsteps, doub
         if (!(c[i] >= -1e-9 && c[i] <= 1 + 1e-9)) return GS_EINVAL;
     memcpy(s->c, c, (size_t)s->g->ncells * sizeof(double));
     s->nsteps = nsteps;
-    s->t = nsteps * s->g->dt;
+    s->t = nsteps * s->dt;
     s->mass0 = mass0;
     return GS_OK;
 }
@@ -434,7 +451,7 @@ void gs_sim_stats(const gs_sim *s, gs_stats *st)
     st->nnz = (size_t)s->g->nnz;
     st->build_seconds = s->build_s;
     st->area_rel_err = s->g->area_quad_err;
-    st->dt = s->g->dt;
+    st->dt = s->dt;
 }
 
 long gs_sim_locate(const gs_sim *s, double x, double z)

@@ -47,3 +47,6 @@ if(GS_SANITIZE)
   set_tests_properties(${gs_all_tests} PROPERTIES ENVIRONMENT
                        "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 endif()
+add_test(NAME test_omega COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_omega.sh
+                                 $<TARGET_FILE:granseg_cli>)
+set_tests_properties(test_omega PROPERTIES TIMEOUT 600)

@@ -19,7 +19,7 @@ static gs_sim *modulated(int fe, double rot, gs_diag *d, double *cmin, double *c
     p.mean = 1.0 / 3;
     p.steps_per_rotation = 2 * fe * (int)ceil(200.0 / (2 * fe));
     double T = 2 * M_PI / fe;
-    gs_phase ph[2] = {{0, 0.1, 2, 10}, {T / 2, 0.05, 2, 10}};
+    gs_phase ph[2] = {{0, 0.1, 2, 10, 1}, {T / 2, 0.05, 2, 10, 1}};
     gs_sim *s;
     if (gs_sim_new_modulated(&p, ph, 2, T, &s) != GS_OK) return NULL;
     *cmin = 1;
@@ -71,7 +71,7 @@ int main(void)
         gs_params_default(&q);
         q.lambda = 2;
         q.pe = 10;
-        gs_phase one = {0, q.eps, q.lambda, q.pe};
+        gs_phase one = {0, q.eps, q.lambda, q.pe, 1};
         gs_sim *s1, *s2;
         gs_sim_new(&q, &s1);
         gs_sim_new_modulated(&q, &one, 1, 0, &s2);

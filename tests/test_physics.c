@@ -73,6 +73,17 @@ int main(void)
     ph.delta0 = 0.05;
     gs_physical_derive(&ph, &d, NULL, 0);
     CHECK(d.warnings & GS_WARN_EPS, "eps = %.2f warns (thin layer)", d.eps);
+    /* delta0(omega) power law from the paper's figure 2 (R0 = 75 mm, 1 / 1.5 mm) */
+    {
+        double w[3] = {0.25, 0.5, 0.75}, dd[3] = {7.17, 8.47, 9.54}, beta, dref, berr;
+        CHECK(gs_fit_power_law(w, dd, 3, 0.5, &beta, &dref, &berr) == GS_OK && fabs(beta - 0.26) < 0.01 &&
+                  fabs(dref - 8.47) < 0.1,
+              "figure 2 fit: delta0 = %.3f mm (omega/0.5)^%.4f (+- %.4f); issue's estimate beta ~ 0.26",
+              dref, beta, berr);
+        double w2[2] = {1, 2}, d2[2] = {1, 4};
+        gs_fit_power_law(w2, d2, 2, 1, &beta, &dref, &berr);
+        CHECK(fabs(beta - 2) < 1e-12 && fabs(dref - 1) < 1e-12, "exact power law recovered: beta = %.15g", beta);
+    }
     /* bad input */
     char msg[200];
     ph.delta0 = -1;

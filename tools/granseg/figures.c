@@ -418,7 +418,7 @@ static int run_mod(mcase *m, double rot)
     p.threads = 1;
     p.steps_per_rotation = 2 * m->fe * (int)ceil(200.0 / (2 * m->fe));
     double T = TWO_PI / m->fe;
-    gs_phase ph[2] = {{0, 0.1, 2, 10}, {T / 2, 0.05, 2, 10}};
+    gs_phase ph[2] = {{0, 0.1, 2, 10, 1}, {T / 2, 0.05, 2, 10, 1}};
     if (gs_sim_new_modulated(&p, ph, 2, T, &m->s) != GS_OK) return -1;
     if (gs_sim_run_to(m->s, rot * TWO_PI) != GS_OK) return -1;
     gs_sim_lobes(m->s, &m->lb);

@@ -54,6 +54,12 @@ static const char *usage_text =
     "                      half of each of F periods per rotation\n"
     "  --schedule FILE     phases from a CSV: rotation,eps[,lambda,pe]\n"
     "  --schedule-period R repeat the schedule every R rotations  [0: hold last]\n"
+    "modulated rotation speed (with the physical parameters; --omega is omega0):\n"
+    "  --omega-amplitude A --omega-period T   omega0 (1 + A sin(2 pi t/T)), T in s,\n"
+    "                      cut into --omega-phases K constant phases per period [16]\n"
+    "  --omega-table FILE  piecewise-constant omega from a CSV time_s,omega\n"
+    "                      (repeats every --omega-period T seconds if given)\n"
+    "  --delta0-exponent B delta0 = delta0(omega0) (omega/omega0)^B     [0.258]\n"
     "physical (instead of --lambda/--pe/--eps; see granseg params --help):\n"
     "  --ds L --dl L       small and large grain diameters (e.g. 1mm, 3mm)\n"
     "  --radius L          drum radius R0 (e.g. 140mm)\n"
@@ -98,6 +104,10 @@ typedef struct {
     const char *schedule;
     gs_phase *phases;
     int nph;
+    /* modulated rotation speed (physical inputs) */
+    double om_amp, om_period, beta;
+    int om_phases;
+    const char *om_table;
 } run_opts;
 
 /* A number or a fraction a/b (for --mean 1/3). */
@@ -157,6 +167,7 @@ static int read_schedule(run_opts *o)
         gs_phase *q = &o->phases[o->nph++];
         q->lambda = o->p.lambda;
         q->pe = o->p.pe;
+        q->rate = 1;
         double v[4] = {0};
         int k = 0;
         for (char *sv = NULL, *tok = strtok_r(line, ",", &sv); tok; tok = strtok_r(NULL, ",", &sv), k++)
@@ -179,14 +190,123 @@ static int read_schedule(run_opts *o)
     return rc;
 }
 
+/* Model parameters of the drum turning at omega: delta0 = delta0_ref
+ * (omega/omega0)^beta, D scaled with the shear rate when it was given, S fixed. */
+static int phase_at_omega(const run_opts *o, double omega, double t, gs_phase *q)
+{
+    gs_physical ph = o->ph;
+    ph.omega = omega;
+    ph.delta0 = o->ph.delta0 * pow(omega / o->ph.omega, o->beta);
+    if (o->ph.diffusivity > 0) {
+        double g0 = o->ph.omega * (pow(o->ph.radius / o->ph.delta0, 2) - 1);
+        double g1 = omega * (pow(ph.radius / ph.delta0, 2) - 1);
+        ph.diffusivity = o->ph.diffusivity * g1 / g0;
+    }
+    gs_derived d;
+    char msg[256];
+    if (gs_physical_derive(&ph, &d, msg, sizeof msg) != GS_OK) {
+        cli_msg("at omega = %g rad/s: %s", omega, msg);
+        return -1;
+    }
+    q->t = t;
+    q->eps = d.eps;
+    q->lambda = d.lambda;
+    q->pe = d.pe;
+    q->rate = omega / o->ph.omega;
+    return 0;
+}
+
+/* Phases for a modulated rotation speed: a sinusoid omega0 (1 + A sin(2 pi
+ * t / T)) cut into K phases per period (omega at each phase's middle), or a
+ * table of (time_s, omega).  Phase starts are rounded to whole time steps. */
+static int setup_omega(run_opts *o)
+{
+    if (!o->physical) {
+        cli_msg("--omega-amplitude/--omega-table need the physical parameters (--ds, --omega, ...)");
+        return -1;
+    }
+    double dt = TWO_PI / o->p.steps_per_rotation, w0 = o->ph.omega;
+    if (o->om_table) {
+        FILE *fp = fopen(o->om_table, "r");
+        char line[512];
+        if (!fp || !fgets(line, sizeof line, fp) || strncmp(line, "time_s,omega", 12) != 0) {
+            cli_msg("--omega-table: %s needs the header time_s,omega", o->om_table);
+            if (fp) fclose(fp);
+            return -1;
+        }
+        int ln = 1, rc = 0;
+        while (!rc && fgets(line, sizeof line, fp)) {
+            ln++;
+            line[strcspn(line, "\r\n")] = 0;
+            if (!line[0]) continue;
+            char *comma = strchr(line, ',');
+            double ts, om;
+            char flag[64];
+            snprintf(flag, sizeof flag, "--omega-table line %d", ln);
+            if (!comma) { cli_msg("%s: expected time_s,omega", flag); rc = -1; break; }
+            *comma = 0;
+            if (cli_real(flag, line, &ts) || cli_real(flag, comma + 1, &om)) { rc = -1; break; }
+            if (!(om > 0)) { cli_msg("%s: omega = %g must be > 0", flag, om); rc = -1; break; }
+            gs_phase *np = realloc(o->phases, (size_t)(o->nph + 1) * sizeof *np);
+            if (!np) { rc = -1; break; }
+            o->phases = np;
+            double t = dt * floor(w0 * ts / dt + 0.5);
+            rc = phase_at_omega(o, om, t, &o->phases[o->nph++]);
+        }
+        fclose(fp);
+        if (rc) return -1;
+        if (o->nph == 0 || o->phases[0].t != 0) {
+            cli_msg("--omega-table: the first row must be at time 0");
+            return -1;
+        }
+        o->sched_period = o->om_period > 0 ? dt * floor(w0 * o->om_period / dt + 0.5) : 0;
+        return 0;
+    }
+    if (!(o->om_amp >= 0 && o->om_amp < 1)) {
+        cli_msg("--omega-amplitude = %g is out of range: accepted 0 <= A < 1", o->om_amp);
+        return -1;
+    }
+    if (o->om_amp == 0) return 0; /* constant speed: the plain run */
+    if (!(o->om_period > 0)) {
+        cli_msg("--omega-amplitude needs --omega-period T (seconds) > 0");
+        return -1;
+    }
+    if (o->om_phases < 2 || o->om_phases > 256) {
+        cli_msg("--omega-phases = %d is out of range: accepted 2 to 256", o->om_phases);
+        return -1;
+    }
+    long len = lround(w0 * o->om_period / o->om_phases / dt);
+    if (len < 1) len = 1;
+    o->phases = malloc((size_t)o->om_phases * sizeof *o->phases);
+    if (!o->phases) return -1;
+    o->nph = o->om_phases;
+    o->sched_period = (double)o->om_phases * (double)len * dt;
+    for (int k = 0; k < o->nph; k++) {
+        double mid = (k + 0.5) / o->nph;
+        if (phase_at_omega(o, w0 * (1 + o->om_amp * sin(TWO_PI * mid)), (double)k * (double)len * dt,
+                           &o->phases[k]))
+            return -1;
+    }
+    return 0;
+}
+
 /* Build the phases of a modulated run and check they fall on time steps. */
 static int setup_modulation(run_opts *o)
 {
+    if ((o->om_amp != 0 || o->om_table) && (o->forcing || o->schedule)) {
+        cli_msg("give a modulated speed (--omega-amplitude/--omega-table) or an eps schedule, not both");
+        return -1;
+    }
+    if (o->om_amp != 0 || o->om_table) {
+        if (setup_omega(o)) return -1;
+    }
     if (o->forcing && o->schedule) {
         cli_msg("give --forcing-frequency or --schedule, not both");
         return -1;
     }
-    if (o->forcing) {
+    if (o->nph) {
+        /* phases from the modulated speed */
+    } else if (o->forcing) {
         if (!(o->eps_low > 0)) {
             cli_msg("--forcing-frequency needs --eps-low (the second layer depth)");
             return -1;
@@ -207,8 +327,8 @@ static int setup_modulation(run_opts *o)
         if (!o->phases) return -1;
         o->nph = 2;
         o->sched_period = TWO_PI / o->forcing;
-        gs_phase a = {0, o->p.eps, o->p.lambda, o->p.pe};
-        gs_phase b = {0.5 * o->sched_period, o->eps_low, o->p.lambda, o->p.pe};
+        gs_phase a = {0, o->p.eps, o->p.lambda, o->p.pe, 1};
+        gs_phase b = {0.5 * o->sched_period, o->eps_low, o->p.lambda, o->p.pe, 1};
         o->phases[0] = a;
         o->phases[1] = b;
     } else if (o->schedule) {
@@ -263,6 +383,11 @@ static int parse_run(int argc, char **argv, run_opts *o)
     o->schedule = NULL;
     o->phases = NULL;
     o->nph = 0;
+    o->om_amp = 0;
+    o->om_period = 0;
+    o->beta = 0.258; /* fit to the paper's figure 2 (docs/method.md) */
+    o->om_phases = 16;
+    o->om_table = NULL;
     double def[] = {0.25, 0.5, 1, 4, 8};
     o->nsnap = 5;
     memcpy(o->snaps, def, sizeof def);
@@ -290,6 +415,11 @@ static int parse_run(int argc, char **argv, run_opts *o)
         else if ((v = cli_opt_value(argc, argv, &i, "--forcing-frequency"))) rc = cli_int("--forcing-frequency", v, &o->forcing);
         else if ((v = cli_opt_value(argc, argv, &i, "--schedule"))) o->schedule = v;
         else if ((v = cli_opt_value(argc, argv, &i, "--schedule-period"))) rc = cli_real("--schedule-period", v, &o->sched_period);
+        else if ((v = cli_opt_value(argc, argv, &i, "--omega-amplitude"))) rc = cli_real("--omega-amplitude", v, &o->om_amp);
+        else if ((v = cli_opt_value(argc, argv, &i, "--omega-period"))) rc = cli_real("--omega-period", v, &o->om_period);
+        else if ((v = cli_opt_value(argc, argv, &i, "--omega-phases"))) rc = cli_int("--omega-phases", v, &o->om_phases);
+        else if ((v = cli_opt_value(argc, argv, &i, "--omega-table"))) o->om_table = v;
+        else if ((v = cli_opt_value(argc, argv, &i, "--delta0-exponent"))) rc = cli_real("--delta0-exponent", v, &o->beta);
         else if ((v = cli_opt_value(argc, argv, &i, "--rotations"))) rc = cli_real("--rotations", v, &o->rotations);
         else if ((v = cli_opt_value(argc, argv, &i, "--output-every"))) rc = cli_real("--output-every", v, &o->output_every);
         else if ((v = cli_opt_value(argc, argv, &i, "--snapshots"))) {
@@ -430,12 +560,19 @@ static char *run_json(const run_opts *o, const gs_sim *s, const gs_diag *d,
             cJSON_AddNumberToObject(e, "eps", o->phases[k].eps);
             cJSON_AddNumberToObject(e, "lambda", o->phases[k].lambda);
             cJSON_AddNumberToObject(e, "pe", o->phases[k].pe);
+            cJSON_AddNumberToObject(e, "rate", o->phases[k].rate);
+            if (o->physical) cJSON_AddNumberToObject(e, "omega", o->phases[k].rate * o->ph.omega);
             cJSON_AddItemToArray(m, e);
         }
         cJSON *mod = cJSON_CreateObject();
         cJSON_AddItemToObject(mod, "phases", m);
         cJSON_AddNumberToObject(mod, "period_rotations", o->sched_period / TWO_PI);
         if (o->forcing) cJSON_AddNumberToObject(mod, "forcing_frequency", o->forcing);
+        if (o->om_amp != 0 || o->om_table) {
+            cJSON_AddNumberToObject(mod, "omega_amplitude", o->om_amp);
+            cJSON_AddNumberToObject(mod, "period_s", o->sched_period / o->ph.omega);
+            cJSON_AddNumberToObject(mod, "delta0_exponent", o->beta);
+        }
         cJSON_AddItemToObject(j, "modulation", mod);
     }
     gs_lobes lb;

@@ -2,13 +2,8 @@
 # test_cli.sh GRANSEG -- the command line: bad input is refused with exit 2,
 # a one-line message naming the value, and no output that looks complete;
 # a good run writes id.csv, fields.h5 and run.json.
-set -u
 bin=$1
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { echo "ok  : $*"; pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+. "$(dirname "$0")/lib.sh"
 
 expect_usage() { # name, expected text in message, args...
   local name=$1 want=$2; shift 2
@@ -90,5 +85,4 @@ if "$bin" run $P --diffusivity 2.56mm2/s --rotations 0.5 --out "$out" --quiet; t
     && ok "physical run: run.json records both sets" || bad "run.json physical block"
 else bad "physical run failed"; fi
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+finish

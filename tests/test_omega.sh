@@ -3,13 +3,8 @@
 # amplitude 0 is the plain run byte for byte; a slow sinusoidal modulation
 # omega0 (1 + A sin(2 pi t/T)) gives a steady Id between those of the two
 # extreme speeds run steadily (with delta0 ~ omega^beta and D ~ shear rate).
-set -u
 bin=$1
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { echo "ok  : $*"; pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+. "$(dirname "$0")/lib.sh"
 G="--ds 1mm --dl 1.5mm --radius 75mm"
 w0=0.5 d0=8.47 D0=5 beta=0.26 A=0.5
 "$bin" run $G --omega $w0 --delta0 ${d0}mm --diffusivity ${D0}mm2/s --rotations 2 --quiet --no-figures --out "$tmp/plain"
@@ -48,5 +43,4 @@ else bad "modulated run failed: $(cat "$tmp/time")"; fi
   || bad "omega without physical: exit $rc"
 "$bin" run $G --omega $w0 --delta0 ${d0}mm --omega-amplitude 1.5 --omega-period 10 --out "$tmp/y" 2>"$tmp/err"; rc=$?
 [ $rc -eq 2 ] && grep -q "omega-amplitude = 1.5" "$tmp/err" && ok "amplitude >= 1 refused: exit 2" || bad "amplitude 1.5: exit $rc"
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+finish

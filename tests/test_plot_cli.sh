@@ -3,13 +3,8 @@
 # unless --no-figures, `plot DIR` redraws the same bytes, plot-sweep reads
 # both CSV layouts and repeats its SVG byte for byte, movie writes a GIF,
 # and bad usage exits 2 with a one-line message.
-set -u
 bin=$1
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { echo "ok  : $*"; pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+. "$(dirname "$0")/lib.sh"
 is_png() { [ "$(head -c 8 "$1" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ]; }
 
 out="$tmp/run"
@@ -73,5 +68,4 @@ if "$bin" figures "$fig" --quick >/dev/null; then
 else bad "figures --quick failed"; fi
 expect2 figures_no_dir "needs an output directory" figures
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+finish

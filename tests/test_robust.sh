@@ -4,13 +4,9 @@
 # SIGTERM stops cleanly (exit 3, outputs valid, run marked incomplete);
 # an injected NaN stops the run with the last valid state saved; a full disk
 # is an error, never a silently truncated file.
-set -u
 bin=$1
-tmp=$(mktemp -d)
-trap 'umount "$tmp/small" 2>/dev/null; rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { echo "ok  : $*"; pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+. "$(dirname "$0")/lib.sh"
+cleanup() { umount "$tmp/small" 2>/dev/null; rm -rf "$tmp"; }
 
 args=(--lambda 2 --pe 10 --rotations 16 --checkpoint-every 1 --snapshots 1,4,8,16 --raster 50 --quiet)
 "$bin" run "${args[@]}" --out "$tmp/ref" || bad "reference run"
@@ -81,5 +77,4 @@ if mount -t tmpfs -o size=64k tmpfs "$tmp/small" 2>/dev/null; then
 else
   echo "skip: full-disk test needs mount (not root?)"
 fi
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+finish

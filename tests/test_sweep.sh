@@ -5,13 +5,8 @@
 # documented summary.csv; a failing case is recorded and does not stop the
 # others; a journal of another case list is refused; a torn journal line is
 # ignored; nothing is printed on stderr when it is not a terminal.
-set -u
 bin=$1
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { echo "ok  : $*"; pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+. "$(dirname "$0")/lib.sh"
 R="--cells 12 --columns 24 --steps-per-rotation 60 --max-rotations 30"
 
 expect_usage() { # name, expected text in message, args...
@@ -109,5 +104,4 @@ else bad "lock: exit $rc, $(cat "$tmp/err")"; fi
 [ "$(head -1 "$tmp/co/cases/000000/id.csv")" = "rotation,t,Id,mass_rel_err,c_min,c_max" ] && ok "--case-output writes cases/000000/id.csv" || bad "case output"
 grep -q "1/1 cases done" "$tmp/err" && ok "--progress: $(tail -1 "$tmp/err")" || bad "progress: $(cat "$tmp/err")"
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+finish

@@ -3,14 +3,9 @@
 # `mpirun --allow-run-as-root --oversubscribe -np 2` gives the same summary
 # as the local sweep (every column but wall_s), and resumes a journal left by
 # a local run.  Exit 77 (ctest SKIP) when granseg was built without MPI.
-set -u
 bin=$1 mpiexec=${2:-}
 if [ -z "$mpiexec" ]; then echo "skip: granseg was built without MPI"; exit 77; fi
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { echo "ok  : $*"; pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+. "$(dirname "$0")/lib.sh"
 # Open MPI itself leaks at MPI_Finalize: no leak checks in a sanitizer build
 # (the sweep's own memory is leak-checked by the other sweep tests)
 export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
@@ -37,5 +32,4 @@ mkdir -p "$tmp/half" && head -6 "$tmp/local/cases.done" >"$tmp/half/cases.done"
 [ $rc -eq 2 ] && [ "$(grep -c "granseg: --pe: 'abc'" "$tmp/err")" -eq 1 ] && ok "bad input under MPI: exit 2, one message" \
   || bad "bad input under MPI: exit $rc, $(cat "$tmp/err")"
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+finish

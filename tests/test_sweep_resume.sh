@@ -3,13 +3,8 @@
 # SIGTERM) and started again with the same command gives the same summary as
 # an uninterrupted one (every column but wall_s), and summary.csv is whole at
 # every moment in between.
-set -u
 bin=$1
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { echo "ok  : $*"; pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+. "$(dirname "$0")/lib.sh"
 # 16 cases of about 0.1-0.4 s each on a coarse grid
 args=(sweep --lambda-pe 0.5,2,8,30 --pe 2,5,10,20 --cells 16 --columns 32
       --steps-per-rotation 100 --max-rotations 80 --threads 2)
@@ -57,5 +52,4 @@ for sig in KILL TERM; do
   else bad "SIG$sig: summaries differ: $(cat "$tmp/diff")"; fi
 done
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+finish

@@ -82,6 +82,28 @@ int main(void)
         gs_sim_free(s1);
         gs_sim_free(s2);
     }
+    /* checkpoint while the field lives on the second grid, restore, continue */
+    {
+        gs_params q;
+        gs_params_default(&q);
+        q.steps_per_rotation = 200;
+        gs_phase ph[2] = {{0, 0.1, 2, 10, 1}, {M_PI / 2, 0.05, 2, 10, 1}};
+        gs_sim *s1, *s2;
+        gs_sim_new_modulated(&q, ph, 2, M_PI, &s1);
+        gs_sim_new_modulated(&q, ph, 2, M_PI, &s2);
+        gs_sim_run_to(s1, 0.8 * M_PI); /* step 80: in the eps = 0.05 phase */
+        size_t n;
+        const double *st = gs_sim_state(s1, &n);
+        CHECK(gs_sim_restore(s2, st, n, gs_sim_steps(s1), gs_sim_mass0(s1)) == GS_OK &&
+                  n != gs_sim_ncells(s1),
+              "state saved on the eps = 0.05 grid (%zu cells, base %zu) restores", n, gs_sim_ncells(s1));
+        gs_sim_run_to(s1, 3 * M_PI);
+        gs_sim_run_to(s2, 3 * M_PI);
+        CHECK(memcmp(gs_sim_conc(s1), gs_sim_conc(s2), gs_sim_ncells(s1) * sizeof(double)) == 0,
+              "the restored modulated run continues bit for bit");
+        gs_sim_free(s1);
+        gs_sim_free(s2);
+    }
     /* figure 12 */
     for (int fe = 1; fe <= 8; fe++) {
         gs_diag d;

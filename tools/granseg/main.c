@@ -689,6 +689,12 @@ static int cmd_run(int argc, char **argv)
     char stale[4200];
     snprintf(stale, sizeof stale, "%s/run.json", o.out);
     unlink(stale); /* a run.json marks a finished run: remove the old one */
+    /* from here on a signal stops the run cleanly (also during the set-up) */
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
 
     double t0 = cli_now();
     gs_sim *s;
@@ -744,11 +750,6 @@ static int cmd_run(int argc, char **argv)
     char *cmd_keep = ck.cmd; /* rargv and the options point into it */
     ck.cmd = NULL;
     ckpt_free(&ck);
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
 
     const char *err = NULL;
     int interrupted = 0;

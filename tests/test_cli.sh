@@ -38,6 +38,9 @@ touch "$tmp/afile"
 [ $rc -eq 2 ] && ok "unwritable output directory: exit 2, $(cat "$tmp/err")" || bad "unwritable dir: exit $rc"
 "$bin" frobnicate 2>/dev/null; [ $? -eq 2 ] && ok "unknown command: exit 2" || bad "unknown command"
 "$bin" --help | grep -q "usage: granseg run" && ok "--help" || bad "--help"
+for c in run plot plot-sweep movie figures analyze params sweep; do
+  "$bin" $c --help | grep -q "usage: granseg" && ok "$c --help" || bad "$c --help"
+done
 "$bin" --version | grep -Eq "^granseg [0-9]+\.[0-9]+\.[0-9]+$" && ok "--version" || bad "--version"
 
 # a good run

@@ -886,6 +886,12 @@ int main(int argc, char **argv)
         printf("granseg %s\n", gs_version());
         return 0;
     }
+    /* CMD --help: sweep and params have their own; the rest share this one */
+    if (argc == 3 && strcmp(argv[2], "--help") == 0 && strcmp(argv[1], "sweep") != 0 &&
+        strcmp(argv[1], "params") != 0) {
+        fputs(usage_text, stdout);
+        return 0;
+    }
     if (strcmp(argv[1], "run") == 0) return cmd_run(argc, argv);
     if (strcmp(argv[1], "params") == 0) return cmd_params(argc, argv);
     if (strcmp(argv[1], "analyze") == 0) return cmd_analyze(argc, argv);

@@ -81,6 +81,9 @@ expect_params not_number "'abc'" $P --omega abc
 "$bin" params $P --omega 0.01 2>"$tmp/err" >/dev/null
 grep -q "warning: Froude number below" "$tmp/err" && ok "slow drum warns of slumping" || bad "no Froude warning"
 expect_usage mixed_sets "not both" --lambda 1 $P
+"$bin" params --fit-delta0 0.25:7.17mm,0.5:8.47mm,0.75:9.54mm --omega 0.5 --json | grep -Eq '"beta": 0\.25[78]' \
+  && ok "params --fit-delta0: beta = 0.258 from figure 2" || bad "fit-delta0"
+expect_params fit_bad "not OMEGA:DELTA0" --fit-delta0 0.25
 out="$tmp/phys"
 if "$bin" run $P --diffusivity 2.56mm2/s --rotations 0.5 --out "$out" --quiet; then
   head -1 "$out/id.csv" | grep -q ",time_s$" && ok "physical run: id.csv has time_s" || bad "time_s column"

@@ -143,8 +143,49 @@ static const char *params_usage =
     "usage: granseg params --ds L --dl L --omega W --radius L --delta0 L\n"
     "                      [--diffusivity D | --diffusion-constant C] [--mean C]\n"
     "                      [--percolation-length L] [--gravity G] [--json]\n"
+    "       granseg params --fit-delta0 W:D,W:D,... [--omega W0] [--json]\n"
+    "                      (delta0 = delta0(W0) (omega/W0)^beta, least squares)\n"
     "lengths: m, cm, mm, um; rates: rad/s, rpm, rev/s; D: m2/s, cm2/s, mm2/s;\n"
     "a plain number is SI.\n";
+
+/* granseg params --fit-delta0 W:D,W:D,... [--omega W0]: delta0 = delta_ref
+ * (omega/W0)^beta by least squares (GSL), e.g. from DEM or video fits. */
+static int fit_delta0(const char *list, double w0, int json)
+{
+    double w[64], d[64];
+    int n = 0;
+    char buf[4096];
+    if (strlen(list) >= sizeof buf) {
+        cli_msg("--fit-delta0: list too long");
+        return EXIT_USAGE;
+    }
+    strcpy(buf, list);
+    for (char *sv = NULL, *tok = strtok_r(buf, ",", &sv); tok; tok = strtok_r(NULL, ",", &sv)) {
+        char *colon = strchr(tok, ':');
+        if (!colon || n == 64) {
+            cli_msg("--fit-delta0: '%s' is not OMEGA:DELTA0 (e.g. 0.5:8.47mm), at most 64", tok);
+            return EXIT_USAGE;
+        }
+        *colon = 0;
+        if (cli_quantity("--fit-delta0 omega", tok, Q_RATE, &w[n]) ||
+            cli_quantity("--fit-delta0 delta0", colon + 1, Q_LENGTH, &d[n]))
+            return EXIT_USAGE;
+        n++;
+    }
+    if (!(w0 > 0)) w0 = w[0];
+    double beta, dref, berr;
+    if (n < 2 || gs_fit_power_law(w, d, n, w0, &beta, &dref, &berr) != GS_OK) {
+        cli_msg("--fit-delta0: need at least two points with omega > 0 and delta0 > 0");
+        return EXIT_USAGE;
+    }
+    if (json)
+        printf("{\"beta\": %.6g, \"beta_err\": %.3g, \"delta0_ref\": %.6g, \"omega_ref\": %.6g, \"n\": %d}\n",
+               beta, berr, dref, w0, n);
+    else
+        printf("delta0 = %.4g mm (omega / %.4g rad/s)^%.4f, beta +- %.4f (%d points, least squares "
+               "on the logarithms)\n", dref * 1e3, w0, beta, berr, n);
+    return 0;
+}
 
 int cmd_params(int argc, char **argv)
 {
@@ -152,7 +193,14 @@ int cmd_params(int argc, char **argv)
     gs_physical_default(&ph);
     unsigned seen = 0;
     int json = 0;
+    const char *fit = NULL;
     for (int i = 2; i < argc; i++) {
+        const char *fv = cli_opt_value(argc, argv, &i, "--fit-delta0");
+        if (fv) {
+            if (cli_failed) return EXIT_USAGE;
+            fit = fv;
+            continue;
+        }
         int rc = phys_flag(argc, argv, &i, &ph, &seen);
         if (rc < 0) return EXIT_USAGE;
         if (rc > 0) continue;
@@ -166,6 +214,7 @@ int cmd_params(int argc, char **argv)
             return EXIT_USAGE;
         }
     }
+    if (fit) return fit_delta0(fit, (seen & 8) ? ph.omega : 0, json);
     gs_derived d;
     if (phys_finish(&ph, seen, &d) != 0) return EXIT_USAGE;
     if (json) {

@@ -115,6 +115,7 @@ gs_status gs_segdiff_column(int n, const double *h, double seg, double dif,
                             double *work);
 
 /* ---- util ---- */
+gs_status gs_range_msg(char *msg, size_t len, const char *name, double v, const char *range);
 double gs_wall_seconds(void);
 
 #endif

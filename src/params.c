@@ -37,10 +37,18 @@ void gs_params_default(gs_params *p)
     p->threads = 0;
 }
 
+/* The one message for an out-of-range real: "NAME = V is out of range:
+ * accepted RANGE".  Returns GS_EINVAL. */
+gs_status gs_range_msg(char *msg, size_t len, const char *name, double v, const char *range)
+{
+    if (msg) snprintf(msg, len, "%s = %g is out of range: accepted %s", name, v, range);
+    return GS_EINVAL;
+}
+
 static int bad_real(char *msg, size_t len, const char *name, double v,
                     const char *range)
 {
-    if (msg) snprintf(msg, len, "%s = %g is out of range: accepted %s", name, v, range);
+    gs_range_msg(msg, len, name, v, range);
     return 1;
 }
 

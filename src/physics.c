@@ -24,12 +24,7 @@ void gs_physical_default(gs_physical *ph)
     ph->gravity = 9.81;
 }
 
-static gs_status bad(char *msg, size_t len, const char *name, double v,
-                     const char *range)
-{
-    if (msg) snprintf(msg, len, "%s = %g is out of range: accepted %s", name, v, range);
-    return GS_EINVAL;
-}
+#define bad gs_range_msg
 
 gs_status gs_physical_derive(const gs_physical *ph, gs_derived *o, char *msg,
                              size_t len)

@@ -60,6 +60,7 @@ typedef struct {
     double pe;     /* advection / diffusion Peclet number, > 0        [5]   */
     double eps;    /* flowing-layer depth delta0 / R0, in (0, 0.5]    [0.1] */
     double mean;   /* mean small-particle concentration, in (0, 1)    [0.5] */
+    double fill;   /* fill fraction of the drum, in [0.05, 0.95]      [0.5] */
     /* resolution */
     int cells;              /* streamline bands = cells across delta0 at x = 0 */
     int columns;            /* flowing-layer columns along x (cosine spaced)   */
@@ -228,6 +229,21 @@ void gs_flow_advance(double eps, double x, double z, double t, double *xo,
 
 /* Exact time to cross the flowing layer, pi eps / (1 - eps^2). */
 double gs_flow_layer_time(double eps);
+
+/*
+ * Any fill fraction (docs/method.md s.9).  eps = delta0 / L, L the
+ * half-length of the surface chord; the drum centre is at (0, d).
+ * gs_fill_chord: d, L and the filled area pi fill.  The others are the
+ * velocity, exact map, layer depth delta(x) and the crossing time of the
+ * streamline that meets the layer bottom at |x| = Xrel L (Xrel in [0, 1)).
+ */
+void gs_fill_chord(double fill, double *d, double *L, double *area);
+void gs_flow_velocity_fill(double eps, double fill, double x, double z,
+                           double *u, double *w);
+void gs_flow_advance_fill(double eps, double fill, double x, double z,
+                          double t, double *xo, double *zo);
+double gs_flow_layer_depth(double eps, double fill, double x);
+double gs_flow_layer_time_fill(double eps, double fill, double Xrel);
 
 /* ---- One column of the segregation/diffusion step (for tests, tools) ----- */
 

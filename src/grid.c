@@ -105,6 +105,44 @@ static double s_of_x(const gs_flow *f, double X, double x)
     return acos(q) / f->omega_l;
 }
 
+/* Any fill: the same ring, layer bounds by quadrature of ds = sk g dphi
+ * between consecutive column edges; phase bounds of layer cells in ph. */
+static int ring_at_general(const gs_grid *g, const band_out *bo, double X,
+                           double *bounds, int *ids, double *ph)
+{
+    const gs_flow *f = &g->flow;
+    int nq = 0;
+    double s = 0, pcur = 0;
+    for (int q = 0; q < bo->ncolc; q++) {
+        int i = bo->col[q];
+        double a = g->xe[i], b = g->xe[i + 1];
+        if (a >= X || b <= -X) continue;
+        double pa = a <= -X ? 0 : acos(-a / X), pb = b >= X ? M_PI : acos(-b / X);
+        if (pb <= pa) continue;
+        s += gs_flow_layer_dt(f, X, pcur, pa);
+        double lo = s;
+        s += gs_flow_layer_dt(f, X, pa, pb);
+        pcur = pb;
+        if (s <= lo) continue;
+        ph[2 * nq] = pa;
+        ph[2 * nq + 1] = pb;
+        bounds[nq] = lo;
+        ids[nq++] = q;
+        bounds[nq] = s;
+    }
+    double tl = s, tb = gs_flow_tbed(f, X);
+    for (int j = 0; j < bo->nbed; j++) {
+        double lo = j * g->db, hi = (j + 1) * g->db;
+        if (lo >= tb) break;
+        if (hi > tb) hi = tb;
+        ph[2 * nq] = ph[2 * nq + 1] = NAN;
+        bounds[nq] = tl + lo;
+        ids[nq++] = bo->ncolc + j;
+        bounds[nq] = tl + hi;
+    }
+    return nq;
+}
+
 /* The ring of cell intervals of band b at abscissa X: bounds[0..nq], ids. */
 static int ring_at(const gs_grid *g, const band_out *bo, double X,
                    double *bounds, int *ids)
@@ -145,6 +183,7 @@ static void band_work(const gs_grid *g, int b, int qn, const double *gx,
     for (int i = 0; i < g->ncol; i++)
         if (g->xe[i] < X1 && g->xe[i + 1] > -X1) bo->col[bo->ncolc++] = i;
     double tb1 = gs_flow_tbed(f, X1);
+    if (!f->half && gs_flow_tbed(f, X0) > tb1) tb1 = gs_flow_tbed(f, X0);
     bo->nbed = (int)ceil(tb1 / g->db - 1e-12);
     if (bo->nbed < 1) bo->nbed = 1;
     bo->nloc = bo->ncolc + bo->nbed;
@@ -154,13 +193,14 @@ static void band_work(const gs_grid *g, int b, int qn, const double *gx,
     bo->zs = calloc((size_t)n, sizeof(double));
     bo->rows = calloc((size_t)n, sizeof(elist));
     /* split points of the X integration */
-    int maxs = 2 + g->ncol + 1 + bo->nbed + 1;
+    int maxs = 2 + g->ncol + 1 + 2 * bo->nbed + 2;
     double *sp = malloc((size_t)maxs * sizeof *sp);
     unsigned char *sq = malloc((size_t)maxs);
     double *bounds = malloc((size_t)(n + 1) * sizeof *bounds);
     int *ids = malloc((size_t)n * sizeof *ids);
+    double *ph = malloc((size_t)(2 * n + 2) * sizeof *ph);
     if (!bo->area || !bo->xs || !bo->zs || !bo->rows || !sp || !sq || !bounds ||
-        !ids) {
+        !ids || !ph) {
         bo->fail = 1;
         goto done;
     }
@@ -171,9 +211,22 @@ static void band_work(const gs_grid *g, int b, int qn, const double *gx,
         double a = fabs(g->xe[i]);
         if (a > X0 && a < X1) sp[ns++] = a;
     }
-    for (int j = 1; j <= bo->nbed; j++) {
-        double a = gs_flow_X_of_tbed(f, j * g->db);
-        if (a > X0 && a < X1) sp[ns++] = a;
+    if (f->half) {
+        for (int j = 1; j <= bo->nbed; j++) {
+            double a = gs_flow_X_of_tbed(f, j * g->db);
+            if (a > X0 && a < X1) sp[ns++] = a;
+        }
+    } else {
+        /* T_bed is monotone on [0, xstar] and on [xstar, L] */
+        double lo1 = X0, hi1 = X1 < f->xstar ? X1 : f->xstar;
+        double lo2 = X0 > f->xstar ? X0 : f->xstar, hi2 = X1;
+        if (f->xstar > X0 && f->xstar < X1) sp[ns++] = f->xstar;
+        for (int j = 1; j <= bo->nbed; j++) {
+            double a = hi1 > lo1 ? gs_flow_X_of_tbed_in(f, j * g->db, lo1, hi1) : -1;
+            if (a > X0 && a < X1) sp[ns++] = a;
+            a = hi2 > lo2 ? gs_flow_X_of_tbed_in(f, j * g->db, lo2, hi2) : -1;
+            if (a > X0 && a < X1) sp[ns++] = a;
+        }
     }
     qsort(sp, (size_t)ns, sizeof *sp, cmp_double);
     /* which split points are column edges (square-root points) */
@@ -195,20 +248,35 @@ static void band_work(const gs_grid *g, int b, int qn, const double *gx,
                 X = a + len * gx[p];
                 jac = len;
             }
-            double w = gw[p] * jac * (1 - f->eps * f->eps) * X;
+            double w = f->half ? gw[p] * jac * (1 - f->eps * f->eps) * X
+                               : gw[p] * jac * gs_flow_dpsi(f, X);
             if (w <= 0) continue;
-            int nq = ring_at(g, bo, X, bounds, ids);
+            int nq = f->half ? ring_at(g, bo, X, bounds, ids)
+                             : ring_at_general(g, bo, X, bounds, ids, ph);
             if (nq == 0) continue;
             double T = bounds[nq];
+            double tlx = f->half ? f->tl : T - gs_flow_tbed(f, X);
             double sh = fmod(g->dt, T);
             for (int q = 0; q < nq; q++) {
                 double lo = bounds[q], hi = bounds[q + 1], L = hi - lo;
                 int c = ids[q];
                 bo->area[c] += w * L;
                 double xa, za, xm, zm, xb, zb;
-                gs_flow_point(f, X, lo, &xa, &za);
-                gs_flow_point(f, X, 0.5 * (lo + hi), &xm, &zm);
-                gs_flow_point(f, X, hi - 1e-14 * L, &xb, &zb);
+                if (f->half) {
+                    gs_flow_point(f, X, lo, &xa, &za);
+                    gs_flow_point(f, X, 0.5 * (lo + hi), &xm, &zm);
+                    gs_flow_point(f, X, hi - 1e-14 * L, &xb, &zb);
+                } else if (c < bo->ncolc) { /* Simpson in the phase */
+                    double pa = ph[2 * q], pb = ph[2 * q + 1];
+                    gs_flow_layer_point(f, X, pa, &xa, &za);
+                    gs_flow_layer_point(f, X, 0.5 * (pa + pb), &xm, &zm);
+                    gs_flow_layer_point(f, X, pb, &xb, &zb);
+                } else {
+                    double sb0 = lo - tlx, sb1 = hi - tlx;
+                    gs_flow_bed_point(f, X, sb0, &xa, &za);
+                    gs_flow_bed_point(f, X, 0.5 * (sb0 + sb1), &xm, &zm);
+                    gs_flow_bed_point(f, X, sb1, &xb, &zb);
+                }
                 bo->xs[c] += w * L * (xa + 4 * xm + xb) / 6;
                 bo->zs[c] += w * L * (za + 4 * zm + zb) / 6;
                 /* image [lo + sh, hi + sh) mod T, walked through the ring */
@@ -239,6 +307,7 @@ done:
     free(sq);
     free(bounds);
     free(ids);
+    free(ph);
 }
 
 static void band_out_free(band_out *bo)
@@ -271,6 +340,7 @@ void gs_grid_free(gs_grid *g)
     free(g->col_cell);
     free(g->bed_cell);
     free(g->nbed);
+    free(g->re);
     free(g->rowptr);
     free(g->colidx);
     free(g->val);
@@ -310,6 +380,9 @@ static gs_status assemble(gs_grid *g, band_out *bo)
         }
     }
     g->band_start[nb] = nc;
+    g->ring_start = nc;
+    nc += (long)g->nring * g->nrc;
+    nnz += (long)g->nring * g->nrc;
     g->ncells = nc;
     g->band = malloc((size_t)nc * sizeof(int));
     g->kind = malloc((size_t)nc * sizeof(int));
@@ -346,14 +419,35 @@ static gs_status assemble(gs_grid *g, band_out *bo)
             g->rowptr[i + 1] = k;
         }
     }
+    /* rings: exact areas, and the rotation by dt is the shift by g->shift
+     * cells (every cell lands exactly on another: a permutation) */
+    for (int r = 0; r < g->nring; r++) {
+        double r0 = g->re[r], r1 = g->re[r + 1], al = 2 * M_PI / g->nrc;
+        double rc = (2.0 / 3.0) * (r1 * r1 * r1 - r0 * r0 * r0) / (r1 * r1 - r0 * r0) *
+                    sin(0.5 * al) / (0.5 * al);
+        for (int j = 0; j < g->nrc; j++) {
+            long i = g->ring_start + (long)r * g->nrc + j;
+            int src = ((j - g->shift) % g->nrc + g->nrc) % g->nrc;
+            double th = 0.5 * M_PI - (j + 0.5) * al;
+            g->band[i] = nb + r;
+            g->kind[i] = -(1 + j);
+            g->layer[i] = 0;
+            g->area[i] = 0.5 * (r1 * r1 - r0 * r0) * al;
+            g->xc[i] = rc * cos(th);
+            g->zc[i] = g->flow.d + rc * sin(th);
+            g->colidx[k] = g->ring_start + (long)r * g->nrc + src;
+            g->val[k++] = 1;
+            g->rowptr[i + 1] = k;
+        }
+    }
     g->nnz = k;
     /* Scale areas (and so the overlaps, which leaves P unchanged) to sum to
      * pi/2 exactly: every grid then holds the same total, and remapping
      * between grids (modulated flow) conserves mass to round-off. */
-    double tot = 0;
+    double tot = 0, at = g->flow.area; /* pi/2 when half full */
     for (long i = 0; i < nc; i++) tot += g->area[i];
-    g->area_quad_err = (tot - 0.5 * M_PI) / (0.5 * M_PI);
-    for (long i = 0; i < nc; i++) g->area[i] *= 0.5 * M_PI / tot;
+    g->area_quad_err = (tot - at) / at;
+    for (long i = 0; i < nc; i++) g->area[i] *= at / tot;
 out:
     if (map)
         for (int b = 0; b < nb; b++) free(map[b]);
@@ -364,7 +458,7 @@ out:
 gs_status gs_grid_build(gs_grid *g, const gs_params *p, double dt)
 {
     memset(g, 0, sizeof *g);
-    gs_flow_init(&g->flow, p->eps);
+    gs_flow_init_fill(&g->flow, p->eps, p->fill);
     g->nb = p->cells;
     g->ncol = p->columns;
     g->dt = dt;
@@ -379,10 +473,22 @@ gs_status gs_grid_build(gs_grid *g, const gs_params *p, double dt)
         free(gx); free(gw); free(bo); gs_grid_free(g);
         return GS_ENOMEM;
     }
-    for (int k = 0; k <= g->nb; k++) g->Xe[k] = (double)k / g->nb;
-    for (int i = 0; i <= g->ncol; i++) g->xe[i] = -cos(M_PI * i / g->ncol);
-    g->xe[0] = -1;
-    g->xe[g->ncol] = 1;
+    double L = g->flow.L;
+    for (int k = 0; k <= g->nb; k++)
+        g->Xe[k] = g->flow.half ? (double)k / g->nb : L * k / g->nb;
+    for (int i = 0; i <= g->ncol; i++)
+        g->xe[i] = g->flow.half ? -cos(M_PI * i / g->ncol) : -L * cos(M_PI * i / g->ncol);
+    g->xe[0] = -L;
+    g->xe[g->ncol] = L;
+    if (g->flow.rmin > 0) { /* rings of about the bed bands' mean width */
+        g->nring = (int)ceil(g->nb * g->flow.rmin / (1 - g->flow.rmin));
+        if (g->nring < 1) g->nring = 1;
+        g->nrc = p->steps_per_rotation * p->bed_cells_per_step;
+        g->shift = p->bed_cells_per_step;
+        g->re = malloc((size_t)(g->nring + 1) * sizeof(double));
+        if (!g->re) { free(gx); free(gw); free(bo); gs_grid_free(g); return GS_ENOMEM; }
+        for (int r = 0; r <= g->nring; r++) g->re[r] = g->flow.rmin * r / g->nring;
+    }
     if (g->ncol % 2 == 0) g->xe[g->ncol / 2] = 0;
     gauss_legendre(qn, gx, gw);
     int fail = 0;
@@ -415,12 +521,22 @@ void gs_grid_apply(const gs_grid *g, const double *c, double *out)
 
 long gs_grid_locate(const gs_grid *g, double x, double z)
 {
-    if (z > 0 || x * x + z * z > 1) return -1;
+    const gs_flow *f = &g->flow;
+    if (z > 0 || x * x + (z - f->d) * (z - f->d) > 1) return -1;
+    if (f->rmin > 0 && g->nring > 0 && hypot(x, z - f->d) < f->rmin) {
+        double r, s;
+        gs_flow_ring_coords(f, x, z, &r, &s);
+        int a = (int)(r / f->rmin * g->nring), j = (int)(s / (2 * M_PI) * g->nrc);
+        if (a >= g->nring) a = g->nring - 1;
+        if (j >= g->nrc) j = g->nrc - 1;
+        return g->ring_start + (long)a * g->nrc + j;
+    }
     double X, s;
-    gs_flow_coords(&g->flow, x, z, &X, &s);
-    int b = (int)(X * g->nb);
+    gs_flow_coords(f, x, z, &X, &s);
+    int b = f->half ? (int)(X * g->nb) : (int)(X / f->L * g->nb);
     if (b >= g->nb) b = g->nb - 1;
-    if (s < g->flow.tl) {
+    double tlx = gs_flow_tl(f, X);
+    if (s < tlx) {
         int lo = 0, hi = g->ncol;
         while (hi - lo > 1) {
             int mid = (lo + hi) / 2;
@@ -433,7 +549,7 @@ long gs_grid_locate(const gs_grid *g, double x, double z)
         }
         return -1;
     }
-    int j = (int)((s - g->flow.tl) / g->db);
+    int j = (int)((s - tlx) / g->db);
     if (j >= g->nbed[b]) j = g->nbed[b] - 1;
     for (; j >= 0; j--)
         if (g->bed_cell[b][j] >= 0) return g->bed_cell[b][j];

@@ -20,24 +20,59 @@
 #endif
 
 /* ---- flow.c ---- */
+/*
+ * Any fill fraction (docs/method.md s.9): the drum centre is at (0, d), the
+ * surface chord is -L < x < L (L^2 + d^2 = 1); the layer has uniform shear
+ * gam, u = gam (z + delta), and depth delta(x) = (q(x) - d)/k from the volume
+ * balance gam delta^2 = L^2 - x^2 - 2 d delta - delta^2, with
+ * q = sqrt(d^2 + k (L^2 - x^2)), k = 1 + gam = (L^2 - 2 d d0)/d0^2, d0 = eps L.
+ * Streamline X (its |x| on the layer bottom, X in [0, L]) has psi =
+ * -gam delta(X)^2/2; in the layer x = -X cos(phi), s = sk int_0^phi g;
+ * in the bed the circle of radius r^2 = 1 - gam delta(X)^2 about the centre.
+ * Circles r < rmin (fill > 1/2, d < -d0) never reach the layer (rings).
+ * fill == 0.5 exactly (half) takes the closed forms of the half-full model.
+ */
 typedef struct {
     double eps;
-    double omega_l; /* (1 - eps^2) / eps: angular frequency of layer motion */
-    double tl;      /* layer crossing time pi / omega_l */
+    double omega_l; /* gam / sqrt(k): (1 - eps^2)/eps when half full */
+    double tl;      /* pi / omega_l: the crossing time when half full */
+    double fill, d, L, area; /* centre height, chord half-length, pi fill */
+    double d0, k, gam, sk;   /* delta(0) = eps L, 1 + gam, shear, 1/omega_l */
+    double rmin;    /* radius of the never-surfacing core (0: none) */
+    double xstar;   /* argmin of T_bed when rmin > 0, else 0 */
+    int half;
 } gs_flow;
 
 void gs_flow_init(gs_flow *f, double eps);
+void gs_flow_init_fill(gs_flow *f, double eps, double fill);
+double gs_flow_pdepth(const gs_flow *f, double x); /* k delta(x) */
+double gs_flow_depth(const gs_flow *f, double x);  /* delta(x) */
+double gs_flow_tl(const gs_flow *f, double X);     /* layer crossing time */
+double gs_flow_layer_dt(const gs_flow *f, double X, double pa, double pb);
+double gs_flow_phase(const gs_flow *f, double X, double s);
+double gs_flow_radius(const gs_flow *f, double X);
+double gs_flow_X_of_r(const gs_flow *f, double r); /* -1 inside rmin */
+double gs_flow_dpsi(const gs_flow *f, double X);   /* area per unit s, X */
+void gs_flow_layer_point(const gs_flow *f, double X, double phi, double *x, double *z);
+void gs_flow_bed_point(const gs_flow *f, double X, double sb, double *x, double *z);
+void gs_flow_ring_coords(const gs_flow *f, double x, double z, double *r, double *s);
 double gs_flow_tbed(const gs_flow *f, double X);   /* time spent in the bed */
 double gs_flow_period(const gs_flow *f, double X); /* tl + tbed */
 double gs_flow_X_of_tbed(const gs_flow *f, double tau); /* inverse of tbed */
+double gs_flow_X_of_tbed_in(const gs_flow *f, double tau, double a, double b);
 /* (X, s) -> (x, z) and back; s in [0, T(X)). */
 void gs_flow_point(const gs_flow *f, double X, double s, double *x, double *z);
 void gs_flow_coords(const gs_flow *f, double x, double z, double *X, double *s);
 int gs_flow_in_layer(const gs_flow *f, double x, double z);
+void gs_flow_velocity_f(const gs_flow *f, double x, double z, double *u, double *w);
+void gs_flow_advance_f(const gs_flow *f, double x, double z, double t, double *xo,
+                       double *zo);
 /* RK4 integration of the velocity field with the step split where the path
  * crosses the layer bottom (for verification of the exact map). */
 void gs_flow_rk4(double eps, double x, double z, double t, int nsteps,
                  double *xo, double *zo);
+void gs_flow_rk4_f(const gs_flow *f, double x, double z, double t, int nsteps,
+                   double *xo, double *zo);
 
 /* ---- grid.c ---- */
 typedef struct {
@@ -65,6 +100,12 @@ typedef struct {
     double *val;
     long nnz;
     double area_quad_err; /* (quadrature total - pi/2)/(pi/2) before scaling */
+    /* rings r < rmin that never reach the layer (fill > 1/2): nring bands of
+     * radius re[0..nring], nrc cells each of angle 2 pi/nrc, cells from
+     * ring_start on; the map moves cell j of a ring to j + shift */
+    int nring, nrc, shift;
+    double *re;
+    long ring_start;
 } gs_grid;
 
 gs_status gs_grid_build(gs_grid *g, const gs_params *p, double dt);

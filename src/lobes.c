@@ -28,19 +28,20 @@ void gs_sim_lobes(const gs_sim *s, gs_lobes *out)
 {
     const gs_params *p = gs_sim_params(s);
     gs_flow f;
-    gs_flow_init(&f, p->eps);
+    gs_flow_init_fill(&f, p->eps, p->fill);
     const double *c = gs_sim_conc(s);
     double power[KMAX + 1], rms2 = 0;
     int nrms = 0;
     memset(power, 0, sizeof power);
     for (int q = 0; q < 9; q++) {
         double r = 0.35 + 0.05 * q;
-        double X2 = (r * r - p->eps * p->eps) / (1 - p->eps * p->eps);
-        double X = sqrt(X2 > 0 ? X2 : 0), tb = gs_flow_tbed(&f, X);
+        double X = gs_flow_X_of_r(&f, r);
+        if (X < 0) continue; /* a ring that never reaches the layer */
+        double tb = gs_flow_tbed(&f, X), tl = gs_flow_tl(&f, X);
         double v[NPT], mean = 0;
         for (int k = 0; k < NPT; k++) {
             double x, z;
-            gs_flow_point(&f, X, f.tl + (k + 0.5) * tb / NPT, &x, &z);
+            gs_flow_point(&f, X, tl + (k + 0.5) * tb / NPT, &x, &z);
             long i = gs_sim_locate(s, x, z);
             v[k] = i >= 0 ? c[i] : p->mean;
             mean += v[k] / NPT;

@@ -28,6 +28,7 @@ void gs_params_default(gs_params *p)
     p->pe = 5.0;
     p->eps = 0.1;
     p->mean = 0.5;
+    p->fill = 0.5;
     p->cells = 40;
     p->columns = 64;
     p->steps_per_rotation = 200;
@@ -50,6 +51,16 @@ static int bad_int(char *msg, size_t len, const char *name, int v, int lo, int h
     return 1;
 }
 
+/* The layer's shear gam = (L^2 - 2 d d0)/d0^2 - 1 must be positive: d0 =
+ * eps L below 1 - d, the depth of the drum under the middle of the chord.
+ * (Also keeps a margin of 10% so the bed is not a sliver.) */
+static int fill_too_deep(const gs_params *p)
+{
+    double d, L, a;
+    gs_fill_chord(p->fill, &d, &L, &a);
+    return !(p->eps * L < 0.9 * (1 - d));
+}
+
 gs_status gs_params_check(const gs_params *p, char *msg, size_t len)
 {
     if (!p) return GS_EINVAL;
@@ -62,6 +73,11 @@ gs_status gs_params_check(const gs_params *p, char *msg, size_t len)
         bad = bad_real(msg, len, "eps", p->eps, "0 < eps <= 0.5 (thin flowing layer)");
     else if (!(p->mean > 0 && p->mean < 1))
         bad = bad_real(msg, len, "mean", p->mean, "0 < mean < 1");
+    else if (!(p->fill >= 0.05 && p->fill <= 0.95))
+        bad = bad_real(msg, len, "fill", p->fill, "0.05 <= fill <= 0.95");
+    else if (fill_too_deep(p))
+        bad = bad_real(msg, len, "eps", p->eps,
+                       "eps L < 1 - d at this fill (the layer must be shallower than the drum)");
     else if (p->cells < 4 || p->cells > 2000)
         bad = bad_int(msg, len, "cells", p->cells, 4, 2000);
     else if (p->columns < 4 || p->columns > 4000)

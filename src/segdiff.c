@@ -201,12 +201,12 @@ gs_status gs_segdiff_build(gs_segdiff *sd, const gs_grid *g,
     memset(sd, 0, sizeof *sd);
     sd->lambda = p->lambda;
     sd->pe = p->pe;
-    sd->eps = p->eps;
+    sd->eps = p->eps * g->flow.L; /* delta0 in units of R0 (eps when half full) */
     sd->max_substeps = p->max_substeps;
     sd->ncol = g->ncol;
     sd->cols = calloc((size_t)g->ncol, sizeof *sd->cols);
     if (!sd->cols) return GS_ENOMEM;
-    double hmin = 0.5 * p->eps / g->nb;
+    double hmin = 0.5 * sd->eps / g->nb;
     for (int i = 0; i < g->ncol; i++) {
         gs_column *col = &sd->cols[i];
         double w = g->xe[i + 1] - g->xe[i];

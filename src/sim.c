@@ -94,7 +94,7 @@ void gs_plan_free(gs_plan *pl)
 int gs_plan_matches(const gs_plan *pl, const gs_params *p)
 {
     const gs_params *k = &pl->key;
-    return k->eps == p->eps && k->cells == p->cells && k->columns == p->columns &&
+    return k->eps == p->eps && k->fill == p->fill && k->cells == p->cells && k->columns == p->columns &&
            k->steps_per_rotation == p->steps_per_rotation &&
            k->bed_cells_per_step == p->bed_cells_per_step && k->quad_nodes == p->quad_nodes;
 }
@@ -165,6 +165,7 @@ gs_status gs_sim_new_modulated(const gs_params *p, const gs_phase *ph, int nph,
     *out = NULL;
     if (!p || !ph || nph < 1 || nph > 1024 || ph[0].t != 0 || !(period >= 0))
         return GS_EINVAL;
+    if (p->fill != 0.5) return GS_EINVAL; /* the remap is half-full only */
     double dt = 2 * M_PI / p->steps_per_rotation;
     for (int k = 0; k < nph; k++) {
         gs_params q = *p;
@@ -444,8 +445,9 @@ long gs_sim_locate(const gs_sim *s, double x, double z)
 
 void gs_sim_raster(const gs_sim *s, int nx, int nz, double *out)
 {
+    double zlo = s->g->flow.d < 0 ? s->g->flow.d - 1 : -1;
     for (int r = 0; r < nz; r++) {
-        double z = -(r + 0.5) / nz;
+        double z = zlo * (r + 0.5) / nz;
         for (int q = 0; q < nx; q++) {
             double x = -1 + 2 * (q + 0.5) / nx;
             long i = gs_grid_locate(s->g, x, z);

@@ -61,6 +61,16 @@ void gs_flow_init_fill(gs_flow *f, double eps, double fill)
     f->sk = 1.0 / f->omega_l;
     f->tl = M_PI / f->omega_l;
     f->rmin = f->d < -f->d0 ? -f->d - f->d0 : 0;
+    /* above half full the layer keeps a depth delta(L) = -2d/k at the chord
+     * ends; the streamlines psi in (psiL, 0) leave it through the end
+     * segment x = L: labels X in (L, L + W] (docs/method.md s.9) */
+    f->psiL = 0;
+    f->W = 0;
+    if (!f->half && f->d < 0) {
+        double dL = -2 * f->d / f->k;
+        f->psiL = -0.5 * f->gam * dL * dL;
+        f->W = 0.05 * f->L;
+    }
     /* X* where the bed time T_bed(X) has its minimum (d < -d0 only):
      * dT/dX has the sign of X^2/q + delta + d, increasing in X */
     f->xstar = 0;
@@ -79,6 +89,14 @@ void gs_flow_init_fill(gs_flow *f, double eps, double fill)
 
 /* p(x) = q(x) - d = k delta(x), q = sqrt(d^2 + k (L^2 - x^2)), computed
  * without cancellation for either sign of d. */
+/* p from a = L^2 - x^2 given without cancellation. */
+static double pdepth_a(const gs_flow *f, double a)
+{
+    if (a < 0) a = 0;
+    double q = sqrt(f->d * f->d + f->k * a);
+    return f->d > 0 ? f->k * a / (q + f->d) : q - f->d;
+}
+
 double gs_flow_pdepth(const gs_flow *f, double x)
 {
     double a = f->L * f->L - x * x;
@@ -109,11 +127,58 @@ static double eta_of(const gs_flow *f, double X, double x)
 
 /* ds/dphi / sk on streamline X at phase phi (x = -X cos phi):
  * g = sqrt((q(x) + q(X)) / (q(x) + q(X) - 2 d)); g = 1 when d = 0. */
+/* psi of an end streamline X > L. */
+static double psi_end(const gs_flow *f, double X)
+{
+    double t = 1 - (X - f->L) / f->W;
+    return f->psiL * (t > 0 ? t : 0);
+}
+
+/* Height above the layer bottom at x of the end streamline X > L. */
+static double eta_end(const gs_flow *f, double X, double x)
+{
+    double dl = gs_flow_depth(f, x), e2 = dl * dl + 2 * psi_end(f, X) / f->gam;
+    return sqrt(e2 > 0 ? e2 : 0);
+}
+
+/* The same at x = -L cos(phi) without cancellation near the chord ends:
+ * eta^2 = (delta^2 - delta_L^2) + delta_L^2 (X - L)/W, with
+ * delta - delta_L = (L^2 - x^2)/(q(x) + q(L)), L^2 - x^2 = L^2 sin^2 phi. */
+static double eta_end_phi(const gs_flow *f, double X, double phi)
+{
+    double a = f->L * sin(phi);
+    a *= a;
+    double px = pdepth_a(f, a), pL = -2 * f->d, dL = pL / f->k;
+    double t = (X - f->L) / f->W;
+    double e2 = a * (px / f->k + dL) / (px + pL + 2 * f->d) + dL * dL * (t < 1 ? t : 1);
+    return sqrt(e2 > 0 ? e2 : 0);
+}
+
+/* Exit point of streamline X from the layer: (X, -delta(X)) on the layer
+ * bottom, or for X > L the point (L, d + sqrt(d^2 + 2 psi)) of the end
+ * segment where the bed circle of the same psi crosses x = L. */
+static void exit_point(const gs_flow *f, double X, double *xe, double *ze)
+{
+    if (X <= f->L) {
+        *xe = X;
+        *ze = -gs_flow_depth(f, X);
+        return;
+    }
+    double q = f->d * f->d + 2 * psi_end(f, X);
+    *xe = f->L;
+    *ze = f->d + sqrt(q > 0 ? q : 0);
+}
+
 static double gfun(const gs_flow *f, double X, double pX, double phi)
 {
-    double px = gs_flow_pdepth(f, X * cos(phi));
+    if (X > f->L) { /* end streamline: x = -L cos(phi), dx = L sin(phi) dphi */
+        double e = eta_end_phi(f, X, phi);
+        return e > 0 ? f->L * sin(phi) / (f->sk * f->gam * e) : 0;
+    }
+    double sp = X * sin(phi);
+    double px = pdepth_a(f, (f->L * f->L - X * X) + sp * sp);
     double den = px + pX;
-    if (den <= 0) return 1e300;
+    if (den <= 0) return 0; /* only at the end point of X = L, d > 0 */
     return sqrt((den + 2 * f->d) / den);
 }
 
@@ -132,8 +197,8 @@ static const double wg[4] = {
     0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
     0.381830050505118944950369775488975, 0.417959183673469387755102040816327};
 
-static double gk_int(const gs_flow *f, double X, double pX, double a, double b,
-                     int depth)
+static double gk_rule(const gs_flow *f, double X, double pX, double a, double b,
+                      double *err)
 {
     double c = 0.5 * (a + b), h = 0.5 * (b - a);
     double fc = gfun(f, X, pX, c), rk = wgk[7] * fc, rg = wg[3] * fc;
@@ -142,10 +207,28 @@ static double gk_int(const gs_flow *f, double X, double pX, double a, double b,
         rk += wgk[j] * v;
         if (j % 2 == 1) rg += wg[j / 2] * v;
     }
-    rk *= h;
-    rg *= h;
-    if (depth >= 40 || fabs(rk - rg) <= 1e-13 * fabs(rk) + 1e-300) return rk;
-    return gk_int(f, X, pX, a, c, depth + 1) + gk_int(f, X, pX, c, b, depth + 1);
+    *err = fabs(rk - rg) * h;
+    return rk * h;
+}
+
+/* Bisect until the Kronrod-Gauss difference is below the absolute tol
+ * (halved with each bisection, so the total error stays below tol). */
+static double gk_adapt(const gs_flow *f, double X, double pX, double a, double b,
+                       double whole, double err, double tol, int depth, int *budget)
+{
+    if (err <= tol || depth >= 40 || *budget <= 0) return whole;
+    --*budget;
+    double c = 0.5 * (a + b), e1, e2;
+    double r1 = gk_rule(f, X, pX, a, c, &e1), r2 = gk_rule(f, X, pX, c, b, &e2);
+    return gk_adapt(f, X, pX, a, c, r1, e1, 0.5 * tol, depth + 1, budget) +
+           gk_adapt(f, X, pX, c, b, r2, e2, 0.5 * tol, depth + 1, budget);
+}
+
+static double gk_int(const gs_flow *f, double X, double pX, double a, double b)
+{
+    double err, r = gk_rule(f, X, pX, a, b, &err);
+    int budget = 500; /* bisections: bounds the cost where round-off wins */
+    return gk_adapt(f, X, pX, a, b, r, err, 1e-14 * (b - a) + 1e-14 * fabs(r), 0, &budget);
 }
 
 /* Time from phase pa to pb in the layer on streamline X. */
@@ -153,7 +236,7 @@ double gs_flow_layer_dt(const gs_flow *f, double X, double pa, double pb)
 {
     if (pb <= pa) return 0;
     if (f->half || f->d == 0) return f->sk * (pb - pa);
-    return f->sk * gk_int(f, X, gs_flow_pdepth(f, X), pa, pb, 0);
+    return f->sk * gk_int(f, X, gs_flow_pdepth(f, X), pa, pb);
 }
 
 /* Layer crossing time of streamline X: sk * 2 * int_0^{pi/2} g (g is
@@ -191,8 +274,9 @@ double gs_flow_radius(const gs_flow *f, double X)
 {
     if (f->half)
         return sqrt(f->eps * f->eps + (1.0 - f->eps * f->eps) * X * X);
-    double dX = gs_flow_depth(f, X), r2 = 1 - f->gam * dX * dX;
-    return sqrt(r2 > 0 ? r2 : 0);
+    double xe, ze;
+    exit_point(f, X, &xe, &ze);
+    return hypot(xe, ze - f->d);
 }
 
 /* Streamline X of the bed circle of radius r >= rmin (-1 for a ring). */
@@ -203,6 +287,8 @@ double gs_flow_X_of_r(const gs_flow *f, double r)
         return sqrt(X2 > 0 ? X2 : 0);
     }
     if (r < f->rmin) return -1;
+    double psi = 0.5 * (r * r - 1);
+    if (psi > f->psiL) return f->L + f->W * (1 - psi / f->psiL);
     double q = (1 - r * r) / f->gam;
     double X = X_of_dX(f, sqrt(q > 0 ? q : 0));
     return X > f->L ? f->L : X;
@@ -212,6 +298,7 @@ double gs_flow_X_of_r(const gs_flow *f, double r)
 double gs_flow_dpsi(const gs_flow *f, double X)
 {
     if (f->half) return (1 - f->eps * f->eps) * X;
+    if (X > f->L) return -f->psiL / f->W;
     double p = gs_flow_pdepth(f, X);
     return f->gam * (p / f->k) * X / (p + f->d);
 }
@@ -219,6 +306,11 @@ double gs_flow_dpsi(const gs_flow *f, double X)
 /* Layer point at phase phi of streamline X. */
 void gs_flow_layer_point(const gs_flow *f, double X, double phi, double *x, double *z)
 {
+    if (X > f->L) {
+        *x = -f->L * cos(phi);
+        *z = -gs_flow_depth(f, *x) + eta_end(f, X, *x);
+        return;
+    }
     *x = -X * cos(phi);
     *z = -gs_flow_depth(f, *x) + eta_of(f, X, *x);
 }
@@ -226,8 +318,9 @@ void gs_flow_layer_point(const gs_flow *f, double X, double phi, double *x, doub
 /* Bed point a time sb after leaving the layer on streamline X. */
 void gs_flow_bed_point(const gs_flow *f, double X, double sb, double *x, double *z)
 {
-    double dX = gs_flow_depth(f, X), r = gs_flow_radius(f, X);
-    double th = atan2(-dX - f->d, X) - sb;
+    double xe, ze, r = gs_flow_radius(f, X);
+    exit_point(f, X, &xe, &ze);
+    double th = atan2(ze - f->d, xe) - sb;
     *x = r * cos(th);
     *z = f->d + r * sin(th);
 }
@@ -242,7 +335,11 @@ static double exit_angle(const gs_flow *f, double X)
 
 double gs_flow_tbed(const gs_flow *f, double X)
 {
-    if (!f->half) return M_PI + 2.0 * atan2(-gs_flow_depth(f, X) - f->d, X);
+    if (!f->half) {
+        double xe, ze;
+        exit_point(f, X, &xe, &ze);
+        return M_PI + 2.0 * atan2(ze - f->d, xe);
+    }
     return M_PI + 2.0 * exit_angle(f, X);
 }
 
@@ -289,11 +386,12 @@ double gs_flow_phase(const gs_flow *f, double X, double s)
 {
     double tl = gs_flow_tl(f, X);
     if (f->half || f->d == 0) return s * f->omega_l;
-    if (s <= 0) return 0;
-    if (s >= tl) return M_PI;
-    double lo = 0, hi = M_PI, ph = M_PI * s / tl, pX = gs_flow_pdepth(f, X);
+    double p0 = 0, p1 = M_PI;
+    if (s <= 0) return p0;
+    if (s >= tl) return p1;
+    double lo = p0, hi = p1, ph = p0 + (p1 - p0) * s / tl, pX = gs_flow_pdepth(f, X);
     for (int it = 0; it < 100; it++) {
-        double F = gs_flow_layer_dt(f, X, 0, ph) - s;
+        double F = gs_flow_layer_dt(f, X, p0, ph) - s;
         if (F < 0) lo = ph; else hi = ph;
         double nph = ph - F / (f->sk * gfun(f, X, pX, ph));
         if (!(nph > lo && nph < hi)) nph = 0.5 * (lo + hi);
@@ -341,10 +439,18 @@ void gs_flow_ring_coords(const gs_flow *f, double x, double z, double *r, double
 
 static void coords_general(const gs_flow *f, double x, double z, double *X, double *s)
 {
-    double Xmax = f->L * (1 - 1e-13);
+    double Xmax = f->psiL < 0 ? f->L + f->W : f->L * (1 - 1e-13);
     if (gs_flow_in_layer(f, x, z)) {
         double dl = gs_flow_depth(f, x);
         double dX2 = (-z) * (2 * dl + z); /* delta^2 - eta^2, eta = z + delta */
+        double psi = -0.5 * f->gam * dX2;
+        if (psi > f->psiL) { /* an end streamline */
+            *X = f->L + f->W * (1 - psi / f->psiL);
+            double q = -x / f->L;
+            q = q > 1 ? 1 : (q < -1 ? -1 : q);
+            *s = gs_flow_layer_dt(f, *X, 0, acos(q));
+            return;
+        }
         double XX = X_of_dX(f, sqrt(dX2 > 0 ? dX2 : 0));
         if (XX < fabs(x)) XX = fabs(x);
         if (XX > Xmax) XX = Xmax;
@@ -360,7 +466,9 @@ static void coords_general(const gs_flow *f, double x, double z, double *X, doub
     if (XX < 0) XX = 0; /* a ring point: caller checks rmin first */
     if (XX > Xmax) XX = Xmax;
     *X = XX;
-    double sb = atan2(-gs_flow_depth(f, XX) - f->d, XX) - atan2(z - f->d, x);
+    double xe, ze;
+    exit_point(f, XX, &xe, &ze);
+    double sb = atan2(ze - f->d, xe) - atan2(z - f->d, x);
     while (sb < 0) sb += 2 * M_PI;
     while (sb >= 2 * M_PI) sb -= 2 * M_PI;
     double tb = gs_flow_tbed(f, XX);

@@ -117,7 +117,14 @@ static int ring_at_general(const gs_grid *g, const band_out *bo, double X,
         int i = bo->col[q];
         double a = g->xe[i], b = g->xe[i + 1];
         if (a >= X || b <= -X) continue;
-        double pa = a <= -X ? 0 : acos(-a / X), pb = b >= X ? M_PI : acos(-b / X);
+        double pa, pb;
+        if (X > f->L) { /* end streamlines: x = -L cos(phi) */
+            pa = a <= -f->L ? 0 : acos(-a / f->L);
+            pb = b >= f->L ? M_PI : acos(-b / f->L);
+        } else {
+            pa = a <= -X ? 0 : acos(-a / X);
+            pb = b >= X ? M_PI : acos(-b / X);
+        }
         if (pb <= pa) continue;
         s += gs_flow_layer_dt(f, X, pcur, pa);
         double lo = s;
@@ -459,7 +466,10 @@ gs_status gs_grid_build(gs_grid *g, const gs_params *p, double dt)
 {
     memset(g, 0, sizeof *g);
     gs_flow_init_fill(&g->flow, p->eps, p->fill);
-    g->nb = p->cells;
+    g->nb = g->nreg = p->cells;
+    gs_flow_init_fill(&g->flow, p->eps, p->fill);
+    int nend = g->flow.W > 0 ? (int)ceil(g->flow.W / (g->flow.L / g->nreg) - 1e-9) : 0;
+    g->nb += nend;
     g->ncol = p->columns;
     g->dt = dt;
     g->db = dt / p->bed_cells_per_step;
@@ -474,14 +484,16 @@ gs_status gs_grid_build(gs_grid *g, const gs_params *p, double dt)
         return GS_ENOMEM;
     }
     double L = g->flow.L;
-    for (int k = 0; k <= g->nb; k++)
-        g->Xe[k] = g->flow.half ? (double)k / g->nb : L * k / g->nb;
+    for (int k = 0; k <= g->nreg; k++)
+        g->Xe[k] = g->flow.half ? (double)k / g->nb : L * k / g->nreg;
+    for (int k = g->nreg + 1; k <= g->nb; k++)
+        g->Xe[k] = L + g->flow.W * (k - g->nreg) / nend;
     for (int i = 0; i <= g->ncol; i++)
         g->xe[i] = g->flow.half ? -cos(M_PI * i / g->ncol) : -L * cos(M_PI * i / g->ncol);
     g->xe[0] = -L;
     g->xe[g->ncol] = L;
     if (g->flow.rmin > 0) { /* rings of about the bed bands' mean width */
-        g->nring = (int)ceil(g->nb * g->flow.rmin / (1 - g->flow.rmin));
+        g->nring = (int)ceil(g->nreg * g->flow.rmin / (1 - g->flow.rmin));
         if (g->nring < 1) g->nring = 1;
         g->nrc = p->steps_per_rotation * p->bed_cells_per_step;
         g->shift = p->bed_cells_per_step;
@@ -533,7 +545,10 @@ long gs_grid_locate(const gs_grid *g, double x, double z)
     }
     double X, s;
     gs_flow_coords(f, x, z, &X, &s);
-    int b = f->half ? (int)(X * g->nb) : (int)(X / f->L * g->nb);
+    int b = f->half ? (int)(X * g->nb)
+            : X <= f->L ? (int)(X / f->L * g->nreg)
+                        : g->nreg + (int)((X - f->L) / f->W * (g->nb - g->nreg));
+    if (!f->half && X <= f->L && b >= g->nreg) b = g->nreg - 1;
     if (b >= g->nb) b = g->nb - 1;
     double tlx = gs_flow_tl(f, X);
     if (s < tlx) {

@@ -40,6 +40,8 @@ typedef struct {
     double d0, k, gam, sk;   /* delta(0) = eps L, 1 + gam, shear, 1/omega_l */
     double rmin;    /* radius of the never-surfacing core (0: none) */
     double xstar;   /* argmin of T_bed when rmin > 0, else 0 */
+    double psiL, W; /* fill > 1/2: psi on streamline L, label width of the
+                       end streamlines X in (L, L + W] (0, 0 otherwise) */
     int half;
 } gs_flow;
 
@@ -77,7 +79,8 @@ void gs_flow_rk4_f(const gs_flow *f, double x, double z, double t, int nsteps,
 /* ---- grid.c ---- */
 typedef struct {
     gs_flow flow;
-    int nb;      /* bands */
+    int nb;      /* bands (nreg regular X <= L, then end bands X > L) */
+    int nreg;
     int ncol;    /* layer columns */
     double dt;   /* map step */
     double db;   /* bed cell length in s */

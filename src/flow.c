@@ -437,6 +437,38 @@ void gs_flow_ring_coords(const gs_flow *f, double x, double z, double *r, double
     *s = sv;
 }
 
+/* Streamline X of (x, z) and, in the bed, the time sb since it left the
+ * layer (s is then tl(X) + sb); no quadrature: 1 in the layer, 0 in the bed. */
+int gs_flow_label(const gs_flow *f, double x, double z, double *X, double *sb)
+{
+    double Xmax = f->psiL < 0 ? f->L + f->W : f->L * (1 - 1e-13);
+    if (gs_flow_in_layer(f, x, z)) {
+        double dl = gs_flow_depth(f, x), dX2 = (-z) * (2 * dl + z);
+        double psi = -0.5 * f->gam * dX2;
+        if (psi > f->psiL) {
+            *X = f->L + f->W * (1 - psi / f->psiL);
+            return 1;
+        }
+        double XX = X_of_dX(f, sqrt(dX2 > 0 ? dX2 : 0));
+        if (XX < fabs(x)) XX = fabs(x);
+        *X = XX > Xmax ? Xmax : XX;
+        return 1;
+    }
+    double XX = gs_flow_X_of_r(f, hypot(x, z - f->d));
+    if (XX < 0) XX = 0;
+    if (XX > Xmax) XX = Xmax;
+    *X = XX;
+    double xe, ze;
+    exit_point(f, XX, &xe, &ze);
+    double s = atan2(ze - f->d, xe) - atan2(z - f->d, x);
+    while (s < 0) s += 2 * M_PI;
+    while (s >= 2 * M_PI) s -= 2 * M_PI;
+    double tb = gs_flow_tbed(f, XX);
+    if (s > tb) s = (s - tb < 2 * M_PI - s) ? tb : 0;
+    *sb = s;
+    return 0;
+}
+
 static void coords_general(const gs_flow *f, double x, double z, double *X, double *s)
 {
     double Xmax = f->psiL < 0 ? f->L + f->W : f->L * (1 - 1e-13);

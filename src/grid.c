@@ -543,15 +543,22 @@ long gs_grid_locate(const gs_grid *g, double x, double z)
         if (j >= g->nrc) j = g->nrc - 1;
         return g->ring_start + (long)a * g->nrc + j;
     }
-    double X, s;
-    gs_flow_coords(f, x, z, &X, &s);
+    double X, s, tlx;
+    int lay;
+    if (f->half) {
+        gs_flow_coords(f, x, z, &X, &s);
+        tlx = f->tl;
+        lay = s < tlx;
+    } else { /* no quadrature: the layer needs X and x only, the bed s - tl */
+        lay = gs_flow_label(f, x, z, &X, &s);
+        tlx = 0;
+    }
     int b = f->half ? (int)(X * g->nb)
             : X <= f->L ? (int)(X / f->L * g->nreg)
                         : g->nreg + (int)((X - f->L) / f->W * (g->nb - g->nreg));
     if (!f->half && X <= f->L && b >= g->nreg) b = g->nreg - 1;
     if (b >= g->nb) b = g->nb - 1;
-    double tlx = gs_flow_tl(f, X);
-    if (s < tlx) {
+    if (lay) {
         int lo = 0, hi = g->ncol;
         while (hi - lo > 1) {
             int mid = (lo + hi) / 2;

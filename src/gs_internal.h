@@ -66,6 +66,7 @@ double gs_flow_X_of_tbed_in(const gs_flow *f, double tau, double a, double b);
 void gs_flow_point(const gs_flow *f, double X, double s, double *x, double *z);
 void gs_flow_coords(const gs_flow *f, double x, double z, double *X, double *s);
 int gs_flow_in_layer(const gs_flow *f, double x, double z);
+int gs_flow_label(const gs_flow *f, double x, double z, double *X, double *sb);
 void gs_flow_velocity_f(const gs_flow *f, double x, double z, double *u, double *w);
 void gs_flow_advance_f(const gs_flow *f, double x, double z, double t, double *xo,
                        double *zo);

@@ -49,6 +49,8 @@ static const char *usage_text =
     "  --eps E             flowing-layer depth delta0/R0, (0, 0.5]  [0.1]\n"
     "  --mean C            mean small-particle concentration (0, 1) [0.5]\n"
     "                      (a fraction is fine: --mean 1/3)\n"
+    "  --fill F            fill fraction of the drum [0.05, 0.95]    [0.5]\n"
+    "                      (eps is then delta0/L, L the surface half-chord)\n"
     "modulated flow (paper s.6):\n"
     "  --eps-low E --forcing-frequency F   eps switches to E for the second\n"
     "                      half of each of F periods per rotation\n"
@@ -286,6 +288,7 @@ static int parse_run(int argc, char **argv, run_opts *o)
         else if ((v = cli_opt_value(argc, argv, &i, "--pe"))) rc = cli_real("--pe", v, &o->p.pe);
         else if ((v = cli_opt_value(argc, argv, &i, "--eps"))) rc = cli_real("--eps", v, &o->p.eps);
         else if ((v = cli_opt_value(argc, argv, &i, "--mean"))) rc = cli_fraction("--mean", v, &o->p.mean);
+        else if ((v = cli_opt_value(argc, argv, &i, "--fill"))) rc = cli_real("--fill", v, &o->p.fill);
         else if ((v = cli_opt_value(argc, argv, &i, "--eps-low"))) rc = cli_real("--eps-low", v, &o->eps_low);
         else if ((v = cli_opt_value(argc, argv, &i, "--forcing-frequency"))) rc = cli_int("--forcing-frequency", v, &o->forcing);
         else if ((v = cli_opt_value(argc, argv, &i, "--schedule"))) o->schedule = v;
@@ -398,6 +401,7 @@ static char *run_json(const run_opts *o, const gs_sim *s, const gs_diag *d,
     cJSON_AddNumberToObject(q, "pe", p->pe);
     cJSON_AddNumberToObject(q, "eps", p->eps);
     cJSON_AddNumberToObject(q, "mean", p->mean);
+    cJSON_AddNumberToObject(q, "fill", p->fill);
     cJSON_AddNumberToObject(q, "LambdaPe", p->lambda * p->pe);
     cJSON_AddNumberToObject(q, "rotations", o->rotations);
     cJSON_AddNumberToObject(q, "output_every", o->output_every);

@@ -204,6 +204,7 @@ int write_fields_h5(const char *dir, const gs_sim *s, const snapshots *sn,
     bad |= attr_d(f, "pe", p->pe);
     bad |= attr_d(f, "eps", p->eps);
     bad |= attr_d(f, "mean", p->mean);
+    bad |= attr_d(f, "fill", p->fill);
     bad |= attr_d(f, "cells", p->cells);
     bad |= attr_d(f, "columns", p->columns);
     bad |= attr_d(f, "steps_per_rotation", p->steps_per_rotation);

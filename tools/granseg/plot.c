@@ -318,10 +318,19 @@ typedef struct {
     double x0, x1, z0, z1; /* data window */
 } map_frame;
 
+/* Centre height d and surface half-chord L of the map's fill. */
+static void map_chord(const plot_map *m, double *d, double *L)
+{
+    double a;
+    gs_fill_chord(m->fill > 0 ? m->fill : 0.5, d, L, &a);
+}
+
 static void map_window(const plot_map *m, double *x0, double *x1, double *z0, double *z1)
 {
     if (m->x0 == 0 && m->x1 == 0 && m->z0 == 0 && m->z1 == 0) {
-        *x0 = -1; *x1 = 1; *z0 = -1; *z1 = 0;
+        double d, L;
+        map_chord(m, &d, &L);
+        *x0 = -1; *x1 = 1; *z0 = d < 0 ? d - 1 : -1; *z1 = 0;
     } else {
         *x0 = m->x0; *x1 = m->x1; *z0 = m->z0; *z1 = m->z1;
     }
@@ -383,10 +392,12 @@ void plot_map_where(const plot_map *m, double x, double y, double w, double h,
  * antialiased clip to the drum outline finds colour under its edge. */
 static double sample_inside(const plot_map *m, double xd, double zd)
 {
-    double r = sqrt(xd * xd + zd * zd), rmax = 1 - 1e-6;
+    double d, L;
+    map_chord(m, &d, &L);
+    double r = sqrt(xd * xd + (zd - d) * (zd - d)), rmax = 1 - 1e-6;
     if (r > rmax) {
         xd *= rmax / r;
-        zd *= rmax / r;
+        zd = d + (zd - d) * rmax / r;
     }
     if (zd > -1e-9) zd = -1e-9;
     return m->sample(m->ctx, xd, zd);
@@ -421,14 +432,17 @@ static cairo_surface_t *map_image(const plot_map *m, const map_frame *fr, int k)
     return img;
 }
 
-/* The half disk as a path in device coordinates. */
-static void disk_path(cairo_t *cr, const map_frame *fr)
+/* The filled region (the disk below the surface chord) as a path in device
+ * coordinates: the wall from the right end of the chord clockwise to the left
+ * end, closed by the chord (the half disk when d = 0). */
+static void disk_path(cairo_t *cr, const map_frame *fr, double d, double L)
 {
-    double cx, cy;
-    to_dev(fr, 0, 0, &cx, &cy);
+    double cx, cy, px, py, al = atan2(-d, L);
+    to_dev(fr, 0, d, &cx, &cy);
+    to_dev(fr, L, 0, &px, &py);
     cairo_new_path(cr);
-    cairo_move_to(cr, cx + fr->s, cy);
-    cairo_arc(cr, cx, cy, fr->s, 0, PI);
+    cairo_move_to(cr, px, py);
+    cairo_arc(cr, cx, cy, fr->s, -al, PI + al);
     cairo_close_path(cr);
 }
 
@@ -438,16 +452,19 @@ static void clip_frame(cairo_t *cr, const map_frame *fr)
     cairo_clip(cr);
 }
 
-static void layer_bottom(cairo_t *cr, const map_frame *fr, double eps)
+static void layer_bottom(cairo_t *cr, const map_frame *fr, double eps, double fill)
 {
+    double d, L, a;
+    gs_fill_chord(fill, &d, &L, &a);
     cairo_new_path(cr);
     for (int i = 0; i <= 200; i++) {
-        double xd = -cos(PI * i / 200), px, py;
-        to_dev(fr, xd, -eps * sqrt(1 - xd * xd), &px, &py);
+        double xd = -L * cos(PI * i / 200), px, py;
+        to_dev(fr, xd, fill == 0.5 ? -eps * sqrt(1 - xd * xd) : -gs_flow_layer_depth(eps, fill, xd),
+               &px, &py);
         if (i == 0) cairo_move_to(cr, px, py); else cairo_line_to(cr, px, py);
     }
-    double d[2] = {0.45 * fr->f, 0.3 * fr->f};
-    cairo_set_dash(cr, d, 2, 0);
+    double dash[2] = {0.45 * fr->f, 0.3 * fr->f};
+    cairo_set_dash(cr, dash, 2, 0);
     cairo_set_line_width(cr, fr->f / 9);
     cairo_set_source_rgb(cr, 0, 0, 0);
     cairo_stroke(cr);
@@ -544,7 +561,9 @@ void plot_map_draw(cairo_t *cr, const plot_map *m, double x, double y, double w,
     cairo_surface_t *img = map_image(m, &fr, k);
     cairo_save(cr);
     clip_frame(cr, &fr);
-    disk_path(cr, &fr);
+    double dc, Lc;
+    map_chord(m, &dc, &Lc);
+    disk_path(cr, &fr, dc, Lc);
     cairo_clip(cr);
     cairo_translate(cr, fr.left, fr.top);
     cairo_scale(cr, 1.0 / k, 1.0 / k);
@@ -557,9 +576,10 @@ void plot_map_draw(cairo_t *cr, const plot_map *m, double x, double y, double w,
     cairo_rectangle(cr, fr.left - fr.f / 4, fr.top - fr.f / 4, fr.s * (fr.x1 - fr.x0) + fr.f / 2,
                     fr.s * (fr.z1 - fr.z0) + fr.f / 2);
     cairo_clip(cr);
-    if (m->streamlines) streamlines(cr, &fr, m->eps);
-    layer_bottom(cr, &fr, m->eps);
-    disk_path(cr, &fr);
+    double fl = m->fill > 0 ? m->fill : 0.5;
+    if (m->streamlines && fl == 0.5) streamlines(cr, &fr, m->eps); /* half full only */
+    layer_bottom(cr, &fr, m->eps, fl);
+    disk_path(cr, &fr, dc, Lc);
     cairo_set_source_rgb(cr, 0, 0, 0);
     cairo_set_line_width(cr, fr.f / 6);
     cairo_stroke(cr);

@@ -3,7 +3,8 @@
  * SVG and PDF surfaces, toy text API) and written as GIF with giflib.
  *
  * Coordinates: data in units of R0 (x downhill along the free surface, z up,
- * the particles fill x^2 + z^2 <= 1, z <= 0); device in pixels (PNG) or
+ * the particles fill x^2 + (z - d)^2 <= 1, z <= 0, the drum centre at
+ * (0, d), d = 0 when half full, see gs_fill_chord); device in pixels (PNG) or
  * points (SVG, PDF), y down.  Colours are sRGB components in [0, 1].
  */
 #ifndef GS_PLOT_H
@@ -61,6 +62,7 @@ typedef struct {
     plot_sample_fn sample;
     const void *ctx;
     double lambda, pe, eps, rotation; /* for the title and the layer bottom */
+    double fill;       /* fill fraction; 0 (as after init): half full */
     plot_cmap cmap;
     int streamlines;   /* overlay streamlines of the mean flow */
     int colorbar;      /* draw a colour bar at the right */

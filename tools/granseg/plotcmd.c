@@ -186,6 +186,8 @@ static int fields_params(hid_t f, gs_params *p)
     p->cells = (int)v[4]; p->columns = (int)v[5]; p->steps_per_rotation = (int)v[6];
     p->bed_cells_per_step = (int)v[7]; p->quad_nodes = (int)v[8]; p->max_substeps = (int)v[9];
     p->threads = 1;
+    double fill;
+    if (h5_attr(f, "fill", &fill) == 0) p->fill = fill; /* older files: half full */
     return 0;
 }
 
@@ -255,6 +257,7 @@ static void view_snap(snap_view *v, int k, plot_map *m)
     m->lambda = v->F->p.lambda;
     m->pe = v->F->p.pe;
     m->eps = v->F->p.eps;
+    m->fill = v->F->p.fill;
     m->rotation = round(v->F->rot[k] * 1e6) / 1e6;
     if (v->s) {
         v->fr.s = v->s;
@@ -584,6 +587,7 @@ static int movie_frame(plot_gif *g, cairo_surface_t *img, const gs_sim *s,
     m.lambda = p->lambda;
     m.pe = p->pe;
     m.eps = p->eps;
+    m.fill = p->fill;
     m.cmap = cm;
     m.rotation = round(gs_sim_time(s) / TWO_PI * 1000) / 1000;
     plot_map_draw(cr, &m, 0, 0, w, h);

@@ -279,6 +279,7 @@ typedef struct {
     double percolation_length; /* S [m]; <= 0: from 0.26 ds ln(dl/ds)        */
     double mean;               /* small-particle volume fraction c     [0.5] */
     double gravity;            /* g [m/s^2]                           [9.81] */
+    double fill;               /* fill fraction of the drum           [0.5]  */
 } gs_physical;
 
 /* Warnings: the inputs are outside the range where the model was tested. */

@@ -6,6 +6,9 @@
  *   gamma_dot = omega (R0^2/delta0^2 - 1)  (uniform shear of eq. 2.1)
  *   D = C gamma_dot dbar^2, dbar = c ds + (1 - c) dl   (Fan et al.)
  *   eps = delta0/R0, Lambda = S (1 - eps^2)/(R0 eps^3), Pe = omega delta0^2/D
+ * Any fill (L the surface half-chord, centre at height d):
+ *   gamma_dot = omega ((L^2 - 2 d delta0)/delta0^2 - 1), eps = delta0/L,
+ *   Lambda = S gamma_dot / (omega delta0), Pe = omega delta0^2/D
  *   Fr = omega^2 R0 / g
  */
 #include <math.h>
@@ -21,6 +24,7 @@ void gs_physical_default(gs_physical *ph)
     ph->diffusion_constant = 0.042;
     ph->mean = 0.5;
     ph->gravity = 9.81;
+    ph->fill = 0.5;
 }
 
 static gs_status bad(char *msg, size_t len, const char *name, double v,
@@ -50,6 +54,8 @@ gs_status gs_physical_derive(const gs_physical *ph, gs_derived *o, char *msg,
         return bad(msg, len, "diffusion_constant", ph->diffusion_constant, "0 < C < 10");
     if (!(ph->mean > 0 && ph->mean < 1)) return bad(msg, len, "mean", ph->mean, "0 < mean < 1");
     if (!(ph->gravity > 0)) return bad(msg, len, "gravity", ph->gravity, "g > 0");
+    if (!(ph->fill >= 0.05 && ph->fill <= 0.95))
+        return bad(msg, len, "fill", ph->fill, "0.05 <= fill <= 0.95");
     double R = ph->radius, w = ph->omega, d0 = ph->delta0;
     o->warnings = 0;
     if (ph->ds >= ph->dl) o->warnings |= GS_WARN_SIZE_ORDER;
@@ -59,21 +65,30 @@ gs_status gs_physical_derive(const gs_physical *ph, gs_derived *o, char *msg,
     o->S_from_closure = !(ph->percolation_length > 0);
     o->S = !o->S_from_closure ? ph->percolation_length
                               : ratio > 1 ? 0.26 * ph->ds * log(ratio) : 0;
-    o->gamma_dot = w * (R * R / (d0 * d0) - 1);
+    /* any fill: chord half-length L and centre height dc (units of R0 times
+     * R), shear from the volume balance at x = 0 (docs/parameters.md) */
+    double dc, L, area;
+    gs_fill_chord(ph->fill, &dc, &L, &area);
+    dc *= R;
+    L *= R;
+    o->gamma_dot = ph->fill == 0.5 ? w * (R * R / (d0 * d0) - 1)
+                                   : w * ((L * L - 2 * dc * d0) / (d0 * d0) - 1);
     o->dbar = ph->mean * ph->ds + (1 - ph->mean) * ph->dl;
     o->D_from_closure = !(ph->diffusivity > 0);
     o->D = o->D_from_closure ? ph->diffusion_constant * o->gamma_dot * o->dbar * o->dbar
                              : ph->diffusivity;
-    o->eps = d0 / R;
-    o->lambda = o->S * (1 - o->eps * o->eps) / (R * o->eps * o->eps * o->eps);
+    o->eps = d0 / L;
+    o->lambda = ph->fill == 0.5 ? o->S * (1 - o->eps * o->eps) / (R * o->eps * o->eps * o->eps)
+                                : o->S * o->gamma_dot / (w * d0);
     o->pe = w * d0 * d0 / o->D;
     o->lambda_pe = o->lambda * o->pe;
     o->froude = w * w * R / ph->gravity;
     if (o->froude < 1e-4) o->warnings |= GS_WARN_FR_LOW;
     if (o->froude > 1e-2) o->warnings |= GS_WARN_FR_HIGH;
     if (o->eps < 0.02 || o->eps > 0.25) o->warnings |= GS_WARN_EPS;
-    o->layer_time = gs_flow_layer_time(o->eps) / w;
-    o->surface_speed = w * (R * R / d0 - d0);
+    o->layer_time = ph->fill == 0.5 ? gs_flow_layer_time(o->eps) / w
+                                    : gs_flow_layer_time_fill(o->eps, ph->fill, 0) / w;
+    o->surface_speed = ph->fill == 0.5 ? w * (R * R / d0 - d0) : o->gamma_dot * d0;
     o->rotation_period = 2 * M_PI / w;
     if (msg && len) msg[0] = 0;
     return GS_OK;

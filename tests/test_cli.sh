@@ -84,6 +84,9 @@ expect_usage mixed_sets "not both" --lambda 1 $P
 "$bin" params --fit-delta0 0.25:7.17mm,0.5:8.47mm,0.75:9.54mm --omega 0.5 --json | grep -Eq '"beta": 0\.25[78]' \
   && ok "params --fit-delta0: beta = 0.258 from figure 2" || bad "fit-delta0"
 expect_params fit_bad "not OMEGA:DELTA0" --fit-delta0 0.25
+e35=$("$bin" params $P --fill 0.35 --json | grep -o '"eps":[^,]*' | tr -d ' \t' | cut -d: -f2)
+awk -v e="$e35" 'BEGIN {exit !(e > 0.1575 && e < 0.17)}' && ok "params --fill 0.35: eps = delta0/L = $e35 > delta0/R0" \
+  || bad "params --fill: eps $e35"
 out="$tmp/phys"
 if "$bin" run $P --diffusivity 2.56mm2/s --rotations 0.5 --out "$out" --quiet; then
   head -1 "$out/id.csv" | grep -q ",time_s$" && ok "physical run: id.csv has time_s" || bad "time_s column"

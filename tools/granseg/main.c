@@ -459,6 +459,7 @@ static int parse_run(int argc, char **argv, run_opts *o)
     }
     if (o->physical) {
         o->ph.mean = o->p.mean;
+        o->ph.fill = o->p.fill; /* eps = delta0 / L for a partly filled drum */
         if (phys_finish(&o->ph, seen, &o->d) != 0) return -1;
         o->p.lambda = o->d.lambda;
         o->p.pe = o->d.pe;

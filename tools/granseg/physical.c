@@ -115,6 +115,7 @@ cJSON *phys_json(const gs_physical *ph, const gs_derived *d)
         cJSON_AddNumberToObject(in, "percolation_length", ph->percolation_length);
     cJSON_AddNumberToObject(in, "mean", ph->mean);
     cJSON_AddNumberToObject(in, "gravity", ph->gravity);
+    cJSON_AddNumberToObject(in, "fill", ph->fill);
     cJSON_AddItemToObject(j, "inputs_SI", in);
     cJSON_AddNumberToObject(j, "S", d->S);
     cJSON_AddBoolToObject(j, "S_from_closure", d->S_from_closure);
@@ -141,7 +142,7 @@ cJSON *phys_json(const gs_physical *ph, const gs_derived *d)
 
 static const char *params_usage =
     "usage: granseg params --ds L --dl L --omega W --radius L --delta0 L\n"
-    "                      [--diffusivity D | --diffusion-constant C] [--mean C]\n"
+    "                      [--diffusivity D | --diffusion-constant C] [--mean C] [--fill F]\n"
     "                      [--percolation-length L] [--gravity G] [--json]\n"
     "       granseg params --fit-delta0 W:D,W:D,... [--omega W0] [--json]\n"
     "                      (delta0 = delta0(W0) (omega/W0)^beta, least squares)\n"
@@ -207,6 +208,8 @@ int cmd_params(int argc, char **argv)
         const char *v;
         if ((v = cli_opt_value(argc, argv, &i, "--mean"))) {
             if (cli_real("--mean", v, &ph.mean)) return EXIT_USAGE;
+        } else if ((v = cli_opt_value(argc, argv, &i, "--fill"))) {
+            if (cli_real("--fill", v, &ph.fill)) return EXIT_USAGE;
         } else if (strcmp(argv[i], "--json") == 0) json = 1;
         else if (strcmp(argv[i], "--help") == 0) { fputs(params_usage, stdout); return 0; }
         else {

@@ -31,14 +31,22 @@ void gs_fill_chord(double fill, double *d, double *L, double *area)
         *area = 0.5 * M_PI;
         return;
     }
-    double lo = 0, hi = 2 * M_PI;
-    for (int it = 0; it < 200 && hi - lo > 1e-16; it++) {
-        double m = 0.5 * (lo + hi);
-        if ((m - sin(m)) / (2 * M_PI) < fill) lo = m; else hi = m;
+    /* the bisection costs ~100 sines; callers (the plot code, per pixel)
+     * ask for the same fill again and again: remember the last one */
+    static _Thread_local double last_fill = -1, last_d, last_L;
+    if (fill != last_fill) {
+        double lo = 0, hi = 2 * M_PI;
+        for (int it = 0; it < 200 && hi - lo > 1e-16; it++) {
+            double m = 0.5 * (lo + hi);
+            if ((m - sin(m)) / (2 * M_PI) < fill) lo = m; else hi = m;
+        }
+        double th = 0.5 * (lo + hi);
+        last_d = cos(0.5 * th);
+        last_L = sin(0.5 * th);
+        last_fill = fill;
     }
-    double th = 0.5 * (lo + hi);
-    *d = cos(0.5 * th);
-    *L = sin(0.5 * th);
+    *d = last_d;
+    *L = last_L;
     *area = M_PI * fill; /* (theta - sin theta) / 2 */
 }
 

@@ -26,6 +26,7 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl) # granseg dem: eq. 2.3 fit
 find_library(GIF_LIBRARY gif REQUIRED)
 find_path(GIF_INCLUDE_DIR gif_lib.h REQUIRED)
 
@@ -46,14 +47,21 @@ target_include_directories(granseg_draw PUBLIC tools/granseg ${GIF_INCLUDE_DIR}
 target_link_libraries(granseg_draw PUBLIC granseg PkgConfig::CAIRO ${GIF_LIBRARY}
                                    ${HDF5_C_LIBRARIES})
 
+# DEM dumps and calibration (granseg dem), shared with the tests
+add_library(granseg_dem STATIC tools/granseg/dem_dump.c tools/granseg/dem_calib.c)
+target_include_directories(granseg_dem PUBLIC tools/granseg)
+target_link_libraries(granseg_dem PUBLIC granseg_draw granseg PkgConfig::GSL PkgConfig::CJSON)
+
 add_executable(granseg_cli tools/granseg/main.c
                            tools/granseg/physical.c tools/granseg/checkpoint.c
                            tools/granseg/output.c
                            tools/granseg/sweep.c tools/granseg/sweep_cases.c
-                           tools/granseg/sweep_journal.c tools/granseg/sweep_mpi.c)
+                           tools/granseg/sweep_journal.c tools/granseg/sweep_mpi.c
+                           tools/granseg/dem_cmd.c tools/granseg/dem_deck.c
+                           tools/granseg/dem_compare.c)
 set_target_properties(granseg_cli PROPERTIES OUTPUT_NAME granseg)
 target_include_directories(granseg_cli PRIVATE tools/granseg ${HDF5_C_INCLUDE_DIRS})
-target_link_libraries(granseg_cli PRIVATE granseg_draw granseg ${HDF5_C_LIBRARIES}
+target_link_libraries(granseg_cli PRIVATE granseg_dem granseg_draw granseg ${HDF5_C_LIBRARIES}
                                           PkgConfig::CJSON Threads::Threads)
 if(MPI_C_FOUND)
   target_compile_definitions(granseg_cli PRIVATE GS_HAVE_MPI)

@@ -42,6 +42,17 @@ add_test(NAME test_plot COMMAND test_plot)
 add_test(NAME test_plot_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_plot_cli.sh
                                     $<TARGET_FILE:granseg_cli>)
 set_tests_properties(test_plot_cli PROPERTIES TIMEOUT 900)
+
+# granseg dem: calibration on synthetic grains (known field, delta0, D), and a
+# LIGGGHTS smoke run (skipped, exit 77, when liggghts is not installed)
+add_executable(test_dem test_dem.c)
+target_link_libraries(test_dem PRIVATE granseg_dem)
+add_test(NAME test_dem COMMAND test_dem)
+add_test(NAME test_dem_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_dem_cli.sh
+                                   $<TARGET_FILE:granseg_cli>)
+add_test(NAME test_dem_liggghts
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_dem_liggghts.sh $<TARGET_FILE:granseg_cli>)
+set_tests_properties(test_dem_liggghts PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 if(GS_SANITIZE)
   get_property(gs_all_tests DIRECTORY PROPERTY TESTS)
   set_tests_properties(${gs_all_tests} PROPERTIES ENVIRONMENT

@@ -21,6 +21,7 @@
 #include "cli.h"
 #include "sweep.h"
 #include "plotcmd.h"
+#include "dem.h"
 
 #define TWO_PI (2 * 3.14159265358979323846)
 #define MAX_SNAP 256
@@ -34,6 +35,8 @@ static const char *usage_text =
     "       granseg plot-sweep FILE.csv OUT.png|svg|pdf\n"
     "       granseg movie [--lambda L --pe P --eps E --rotations R] --out FILE.gif\n"
     "       granseg figures OUTDIR [--quick]    (the paper's figures, docs/gallery.md)\n"
+    "       granseg dem init|info|calibrate|compare DIR  (LIGGGHTS, docs/validation.md)\n"
+    "       granseg run --calibration DIR/calibration.json --out DIR ...\n"
     "       granseg --help | --version\n"
     "\n"
     "Size segregation of a 1:1 (or any) bidisperse mixture in a half-full\n"
@@ -60,6 +63,8 @@ static const char *usage_text =
     "  --omega W           rotation rate (rad/s, rpm, rev/s)\n"
     "  --delta0 L          maximum flowing-layer depth (measured; an input)\n"
     "  --diffusivity D     D (mm2/s, m2/s), or --diffusion-constant C  [0.042]\n"
+    "  --calibration FILE  ds, dl, radius, omega, delta0, D (and S, mean) from a\n"
+    "                      granseg dem calibrate JSON; flags given override it\n"
     "run:\n"
     "  --rotations R       length of the run in rotations           [8]\n"
     "  --output-every R    id.csv interval in rotations             [0.05]\n"
@@ -273,8 +278,18 @@ static int parse_run(int argc, char **argv, run_opts *o)
     int snaps_given = 0;
     unsigned seen = 0, model = 0;
     gs_physical_default(&o->ph);
+    double cal_mean = -1;
+    for (int i = 2; i < argc; i++) { /* --calibration first: other flags override it */
+        const char *v = cli_opt_value(argc, argv, &i, "--calibration");
+        if (!v) continue;
+        int has_s = 0;
+        if (cli_failed || dem_calibration_load(v, &o->ph, &cal_mean, &has_s) != 0) return -1;
+        seen |= 1 | 2 | 4 | 8 | 16 | 32 | (has_s ? 256 : 0);
+        if (cal_mean > 0) o->p.mean = cal_mean;
+    }
     for (int i = 2; i < argc; i++) {
         const char *v;
+        if (cli_opt_value(argc, argv, &i, "--calibration")) continue;
         int rc = phys_flag(argc, argv, &i, &o->ph, &seen);
         if (rc < 0) return -1;
         if (rc > 0) continue;
@@ -753,6 +768,7 @@ int main(int argc, char **argv)
     if (strcmp(argv[1], "plot-sweep") == 0) return cmd_plot_sweep(argc, argv);
     if (strcmp(argv[1], "movie") == 0) return cmd_movie(argc, argv);
     if (strcmp(argv[1], "figures") == 0) return cmd_figures(argc, argv);
+    if (strcmp(argv[1], "dem") == 0) return cmd_dem(argc, argv);
     cli_msg("unknown command '%s' (see granseg --help)", argv[1]);
     return EXIT_USAGE;
 }

@@ -1,0 +1,140 @@
+/*
+ * dem.h -- DEM calibration and validation with LIGGGHTS (issue 9).
+ *
+ *   dem_deck.c     granseg dem init DIR: a LIGGGHTS input deck for a
+ *                  quasi-2D bidisperse half-full drum (ASCII STL meshes,
+ *                  linear spring-dashpot contacts, dem.json)
+ *   dem_dump.c     reader for LIGGGHTS/LAMMPS text dumps, the lab-to-model
+ *                  frame map, coarse-graining onto granseg's grid, Id
+ *   dem_calib.c    free surface, eq. 2.3 fit (GSL), shear rate, D from the
+ *                  mean square displacement; calibration.json
+ *   dem_compare.c  granseg dem compare DIR: model against DEM
+ *
+ * Frames.  The deck puts the drum axis along lab y, gravity along -Z, the
+ * drum turning clockwise seen looking along +y (right-handed about +y), so
+ * the free surface falls towards +X.  The model frame is the lab X-Z plane
+ * turned by the dynamic angle of repose alpha and shifted by the surface
+ * offset h (the surface line Z = -X tan(alpha) + h / cos(alpha)):
+ *
+ *   x = X cos(alpha) - Z sin(alpha)          (downhill along the surface)
+ *   z = X sin(alpha) + Z cos(alpha) - h      (up, normal to it)
+ *
+ * All lengths are SI (m) except where a name says "over R0".
+ */
+#ifndef GS_DEM_H
+#define GS_DEM_H
+
+#include <stdio.h>
+
+#include "granseg.h"
+
+/* ---- the DEM case (dem.json) ---- */
+typedef struct {
+    double ds, dl, radius, omega, mean, gap;
+    double density, restitution, friction, contact_time;
+    int steps_per_contact;   /* dt = contact_time / steps_per_contact       */
+    double packing;          /* solid fraction used to size the filling      */
+    double polydispersity;   /* diameters uniform in (1 -+ p) d              */
+    double settle_time;      /* s of settling before the drum turns          */
+    double rotations;        /* rotations run after settling                 */
+    double dump_interval;    /* s between dump frames                        */
+    int segments;            /* STL facets around the circumference          */
+    int seed;
+    /* derived by dem_case_derive */
+    double dt;
+    long settle_steps, rotate_steps, dump_steps;
+} dem_case;
+
+void dem_case_default(dem_case *c);
+int dem_case_derive(dem_case *c);           /* -1 with a message if bad */
+int dem_case_load(const char *dir, dem_case *c);
+int cmd_dem(int argc, char **argv);
+int dem_init(int argc, char **argv);
+int dem_info(int argc, char **argv);
+int dem_calibrate(int argc, char **argv);
+int dem_compare(int argc, char **argv);
+
+/* ---- dumps ---- */
+typedef struct {
+    long step;
+    long n;
+    long *id;
+    int *type;
+    double *r, *x, *y, *z, *vx, *vy, *vz;
+} dem_frame;
+
+typedef struct {
+    FILE *fp;
+    char path[4096];
+    long line;
+} dem_dump;
+
+int dem_dump_open(dem_dump *d, const char *path);
+/* Next frame into *f (reusing its storage): 1 read, 0 end of file, -1 error
+ * (message printed). */
+int dem_dump_next(dem_dump *d, dem_frame *f);
+void dem_dump_close(dem_dump *d);
+void dem_frame_free(dem_frame *f);
+int dem_frame_copy(dem_frame *dst, const dem_frame *src);
+
+/* Lab -> model frame. */
+typedef struct {
+    double alpha;  /* dynamic angle of repose [rad]                        */
+    double h;      /* offset of the surface line from the drum centre [m]  */
+    double radius; /* R0 [m]                                                */
+} dem_map;
+
+void dem_to_model(const dem_map *m, double X, double Z, double *x, double *z);
+void dem_vel_to_model(const dem_map *m, double VX, double VZ, double *u, double *w);
+
+/* Volumes of small (type 1) and large (type 2) grains per cell of grid s
+ * added to vs, vl (length gs_sim_ncells). Returns the particles located. */
+long dem_coarse_add(const gs_sim *s, const dem_frame *f, const dem_map *m, double *vs,
+                    double *vl);
+/* c per cell (NaN where empty) and Id (eq. 5.1, area-weighted over the
+ * occupied cells) about mean cbar; the occupied area fraction in *occ. */
+double dem_cells_id(const gs_sim *s, const double *vs, const double *vl, double cbar,
+                    double *c, double *occ);
+/* Overall small-grain volume fraction of a frame. */
+double dem_frame_mean(const dem_frame *f);
+
+/* A coarse grid for particle data: cells about one large diameter. */
+gs_status dem_grid_new(double eps, double radius, double dl, gs_sim **out);
+
+/* ---- calibration ---- */
+typedef struct {
+    double alpha, alpha_err, h;      /* free surface                         */
+    double delta0, delta0_err;       /* eq. 2.3 fit                          */
+    double fit_rms;                  /* RMS residual of the fit [m/s]        */
+    int fit_points;
+    double gamma_dot, gamma_dot_err; /* du/dz near x = 0                     */
+    double D, D_err;                 /* from the normal MSD                  */
+    int D_lags;
+    long D_samples;
+    double S, S_err;                 /* percolation length, 0 if not measured */
+    double mean;                     /* small-grain volume fraction          */
+    double t_from, t_to;             /* window used [s of rotation]          */
+    int frames;
+    /* surface velocity profile: x [m], u [m/s], count */
+    int nbins;
+    double *bin_x, *bin_u, *bin_n;
+} dem_calib;
+
+/* Free-surface line from frames (lab coordinates): alpha, h. */
+int dem_fit_surface(dem_frame *const *fr, int nf, double radius, double dl, dem_map *m,
+                    double *alpha_err);
+/* Surface velocity profile and the eq. 2.3 fit; gamma_dot; D. */
+int dem_fit_delta0(dem_frame *const *fr, int nf, const dem_map *m, double omega, double dl,
+                   dem_calib *out);
+int dem_fit_shear(dem_frame *const *fr, int nf, const dem_map *m, double delta0, double dl,
+                  dem_calib *out);
+int dem_fit_diffusion(dem_frame *const *fr, int nf, const double *t, const dem_map *m,
+                      double delta0, int maxlag, dem_calib *out);
+void dem_calib_free(dem_calib *c);
+
+/* Read delta0, D, (S), ds, dl, radius, omega, mean from a calibration.json
+ * into *ph; *mean_out gets mean (or is untouched when absent). -1 with a
+ * message on failure. */
+int dem_calibration_load(const char *path, gs_physical *ph, double *mean_out, int *has_S);
+
+#endif

@@ -1,0 +1,387 @@
+/*
+ * dem_calib.c -- the model's parameters measured from DEM frames.
+ *
+ * 1. Free surface: in lab columns one large diameter wide (|X| < 0.7 R0) the
+ *    surface height is the mean of the three highest grain tops Z + r,
+ *    averaged over frames; a least-squares line Z = a + b X gives the
+ *    dynamic angle of repose alpha = atan(-b) and the offset h = a cos(alpha)
+ *    of the surface from the drum centre (dem.h).
+ * 2. Surface velocity u(x, 0): in 24 bins along x, a linear fit of the
+ *    streamwise velocity u against z over the grains with -1.5 dl < z < 0.5 dl,
+ *    extrapolated to z = 0 (a plain slab mean would sit about one grain
+ *    radius below the surface, ~gamma_dot r lower).  The bins with
+ *    |x| <= 0.8 R0 are fitted to eq. 2.3,
+ *        u(x, 0) = omega (R0^2 / delta0 - delta0) sqrt(1 - x^2 / R0^2),
+ *    by nonlinear least squares (gsl_multifit_nlinear, trust region); the
+ *    error is the standard one, sqrt(cov * chi^2 / dof).
+ * 3. Shear rate: the slope du/dz of a line fitted to the grains with
+ *    |x| < 0.25 R0 and -0.75 delta0 < z < -0.5 dl.
+ * 4. D: the mean square displacement normal to the flow, <dz'^2> = 2 D tau
+ *    (Fan et al. 2014's method), over grains that start inside the layer
+ *    (-0.9 delta(x) < z < -0.5 dl, -0.6 R0 < x < 0.1 R0, so that they stay
+ *    where the layer is thick within the lags), with dz' the displacement
+ *    minus the mean displacement of grains that started in the same
+ *    (x, z / delta(x)) bin (removes the mean flow w and its gradient).  For
+ *    lags tau_1..tau_K, D is half the slope of a weighted line through
+ *    MSD(tau) (its intercept absorbs the short ballistic part), or MSD/(2 tau)
+ *    from a single lag.
+ */
+#include <cjson/cJSON.h>
+#include <gsl/gsl_blas.h>
+#include <gsl/gsl_fit.h>
+#include <gsl/gsl_multifit_nlinear.h>
+#include <gsl/gsl_vector.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "dem.h"
+
+#define PI 3.14159265358979323846
+
+void dem_calib_free(dem_calib *c)
+{
+    free(c->bin_x);
+    free(c->bin_u);
+    free(c->bin_n);
+    c->bin_x = c->bin_u = c->bin_n = NULL;
+}
+
+int dem_fit_surface(dem_frame *const *fr, int nf, double radius, double dl, dem_map *m,
+                    double *alpha_err)
+{
+    int nb = (int)floor(1.4 * radius / dl);
+    if (nb < 3) nb = 3;
+    double w = 1.4 * radius / nb;
+    double *sum = calloc((size_t)nb, sizeof *sum), *cnt = calloc((size_t)nb, sizeof *cnt);
+    double (*top)[3] = malloc((size_t)nb * sizeof *top);
+    int *nt = malloc((size_t)nb * sizeof *nt);
+    if (!sum || !cnt || !top || !nt) {
+        free(sum); free(cnt); free(top); free(nt);
+        return -1;
+    }
+    for (int f = 0; f < nf; f++) {
+        for (int b = 0; b < nb; b++) nt[b] = 0;
+        for (long i = 0; i < fr[f]->n; i++) {
+            int b = (int)floor((fr[f]->x[i] + 0.7 * radius) / w);
+            if (b < 0 || b >= nb) continue;
+            double hgt = fr[f]->z[i] + fr[f]->r[i];
+            /* keep the three highest, sorted descending */
+            int k = nt[b] < 3 ? nt[b]++ : 3;
+            while (k > 0 && top[b][k - 1] < hgt) {
+                if (k < 3) top[b][k] = top[b][k - 1];
+                k--;
+            }
+            if (k < 3) top[b][k] = hgt;
+        }
+        for (int b = 0; b < nb; b++)
+            if (nt[b] == 3) {
+                sum[b] += (top[b][0] + top[b][1] + top[b][2]) / 3;
+                cnt[b] += 1;
+            }
+    }
+    double xs[512], ys[512];
+    int n = 0;
+    for (int b = 0; b < nb && n < 512; b++)
+        if (cnt[b] > 0) {
+            xs[n] = -0.7 * radius + (b + 0.5) * w;
+            ys[n] = sum[b] / cnt[b];
+            n++;
+        }
+    free(sum); free(cnt); free(top); free(nt);
+    if (n < 3) {
+        cli_msg("too few grains to find the free surface");
+        return -1;
+    }
+    double c0, c1, cov00, cov01, cov11, ss;
+    gsl_fit_linear(xs, 1, ys, 1, (size_t)n, &c0, &c1, &cov00, &cov01, &cov11, &ss);
+    m->alpha = atan(-c1);
+    m->h = c0 * cos(m->alpha);
+    m->radius = radius;
+    if (alpha_err) *alpha_err = sqrt(cov11 * ss / (n > 2 ? n - 2 : 1)) / (1 + c1 * c1);
+    return 0;
+}
+
+/* ---- eq. 2.3 ---- */
+
+typedef struct {
+    const double *x, *u;
+    size_t n;
+    double omega, radius;
+} fit_data;
+
+static int f23(const gsl_vector *p, void *data, gsl_vector *f)
+{
+    const fit_data *d = data;
+    double d0 = gsl_vector_get(p, 0);
+    for (size_t i = 0; i < d->n; i++) {
+        double q = 1 - d->x[i] * d->x[i] / (d->radius * d->radius);
+        double model = d->omega * (d->radius * d->radius / d0 - d0) * sqrt(q > 0 ? q : 0);
+        gsl_vector_set(f, i, model - d->u[i]);
+    }
+    return GSL_SUCCESS;
+}
+
+static int df23(const gsl_vector *p, void *data, gsl_matrix *J)
+{
+    const fit_data *d = data;
+    double d0 = gsl_vector_get(p, 0);
+    for (size_t i = 0; i < d->n; i++) {
+        double q = 1 - d->x[i] * d->x[i] / (d->radius * d->radius);
+        gsl_matrix_set(J, i, 0, d->omega * (-d->radius * d->radius / (d0 * d0) - 1) * sqrt(q > 0 ? q : 0));
+    }
+    return GSL_SUCCESS;
+}
+
+int dem_fit_delta0(dem_frame *const *fr, int nf, const dem_map *m, double omega, double dl,
+                   dem_calib *out)
+{
+    enum { NB = 24 };
+    double R = m->radius, s[NB][5] = {{0}};
+    for (int f = 0; f < nf; f++)
+        for (long i = 0; i < fr[f]->n; i++) {
+            double x, z, u, w;
+            dem_to_model(m, fr[f]->x[i], fr[f]->z[i], &x, &z);
+            if (z < -1.5 * dl || z > 0.5 * dl) continue;
+            int b = (int)floor((x + R) / (2 * R) * NB);
+            if (b < 0 || b >= NB) continue;
+            dem_vel_to_model(m, fr[f]->vx[i], fr[f]->vz[i], &u, &w);
+            s[b][0] += 1; s[b][1] += z; s[b][2] += z * z; s[b][3] += u; s[b][4] += u * z;
+        }
+    free(out->bin_x); free(out->bin_u); free(out->bin_n);
+    out->bin_x = malloc(NB * sizeof(double));
+    out->bin_u = malloc(NB * sizeof(double));
+    out->bin_n = malloc(NB * sizeof(double));
+    if (!out->bin_x || !out->bin_u || !out->bin_n) return -1;
+    double fx[NB], fu[NB];
+    size_t nfit = 0;
+    out->nbins = NB;
+    for (int b = 0; b < NB; b++) {
+        double n = s[b][0], xc = -R + (b + 0.5) * 2 * R / NB, u0 = NAN;
+        if (n >= 3) {
+            double mz = s[b][1] / n, mu = s[b][3] / n, vz = s[b][2] / n - mz * mz;
+            double cz = s[b][4] / n - mz * mu;
+            u0 = vz > 1e-4 * dl * dl ? mu - cz / vz * mz : mu; /* intercept at z = 0 */
+        }
+        out->bin_x[b] = xc;
+        out->bin_u[b] = u0;
+        out->bin_n[b] = n;
+        if (n >= 10 && fabs(xc) <= 0.8 * R && isfinite(u0)) {
+            fx[nfit] = xc;
+            fu[nfit] = u0;
+            nfit++;
+        }
+    }
+    if (nfit < 3) {
+        cli_msg("too few surface grains to fit eq. 2.3 (%zu bins)", nfit);
+        return -1;
+    }
+    /* start from the linear estimate of A = R0^2/delta0 - delta0 */
+    double sg = 0, sug = 0;
+    for (size_t i = 0; i < nfit; i++) {
+        double g = sqrt(1 - fx[i] * fx[i] / (R * R));
+        sg += g * g;
+        sug += fu[i] * g;
+    }
+    double A = sug / (omega * sg);
+    if (!(A > 0)) {
+        cli_msg("the surface flows uphill (mean u < 0): is the frame or the rotation reversed?");
+        return -1;
+    }
+    double d0 = (-A + sqrt(A * A + 4 * R * R)) / 2;
+    fit_data fd = {fx, fu, nfit, omega, R};
+    gsl_multifit_nlinear_fdf fdf;
+    memset(&fdf, 0, sizeof fdf);
+    fdf.f = f23;
+    fdf.df = df23;
+    fdf.n = nfit;
+    fdf.p = 1;
+    fdf.params = &fd;
+    gsl_multifit_nlinear_parameters fp = gsl_multifit_nlinear_default_parameters();
+    gsl_multifit_nlinear_workspace *ws =
+        gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &fp, nfit, 1);
+    if (!ws) return -1;
+    gsl_vector *p0 = gsl_vector_alloc(1);
+    gsl_vector_set(p0, 0, d0);
+    gsl_multifit_nlinear_init(p0, &fdf, ws);
+    int info;
+    int st = gsl_multifit_nlinear_driver(200, 1e-10, 1e-10, 1e-10, NULL, NULL, &info, ws);
+    gsl_matrix *cov = gsl_matrix_alloc(1, 1);
+    gsl_multifit_nlinear_covar(gsl_multifit_nlinear_jac(ws), 0.0, cov);
+    gsl_vector *res = gsl_multifit_nlinear_residual(ws);
+    double chi2;
+    gsl_blas_ddot(res, res, &chi2);
+    out->delta0 = gsl_vector_get(gsl_multifit_nlinear_position(ws), 0);
+    out->delta0_err = sqrt(gsl_matrix_get(cov, 0, 0) * chi2 / (nfit > 1 ? nfit - 1 : 1));
+    out->fit_rms = sqrt(chi2 / nfit);
+    out->fit_points = (int)nfit;
+    gsl_matrix_free(cov);
+    gsl_vector_free(p0);
+    gsl_multifit_nlinear_free(ws);
+    if (st != GSL_SUCCESS || !(out->delta0 > 0 && out->delta0 < R)) {
+        cli_msg("the fit of eq. 2.3 failed (delta0 = %g m)", out->delta0);
+        return -1;
+    }
+    return 0;
+}
+
+int dem_fit_shear(dem_frame *const *fr, int nf, const dem_map *m, double delta0, double dl,
+                  dem_calib *out)
+{
+    double n = 0, sz = 0, szz = 0, su = 0, suz = 0, suu = 0;
+    for (int f = 0; f < nf; f++)
+        for (long i = 0; i < fr[f]->n; i++) {
+            double x, z, u, w;
+            dem_to_model(m, fr[f]->x[i], fr[f]->z[i], &x, &z);
+            if (fabs(x) >= 0.25 * m->radius || z <= -0.75 * delta0 || z >= -0.5 * dl) continue;
+            dem_vel_to_model(m, fr[f]->vx[i], fr[f]->vz[i], &u, &w);
+            n += 1; sz += z; szz += z * z; su += u; suz += u * z; suu += u * u;
+        }
+    if (n < 10) {
+        out->gamma_dot = out->gamma_dot_err = NAN;
+        return -1;
+    }
+    double mz = sz / n, mu = su / n, vz = szz / n - mz * mz, cz = suz / n - mz * mu;
+    double vu = suu / n - mu * mu;
+    if (!(vz > 0)) return -1;
+    double g = cz / vz, res = vu - g * g * vz;
+    out->gamma_dot = g;
+    out->gamma_dot_err = sqrt((res > 0 ? res : 0) / (n > 2 ? n - 2 : 1) / vz);
+    return 0;
+}
+
+int dem_fit_diffusion(dem_frame *const *fr, int nf, const double *t, const dem_map *m,
+                      double delta0, int maxlag, dem_calib *out)
+{
+    enum { BX = 8, BZ = 5, MAXLAG = 16 };
+    double R = m->radius, x0 = -0.6 * R, x1 = 0.1 * R;
+    if (maxlag > nf - 1) maxlag = nf - 1;
+    if (maxlag > MAXLAG) maxlag = MAXLAG;
+    if (maxlag < 1) {
+        cli_msg("D needs at least two frames");
+        return -1;
+    }
+    long maxid = 0;
+    for (int f = 0; f < nf; f++)
+        for (long i = 0; i < fr[f]->n; i++)
+            if (fr[f]->id[i] > maxid) maxid = fr[f]->id[i];
+    long *idx = malloc((size_t)(maxid + 1) * sizeof *idx);
+    if (!idx) return -1;
+    double msd[MAXLAG], err[MAXLAG], tau[MAXLAG];
+    long total = 0;
+    int nl = 0;
+    for (int k = 1; k <= maxlag; k++) {
+        double bs[BX * BZ][3] = {{0}}; /* count, sum dz, sum dz^2 */
+        double s4 = 0;
+        for (int f = 0; f + k < nf; f++) {
+            const dem_frame *a = fr[f], *b = fr[f + k];
+            for (long i = 0; i <= maxid; i++) idx[i] = -1;
+            for (long i = 0; i < b->n; i++) idx[b->id[i]] = i;
+            for (long i = 0; i < a->n; i++) {
+                double x, z, xe, ze;
+                dem_to_model(m, a->x[i], a->z[i], &x, &z);
+                if (x <= x0 || x >= x1) continue;
+                double dl_x = delta0 * sqrt(1 - x * x / (R * R));
+                if (z <= -0.9 * dl_x || z >= -0.5 * a->r[i] * 2) continue;
+                long j = a->id[i] >= 0 && a->id[i] <= maxid ? idx[a->id[i]] : -1;
+                if (j < 0) continue;
+                dem_to_model(m, b->x[j], b->z[j], &xe, &ze);
+                int bx = (int)((x - x0) / (x1 - x0) * BX), bz = (int)(-z / (0.9 * dl_x) * BZ);
+                if (bx >= BX) bx = BX - 1;
+                if (bz >= BZ) bz = BZ - 1;
+                double dz = ze - z;
+                double *q = bs[bx * BZ + bz];
+                q[0] += 1; q[1] += dz; q[2] += dz * dz;
+                s4 += dz * dz * dz * dz;
+            }
+        }
+        double n = 0, ss = 0;
+        for (int q = 0; q < BX * BZ; q++)
+            if (bs[q][0] > 1) {
+                n += bs[q][0];
+                ss += bs[q][2] - bs[q][1] * bs[q][1] / bs[q][0]; /* about the bin mean */
+            }
+        if (n < 10) break;
+        msd[nl] = ss / n;
+        /* spread of dz'^2 about its mean, as if the samples were independent */
+        double var = s4 / n - msd[nl] * msd[nl];
+        err[nl] = sqrt((var > 0 ? var : msd[nl] * msd[nl]) / n);
+        tau[nl] = t[k] - t[0];
+        total += (long)n;
+        nl++;
+    }
+    free(idx);
+    if (nl == 0) {
+        cli_msg("no grains in the flowing layer to measure D");
+        return -1;
+    }
+    out->D_lags = nl;
+    out->D_samples = total;
+    if (nl == 1) {
+        out->D = msd[0] / (2 * tau[0]);
+        out->D_err = err[0] / (2 * tau[0]);
+        return 0;
+    }
+    double w[MAXLAG], c0, c1, cov00, cov01, cov11, chisq;
+    for (int k = 0; k < nl; k++) w[k] = 1 / (err[k] * err[k]);
+    gsl_fit_wlinear(tau, 1, w, 1, msd, 1, (size_t)nl, &c0, &c1, &cov00, &cov01, &cov11, &chisq);
+    double scale = nl > 2 && chisq / (nl - 2) > 1 ? chisq / (nl - 2) : 1;
+    out->D = c1 / 2;
+    out->D_err = sqrt(cov11 * scale) / 2;
+    return 0;
+}
+
+/* ---- calibration.json ---- */
+
+static double jnum(const cJSON *j, const char *k, int *ok)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(j, k);
+    if (!cJSON_IsNumber(v)) {
+        *ok = 0;
+        return 0;
+    }
+    return v->valuedouble;
+}
+
+int dem_calibration_load(const char *path, gs_physical *ph, double *mean_out, int *has_S)
+{
+    FILE *fp = fopen(path, "r");
+    if (!fp) {
+        cli_msg("--calibration: cannot read %s", path);
+        return -1;
+    }
+    char *buf = malloc(1 << 20);
+    size_t n = buf ? fread(buf, 1, (1 << 20) - 1, fp) : 0;
+    fclose(fp);
+    if (!buf) return -1;
+    buf[n] = 0;
+    cJSON *j = cJSON_Parse(buf);
+    free(buf);
+    if (!j) {
+        cli_msg("--calibration: %s is not valid JSON", path);
+        return -1;
+    }
+    int ok = 1;
+    ph->ds = jnum(j, "ds", &ok);
+    ph->dl = jnum(j, "dl", &ok);
+    ph->radius = jnum(j, "radius", &ok);
+    ph->omega = jnum(j, "omega", &ok);
+    ph->delta0 = jnum(j, "delta0", &ok);
+    ph->diffusivity = jnum(j, "D", &ok);
+    if (!ok) {
+        cli_msg("--calibration: %s needs the numbers ds, dl, radius, omega, delta0 and D (SI)", path);
+        cJSON_Delete(j);
+        return -1;
+    }
+    int oks = 1;
+    double S = jnum(j, "S", &oks);
+    *has_S = oks && S > 0;
+    if (*has_S) ph->percolation_length = S;
+    int okm = 1;
+    double mean = jnum(j, "mean", &okm);
+    if (okm) *mean_out = mean;
+    cJSON_Delete(j);
+    return 0;
+}

@@ -1,0 +1,659 @@
+/*
+ * dem_compare.c -- `granseg dem info|calibrate|compare DIR`: read the frames
+ * of DIR/dump.drum, measure the model's parameters (dem_calib.c), and run
+ * the model with them next to the DEM (docs/validation.md).
+ *
+ * Times: a frame at step n is at t = (n - settle_steps) dt seconds after the
+ * drum started turning (negative while settling); the model starts mixed at
+ * t = 0, the DEM from its state after settling (rained in at random).
+ */
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "dem.h"
+#include "plot.h"
+
+#define PI 3.14159265358979323846
+
+static void dump_path(char *buf, size_t len, const char *dir, const char *file)
+{
+    if (file) snprintf(buf, len, "%s", file);
+    else snprintf(buf, len, "%s/dump.drum", dir);
+}
+
+/* Frames with from <= t <= to (seconds of rotation), copied into *out. */
+static int load_frames(const char *path, const dem_case *c, double from, double to,
+                       dem_frame ***out, double **tout, int *nout)
+{
+    dem_dump d;
+    if (dem_dump_open(&d, path) != 0) return -1;
+    dem_frame f = {0}, **fr = NULL;
+    double *t = NULL;
+    int n = 0, cap = 0, rc;
+    while ((rc = dem_dump_next(&d, &f)) == 1) {
+        double tt = (double)(f.step - c->settle_steps) * c->dt;
+        if (tt < from - 1e-9 || tt > to + 1e-9) continue;
+        if (n == cap) {
+            cap = cap ? 2 * cap : 64;
+            dem_frame **nf = realloc(fr, (size_t)cap * sizeof *nf);
+            double *nt = realloc(t, (size_t)cap * sizeof *nt);
+            if (nf) fr = nf;
+            if (nt) t = nt;
+            if (!nf || !nt) { rc = -1; break; }
+        }
+        fr[n] = calloc(1, sizeof(dem_frame));
+        if (!fr[n] || dem_frame_copy(fr[n], &f) != 0) { free(fr[n]); rc = -1; break; }
+        t[n++] = tt;
+    }
+    if (rc < 0 && n > 0 && feof(d.fp)) {
+        /* a dump still being written ends in a partial frame: use the others */
+        cli_msg("warning: %s ends in an incomplete frame; using the %d complete ones", path, n);
+        rc = 0;
+    }
+    dem_frame_free(&f);
+    dem_dump_close(&d);
+    *out = fr;
+    *tout = t;
+    *nout = n;
+    return rc < 0 ? -1 : 0;
+}
+
+static void free_frames(dem_frame **fr, double *t, int n)
+{
+    for (int k = 0; k < n; k++) {
+        dem_frame_free(fr[k]);
+        free(fr[k]);
+    }
+    free(fr);
+    free(t);
+}
+
+/* The default window: the last rotation, or the second half of a shorter run. */
+static void default_window(const dem_case *c, double *from, double *to)
+{
+    double T = 2 * PI / c->omega, run = c->rotations * T;
+    *to = run;
+    *from = c->rotations >= 1.5 ? run - T : run / 2;
+}
+
+int dem_info(int argc, char **argv)
+{
+    if (argc != 4) {
+        cli_msg("usage: granseg dem info DIR|DUMPFILE");
+        return EXIT_USAGE;
+    }
+    char path[4200];
+    dem_case c;
+    FILE *probe = fopen(argv[3], "r");
+    int isdir = 0;
+    if (probe) {
+        char b[16] = "";
+        isdir = !fgets(b, sizeof b, probe); /* reading a directory fails */
+        fclose(probe);
+    }
+    if (isdir || !probe) {
+        if (dem_case_load(argv[3], &c) != 0) return EXIT_USAGE;
+        dump_path(path, sizeof path, argv[3], NULL);
+    } else {
+        snprintf(path, sizeof path, "%s", argv[3]);
+        dem_case_default(&c);
+        dem_case_derive(&c);
+    }
+    dem_dump d;
+    if (dem_dump_open(&d, path) != 0) return EXIT_USAGE;
+    dem_frame f = {0};
+    long nfr = 0, first = -1, last = -1, nlast = 0;
+    double mean = NAN, zmax = -1e30, zmin = 1e30, vmax = 0;
+    int rc;
+    while ((rc = dem_dump_next(&d, &f)) == 1) {
+        if (first < 0) first = f.step;
+        last = f.step;
+        nlast = f.n;
+        nfr++;
+    }
+    if (rc == 0 && nlast > 0) {
+        mean = dem_frame_mean(&f);
+        for (long i = 0; i < f.n; i++) {
+            if (f.z[i] > zmax) zmax = f.z[i];
+            if (f.z[i] < zmin) zmin = f.z[i];
+            double v = sqrt(f.vx[i] * f.vx[i] + f.vy[i] * f.vy[i] + f.vz[i] * f.vz[i]);
+            if (v > vmax) vmax = v;
+        }
+    }
+    dem_frame_free(&f);
+    dem_dump_close(&d);
+    if (rc < 0) return EXIT_RUNTIME;
+    printf("frames %ld, steps %ld to %ld, grains in the last frame %ld, small-grain volume "
+           "fraction %.4f, z from %.4g to %.4g m, fastest grain %.4g m/s\n", nfr, first, last,
+           nlast, mean, zmin, zmax, vmax);
+    return nfr > 0 ? 0 : EXIT_RUNTIME;
+}
+
+static cJSON *calib_json(const dem_case *c, const dem_calib *k, const char *src)
+{
+    cJSON *j = cJSON_CreateObject();
+    cJSON_AddStringToObject(j, "granseg_version", gs_version());
+    cJSON_AddStringToObject(j, "command", "dem calibrate");
+    cJSON_AddStringToObject(j, "source", src);
+    struct { const char *k; double v; } f[] = {
+        {"ds", c->ds}, {"dl", c->dl}, {"radius", c->radius}, {"omega", c->omega},
+        {"mean", k->mean}, {"delta0", k->delta0}, {"delta0_err", k->delta0_err},
+        {"D", k->D}, {"D_err", k->D_err},
+        {"S_closure", 0.26 * c->ds * log(c->dl / c->ds)},
+        {"alpha", k->alpha}, {"alpha_err", k->alpha_err},
+        {"alpha_deg", k->alpha * 180 / PI}, {"surface_offset", k->h},
+        {"gamma_dot", k->gamma_dot}, {"gamma_dot_err", k->gamma_dot_err},
+        {"gamma_dot_eq21", c->omega * (c->radius * c->radius / (k->delta0 * k->delta0) - 1)},
+        {"surface_speed", c->omega * (c->radius * c->radius / k->delta0 - k->delta0)},
+        {"fit_rms", k->fit_rms}, {"fit_points", k->fit_points},
+        {"D_lags", k->D_lags}, {"D_samples", (double)k->D_samples},
+        {"window_from_s", k->t_from}, {"window_to_s", k->t_to}, {"frames", k->frames},
+    };
+    for (size_t q = 0; q < sizeof f / sizeof f[0]; q++) cJSON_AddNumberToObject(j, f[q].k, f[q].v);
+    if (k->S > 0) {
+        cJSON_AddNumberToObject(j, "S", k->S);
+        cJSON_AddNumberToObject(j, "S_err", k->S_err);
+    }
+    cJSON *sv = cJSON_CreateObject(), *ax = cJSON_CreateArray(), *au = cJSON_CreateArray(),
+          *an = cJSON_CreateArray();
+    for (int b = 0; b < k->nbins; b++) {
+        cJSON_AddItemToArray(ax, cJSON_CreateNumber(k->bin_x[b]));
+        cJSON_AddItemToArray(au, isfinite(k->bin_u[b]) ? cJSON_CreateNumber(k->bin_u[b]) : cJSON_CreateNull());
+        cJSON_AddItemToArray(an, cJSON_CreateNumber(k->bin_n[b]));
+    }
+    cJSON_AddItemToObject(sv, "x", ax);
+    cJSON_AddItemToObject(sv, "u", au);
+    cJSON_AddItemToObject(sv, "samples", an);
+    cJSON_AddItemToObject(j, "surface_velocity", sv);
+    return j;
+}
+
+static int write_text(const char *dir, const char *name, const char *txt)
+{
+    atomic_file af;
+    if (afile_open(&af, dir, name) != 0) return -1;
+    fputs(txt, af.fp);
+    fputc('\n', af.fp);
+    return afile_commit(&af);
+}
+
+static const char *calib_usage =
+    "usage: granseg dem calibrate DIR [--from ROT] [--to ROT] [--lags K] [--dump FILE]\n"
+    "         [--out FILE.json] [--quiet]\n"
+    "Measures, from the frames with from <= rotation <= to (default the last rotation),\n"
+    "the free-surface angle, u(x, 0) and delta0 (fit of eq. 2.3), the shear rate and D\n"
+    "(normal mean square displacement over K frame lags [2]); writes DIR/calibration.json.\n";
+
+int dem_calibrate(int argc, char **argv)
+{
+    if (argc < 4 || strncmp(argv[3], "--", 2) == 0) {
+        int help = argc >= 4 && strcmp(argv[3], "--help") == 0;
+        fputs(calib_usage, help ? stdout : stderr);
+        return help ? 0 : EXIT_USAGE;
+    }
+    const char *dir = argv[3], *dumpf = NULL, *outf = NULL;
+    dem_case c;
+    if (dem_case_load(dir, &c) != 0) return EXIT_USAGE;
+    double from, to, T = 2 * PI / c.omega;
+    default_window(&c, &from, &to);
+    int lags = 2, quiet = 0;
+    for (int i = 4; i < argc; i++) {
+        const char *v;
+        int rc = 0;
+        double r;
+        if ((v = cli_opt_value(argc, argv, &i, "--from"))) { rc = cli_real("--from", v, &r); from = r * T; }
+        else if ((v = cli_opt_value(argc, argv, &i, "--to"))) { rc = cli_real("--to", v, &r); to = r * T; }
+        else if ((v = cli_opt_value(argc, argv, &i, "--lags"))) rc = cli_int("--lags", v, &lags);
+        else if ((v = cli_opt_value(argc, argv, &i, "--dump"))) dumpf = v;
+        else if ((v = cli_opt_value(argc, argv, &i, "--out"))) outf = v;
+        else if (strcmp(argv[i], "--quiet") == 0) quiet = 1;
+        else {
+            cli_msg("unknown option '%s' for dem calibrate", argv[i]);
+            return EXIT_USAGE;
+        }
+        if (rc || cli_failed) return EXIT_USAGE;
+    }
+    if (lags < 1 || lags > 16 || !(to > from)) {
+        cli_msg("need 1 <= --lags <= 16 and --to > --from");
+        return EXIT_USAGE;
+    }
+    char path[4200];
+    dump_path(path, sizeof path, dir, dumpf);
+    dem_frame **fr;
+    double *t;
+    int nf;
+    if (load_frames(path, &c, from, to, &fr, &t, &nf) != 0) return EXIT_RUNTIME;
+    if (nf < 2) {
+        cli_msg("%s holds %d frames between %.4g and %.4g s of rotation; need at least 2",
+                path, nf, from, to);
+        free_frames(fr, t, nf);
+        return EXIT_USAGE;
+    }
+    dem_calib k;
+    memset(&k, 0, sizeof k);
+    dem_map m;
+    int rc = dem_fit_surface(fr, nf, c.radius, c.dl, &m, &k.alpha_err);
+    k.alpha = m.alpha;
+    k.h = m.h;
+    if (!rc) rc = dem_fit_delta0(fr, nf, &m, c.omega, c.dl, &k);
+    if (!rc && dem_fit_shear(fr, nf, &m, k.delta0, c.dl, &k) != 0)
+        cli_msg("warning: no shear rate (too few grains near x = 0)");
+    if (!rc) rc = dem_fit_diffusion(fr, nf, t, &m, k.delta0, lags, &k);
+    k.mean = dem_frame_mean(fr[nf - 1]);
+    k.t_from = t[0];
+    k.t_to = t[nf - 1];
+    k.frames = nf;
+    free_frames(fr, t, nf);
+    if (rc) {
+        dem_calib_free(&k);
+        return EXIT_RUNTIME;
+    }
+    cJSON *j = calib_json(&c, &k, path);
+    char *txt = cJSON_Print(j);
+    cJSON_Delete(j);
+    char name[4200];
+    if (outf) {
+        /* --out FILE: write beside it atomically */
+        const char *sl = strrchr(outf, '/');
+        char odir[4200];
+        if (sl) snprintf(odir, sizeof odir, "%.*s", (int)(sl - outf), outf);
+        else snprintf(odir, sizeof odir, ".");
+        snprintf(name, sizeof name, "%s", sl ? sl + 1 : outf);
+        rc = write_text(odir, name, txt);
+    } else {
+        rc = write_text(dir, "calibration.json", txt);
+    }
+    free(txt);
+    double S0 = 0.26 * c.ds * log(c.dl / c.ds);
+    gs_physical ph;
+    gs_physical_default(&ph);
+    ph.ds = c.ds; ph.dl = c.dl; ph.radius = c.radius; ph.omega = c.omega;
+    ph.delta0 = k.delta0; ph.diffusivity = k.D; ph.mean = k.mean;
+    gs_derived dv;
+    char msg[256];
+    int okd = gs_physical_derive(&ph, &dv, msg, sizeof msg) == GS_OK;
+    if (!quiet) {
+        printf("frames %d, %.4g to %.4g s of rotation (%.3g to %.3g rotations)\n", k.frames,
+               k.t_from, k.t_to, k.t_from / T, k.t_to / T);
+        printf("free surface       alpha   = %.2f +- %.2f deg, offset %.3g mm from the centre\n",
+               k.alpha * 180 / PI, k.alpha_err * 180 / PI, k.h * 1e3);
+        printf("layer depth        delta0  = %.3f +- %.3f mm  (eq. 2.3 fit, %d bins, RMS "
+               "residual %.3g mm/s)\n", k.delta0 * 1e3, k.delta0_err * 1e3, k.fit_points,
+               k.fit_rms * 1e3);
+        printf("surface speed      u(0,0)  = %.4g mm/s\n",
+               c.omega * (c.radius * c.radius / k.delta0 - k.delta0) * 1e3);
+        printf("shear rate         du/dz   = %.3g +- %.2g 1/s  (eq. 2.1 with delta0: %.3g 1/s)\n",
+               k.gamma_dot, k.gamma_dot_err,
+               c.omega * (c.radius * c.radius / (k.delta0 * k.delta0) - 1));
+        printf("diffusion          D       = %.3g +- %.2g mm^2/s  (normal MSD, %d lags, %ld "
+               "samples; closure 0.042 gamma_dot dbar^2 = %.3g mm^2/s)\n", k.D * 1e6,
+               k.D_err * 1e6, k.D_lags, k.D_samples,
+               okd ? 0.042 * dv.gamma_dot * dv.dbar * dv.dbar * 1e6 : NAN);
+        printf("percolation length S       = %.3g mm (closure 0.26 ds ln(dl/ds); not measured)\n",
+               S0 * 1e3);
+        printf("small-grain volume fraction = %.4f\n", k.mean);
+        if (okd)
+            printf("model: eps = %.4g, Lambda = %.4g, Pe = %.4g, Lambda Pe = %.4g\n", dv.eps,
+                   dv.lambda, dv.pe, dv.lambda_pe);
+        printf("granseg: wrote %s\n", outf ? outf : "DIR/calibration.json");
+    }
+    dem_calib_free(&k);
+    return rc ? EXIT_RUNTIME : 0;
+}
+
+/* ---- compare ---- */
+
+typedef struct {
+    double *t, *id_dem, *id_cg, *id_model;
+    int n, cap;
+} idrows;
+
+static int idrow_add(idrows *r, double t, double a, double b, double c)
+{
+    if (r->n == r->cap) {
+        int cap = r->cap ? 2 * r->cap : 256;
+        double **v[4] = {&r->t, &r->id_dem, &r->id_cg, &r->id_model};
+        for (int k = 0; k < 4; k++) {
+            double *p = realloc(*v[k], (size_t)cap * sizeof *p);
+            if (!p) return -1;
+            *v[k] = p;
+        }
+        r->cap = cap;
+    }
+    r->t[r->n] = t;
+    r->id_dem[r->n] = a;
+    r->id_cg[r->n] = b;
+    r->id_model[r->n] = c;
+    r->n++;
+    return 0;
+}
+
+static int read_json_file(const char *path, cJSON **out)
+{
+    FILE *fp = fopen(path, "r");
+    if (!fp) {
+        cli_msg("cannot read %s (run granseg dem calibrate first)", path);
+        return -1;
+    }
+    char *buf = malloc(1 << 20);
+    size_t n = buf ? fread(buf, 1, (1 << 20) - 1, fp) : 0;
+    fclose(fp);
+    if (!buf) return -1;
+    buf[n] = 0;
+    *out = cJSON_Parse(buf);
+    free(buf);
+    if (!*out) cli_msg("%s is not valid JSON", path);
+    return *out ? 0 : -1;
+}
+
+static double getn(const cJSON *j, const char *k)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(j, k);
+    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+}
+
+/* Project the model's field onto the coarse grid: area-weighted means. */
+static void project(const gs_sim *fine, const long *map, size_t ncg, double *out, double *wa)
+{
+    size_t n = gs_sim_ncells(fine);
+    const double *c = gs_sim_conc(fine), *a = gs_sim_area(fine);
+    for (size_t k = 0; k < ncg; k++) out[k] = wa[k] = 0;
+    for (size_t k = 0; k < n; k++)
+        if (map[k] >= 0) {
+            out[map[k]] += a[k] * c[k];
+            wa[map[k]] += a[k];
+        }
+    for (size_t k = 0; k < ncg; k++) out[k] = wa[k] > 0 ? out[k] / wa[k] : NAN;
+}
+
+static double id_of(const gs_sim *g, const double *c, double cbar)
+{
+    size_t n = gs_sim_ncells(g);
+    const double *a = gs_sim_area(g);
+    double num = 0, den = 0;
+    for (size_t k = 0; k < n; k++)
+        if (isfinite(c[k])) {
+            num += a[k] * (c[k] - cbar) * (c[k] - cbar);
+            den += a[k];
+        }
+    return den > 0 ? num / den / (cbar * (1 - cbar)) : NAN;
+}
+
+static int draw_compare(const char *dir, const idrows *r, double T, const double *zs,
+                        const double *cd, const double *cm, int nz, double eps)
+{
+    char path[4300];
+    snprintf(path, sizeof path, "%s/compare.png", dir);
+    plot_page pg;
+    if (page_open(&pg, path, 1100, 480) != 0) return -1;
+    double *rot = malloc((size_t)r->n * sizeof *rot);
+    if (!rot) { page_close(&pg); return -1; }
+    for (int k = 0; k < r->n; k++) rot[k] = r->t[k] / T;
+    plot_series se[3] = {
+        {rot, r->id_dem, r->n, {0.85, 0.2, 0.15}, 0, 0, "DEM"},
+        {rot, r->id_cg, r->n, {0.1, 0.3, 0.8}, 0, 0, "model (DEM grid)"},
+        {rot, r->id_model, r->n, {0.1, 0.3, 0.8}, 1, 0, "model (own grid)"},
+    };
+    plot_chart ch;
+    plot_chart_init(&ch);
+    ch.title = "Id against rotations";
+    ch.xlabel = "rotations";
+    ch.ylabel = "Id";
+    ch.s = se; ch.ns = 3; ch.legend = 4; ch.font = 12;
+    plot_chart_draw(pg.cr, &ch, 0, 0, 560, 480);
+    plot_series sp[2] = {
+        {cd, zs, nz, {0.85, 0.2, 0.15}, 0, 0, "DEM"},
+        {cm, zs, nz, {0.1, 0.3, 0.8}, 0, 0, "model"},
+    };
+    plot_mark mk = {-eps, 0, {0.3, 0.3, 0.3}};
+    plot_chart_init(&ch);
+    ch.title = "c along x = 0, steady window (dashed: z = -\u03b5)";
+    ch.xlabel = "c (small particles)";
+    ch.ylabel = "z/R\u2080";
+    ch.xmin = 0; ch.xmax = 1; ch.ymin = -1; ch.ymax = 0;
+    ch.s = sp; ch.ns = 2; ch.legend = 3; ch.font = 12;
+    ch.marks = &mk; ch.nmarks = 1;
+    plot_chart_draw(pg.cr, &ch, 560, 0, 540, 480);
+    free(rot);
+    return page_close(&pg);
+}
+
+static const char *compare_usage =
+    "usage: granseg dem compare DIR [--calibration FILE] [--from ROT] [--dump FILE] [--no-figures]\n"
+    "Runs the model with the calibrated delta0 and D (and S, measured or from the\n"
+    "closure) from a mixed start and writes DIR/compare/{id.csv,slice.csv,field.csv,\n"
+    "compare.json,compare.png}: Id(t) of both, c along x = 0 and the RMS difference\n"
+    "of the steady fields (time-averaged over the window, default the last rotation).\n";
+
+int dem_compare(int argc, char **argv)
+{
+    if (argc < 4 || strncmp(argv[3], "--", 2) == 0) {
+        int help = argc >= 4 && strcmp(argv[3], "--help") == 0;
+        fputs(compare_usage, help ? stdout : stderr);
+        return help ? 0 : EXIT_USAGE;
+    }
+    const char *dir = argv[3], *calf = NULL, *dumpf = NULL;
+    int figures = 1;
+    dem_case c;
+    if (dem_case_load(dir, &c) != 0) return EXIT_USAGE;
+    double from, to, T = 2 * PI / c.omega;
+    default_window(&c, &from, &to);
+    for (int i = 4; i < argc; i++) {
+        const char *v;
+        int rc = 0;
+        double r;
+        if ((v = cli_opt_value(argc, argv, &i, "--calibration"))) calf = v;
+        else if ((v = cli_opt_value(argc, argv, &i, "--from"))) { rc = cli_real("--from", v, &r); from = r * T; }
+        else if ((v = cli_opt_value(argc, argv, &i, "--dump"))) dumpf = v;
+        else if (strcmp(argv[i], "--no-figures") == 0) figures = 0;
+        else {
+            cli_msg("unknown option '%s' for dem compare", argv[i]);
+            return EXIT_USAGE;
+        }
+        if (rc || cli_failed) return EXIT_USAGE;
+    }
+    char cpath[4200], path[4200], odir[4200];
+    if (calf) snprintf(cpath, sizeof cpath, "%s", calf);
+    else snprintf(cpath, sizeof cpath, "%s/calibration.json", dir);
+    cJSON *cj;
+    if (read_json_file(cpath, &cj) != 0) return EXIT_USAGE;
+    gs_physical ph;
+    gs_physical_default(&ph);
+    double cbar = 0.5;
+    int hasS = 0;
+    cJSON_Delete(cj);
+    if (dem_calibration_load(cpath, &ph, &cbar, &hasS) != 0) return EXIT_USAGE;
+    read_json_file(cpath, &cj);
+    dem_map m = {getn(cj, "alpha"), getn(cj, "surface_offset"), c.radius};
+    cJSON_Delete(cj);
+    if (!isfinite(m.alpha) || !isfinite(m.h)) {
+        cli_msg("%s lacks alpha and surface_offset", cpath);
+        return EXIT_USAGE;
+    }
+    ph.mean = cbar;
+    gs_derived dv;
+    char msg[256];
+    if (gs_physical_derive(&ph, &dv, msg, sizeof msg) != GS_OK) {
+        cli_msg("%s", msg);
+        return EXIT_USAGE;
+    }
+    gs_params p;
+    gs_params_default(&p);
+    p.lambda = dv.lambda;
+    p.pe = dv.pe;
+    p.eps = dv.eps;
+    p.mean = cbar;
+    gs_sim *s = NULL, *g = NULL;
+    if (gs_sim_new(&p, &s) != GS_OK || dem_grid_new(dv.eps, c.radius, c.dl, &g) != GS_OK) {
+        cli_msg("cannot set up the model (eps = %g, Lambda = %g, Pe = %g)", dv.eps, dv.lambda, dv.pe);
+        gs_sim_free(s);
+        return EXIT_RUNTIME;
+    }
+    size_t nf = gs_sim_ncells(s), ng = gs_sim_ncells(g);
+    long *map = malloc(nf * sizeof *map);
+    double *vs = calloc(ng, sizeof *vs), *vl = calloc(ng, sizeof *vl);
+    double *avs = calloc(ng, sizeof *avs), *avl = calloc(ng, sizeof *avl);
+    double *cm = malloc(ng * sizeof *cm), *wa = malloc(ng * sizeof *wa);
+    double *acm = calloc(ng, sizeof *acm), *cdem = malloc(ng * sizeof *cdem);
+    enum { NZ = 40 };
+    double zs[NZ], sl_s[NZ] = {0}, sl_v[NZ] = {0}, sl_m[NZ] = {0}, cd[NZ], cmz[NZ];
+    int rc = 0;
+    if (!map || !vs || !vl || !avs || !avl || !cm || !wa || !acm || !cdem) rc = EXIT_RUNTIME;
+    for (size_t k = 0; !rc && k < nf; k++) map[k] = gs_sim_locate(g, gs_sim_xc(s)[k], gs_sim_zc(s)[k]);
+    for (int q = 0; q < NZ; q++) zs[q] = -(q + 0.5) / NZ;
+    double half = 0.5 * (c.dl > 0.05 * c.radius ? c.dl : 0.05 * c.radius) / c.radius;
+    dump_path(path, sizeof path, dir, dumpf);
+    dem_dump d;
+    dem_frame f = {0};
+    idrows rows = {0};
+    int nwin = 0, st;
+    double sumocc = 0;
+    long nocc = 0;
+    if (!rc && dem_dump_open(&d, path) != 0) rc = EXIT_USAGE;
+    double tw = cli_now(), tmodel = 0;
+    while (!rc && (st = dem_dump_next(&d, &f)) != 0) {
+        if (st < 0) {
+            if (feof(d.fp) && rows.n > 0) {
+                cli_msg("warning: %s ends in an incomplete frame (still being written?); "
+                        "stopping at the last complete one", path);
+                break;
+            }
+            rc = EXIT_RUNTIME;
+            break;
+        }
+        double t = (double)(f.step - c.settle_steps) * c.dt;
+        if (t < -1e-9) continue;
+        memset(vs, 0, ng * sizeof *vs);
+        memset(vl, 0, ng * sizeof *vl);
+        long nin = dem_coarse_add(g, &f, &m, vs, vl);
+        double occ;
+        double idd = dem_cells_id(g, vs, vl, cbar, cdem, &occ);
+        double t0 = cli_now();
+        if (gs_sim_run_to(s, t * c.omega) != GS_OK) { cli_msg("the model run failed"); rc = EXIT_RUNTIME; break; }
+        tmodel += cli_now() - t0;
+        project(s, map, ng, cm, wa);
+        gs_diag dg;
+        gs_sim_diag(s, &dg);
+        if (idrow_add(&rows, t, idd, id_of(g, cm, cbar), dg.id) != 0) { rc = EXIT_RUNTIME; break; }
+        sumocc += (double)nin / (f.n > 0 ? (double)f.n : 1);
+        nocc++;
+        if (t < from - 1e-9) continue;
+        nwin++;
+        for (size_t k = 0; k < ng; k++) {
+            avs[k] += vs[k];
+            avl[k] += vl[k];
+            acm[k] += isfinite(cm[k]) ? cm[k] : 0;
+        }
+        for (long i = 0; i < f.n; i++) {
+            double x, z;
+            dem_to_model(&m, f.x[i], f.z[i], &x, &z);
+            x /= c.radius;
+            z /= c.radius;
+            int q = (int)floor(-z * NZ);
+            if (fabs(x) > half || q < 0 || q >= NZ) continue;
+            double v = f.r[i] * f.r[i] * f.r[i];
+            if (f.type[i] == 1) sl_s[q] += v;
+            if (f.type[i] == 1 || f.type[i] == 2) sl_v[q] += v;
+        }
+        for (int q = 0; q < NZ; q++) {
+            long k = gs_sim_locate(s, 0, zs[q]);
+            sl_m[q] += k >= 0 ? gs_sim_conc(s)[k] : NAN;
+        }
+    }
+    dem_frame_free(&f);
+    dem_dump_close(&d);
+    if (!rc && nwin == 0) {
+        cli_msg("no frames in the window (from %.4g s of rotation)", from);
+        rc = EXIT_USAGE;
+    }
+    double rms = NAN, id_dem_steady = NAN, id_mod_steady = NAN, slice_rms = NAN;
+    if (!rc) {
+        /* steady fields: DEM from the summed volumes, model time-averaged */
+        id_dem_steady = dem_cells_id(g, avs, avl, cbar, cdem, NULL);
+        for (size_t k = 0; k < ng; k++) cm[k] = acm[k] / nwin;
+        id_mod_steady = id_of(g, cm, cbar);
+        const double *a = gs_sim_area(g);
+        double num = 0, den = 0;
+        for (size_t k = 0; k < ng; k++)
+            if (isfinite(cdem[k])) {
+                num += a[k] * (cdem[k] - cm[k]) * (cdem[k] - cm[k]);
+                den += a[k];
+            }
+        rms = den > 0 ? sqrt(num / den) : NAN;
+        double sn = 0, sd = 0;
+        for (int q = 0; q < NZ; q++) {
+            cd[q] = sl_v[q] > 0 ? sl_s[q] / sl_v[q] : NAN;
+            cmz[q] = sl_m[q] / nwin;
+            if (isfinite(cd[q]) && isfinite(cmz[q])) { sn += (cd[q] - cmz[q]) * (cd[q] - cmz[q]); sd += 1; }
+        }
+        slice_rms = sd > 0 ? sqrt(sn / sd) : NAN;
+        snprintf(odir, sizeof odir, "%s/compare", dir);
+        if (ensure_dir(odir) != 0) rc = EXIT_RUNTIME;
+    }
+    atomic_file af;
+    if (!rc && afile_open(&af, odir, "id.csv") == 0) {
+        fputs("time_s,rotation,Id_dem,Id_model_dem_grid,Id_model\n", af.fp);
+        for (int k = 0; k < rows.n; k++)
+            fprintf(af.fp, "%.6g,%.6g,%.6g,%.6g,%.6g\n", rows.t[k], rows.t[k] / T, rows.id_dem[k],
+                    rows.id_cg[k], rows.id_model[k]);
+        if (afile_commit(&af) != 0) rc = EXIT_RUNTIME;
+    } else if (!rc) rc = EXIT_RUNTIME;
+    if (!rc && afile_open(&af, odir, "slice.csv") == 0) {
+        fputs("z_over_R0,c_dem,c_model\n", af.fp);
+        for (int q = 0; q < NZ; q++) fprintf(af.fp, "%.6g,%.6g,%.6g\n", zs[q], cd[q], cmz[q]);
+        if (afile_commit(&af) != 0) rc = EXIT_RUNTIME;
+    } else if (!rc) rc = EXIT_RUNTIME;
+    if (!rc && afile_open(&af, odir, "field.csv") == 0) {
+        fputs("x_over_R0,z_over_R0,area,c_dem,c_model\n", af.fp);
+        for (size_t k = 0; k < ng; k++)
+            fprintf(af.fp, "%.6g,%.6g,%.6g,%.6g,%.6g\n", gs_sim_xc(g)[k], gs_sim_zc(g)[k],
+                    gs_sim_area(g)[k], cdem[k], cm[k]);
+        if (afile_commit(&af) != 0) rc = EXIT_RUNTIME;
+    } else if (!rc) rc = EXIT_RUNTIME;
+    if (!rc) {
+        cJSON *j = cJSON_CreateObject();
+        cJSON_AddStringToObject(j, "granseg_version", gs_version());
+        cJSON_AddStringToObject(j, "calibration", cpath);
+        struct { const char *k; double v; } q[] = {
+            {"eps", dv.eps}, {"Lambda", dv.lambda}, {"Pe", dv.pe}, {"LambdaPe", dv.lambda_pe},
+            {"S", dv.S}, {"S_from_closure", dv.S_from_closure}, {"D", dv.D}, {"mean", cbar},
+            {"window_from_s", from}, {"frames_in_window", nwin},
+            {"Id_dem_steady", id_dem_steady}, {"Id_model_steady_dem_grid", id_mod_steady},
+            {"Id_dem_first", rows.n ? rows.id_dem[0] : NAN},
+            {"Id_dem_last", rows.n ? rows.id_dem[rows.n - 1] : NAN},
+            {"Id_model_last", rows.n ? rows.id_model[rows.n - 1] : NAN},
+            {"rms_field", rms}, {"rms_slice", slice_rms},
+            {"grid_cells", (double)ng}, {"grains_located", nocc ? sumocc / nocc : NAN},
+            {"model_seconds", tmodel}, {"wall_seconds", cli_now() - tw},
+        };
+        for (size_t k = 0; k < sizeof q / sizeof q[0]; k++)
+            if (isfinite(q[k].v)) cJSON_AddNumberToObject(j, q[k].k, q[k].v);
+            else cJSON_AddNullToObject(j, q[k].k);
+        char *txt = cJSON_Print(j);
+        cJSON_Delete(j);
+        if (write_text(odir, "compare.json", txt) != 0) rc = EXIT_RUNTIME;
+        free(txt);
+    }
+    if (!rc && figures && draw_compare(odir, &rows, T, zs, cd, cmz, NZ, dv.eps) != 0) rc = EXIT_RUNTIME;
+    if (!rc) {
+        printf("model: eps = %.4g, Lambda = %.4g, Pe = %.4g (Lambda Pe = %.4g), S = %.3g mm (%s), "
+               "D = %.3g mm^2/s\n", dv.eps, dv.lambda, dv.pe, dv.lambda_pe, dv.S * 1e3,
+               dv.S_from_closure ? "closure" : "measured", dv.D * 1e6);
+        printf("Id: DEM %.4f at t = 0 and %.4f at the end; model %.4f at the end (%.4f on the DEM grid)\n",
+               rows.id_dem[0], rows.id_dem[rows.n - 1], rows.id_model[rows.n - 1], rows.id_cg[rows.n - 1]);
+        printf("steady window (%d frames from %.3g rotations): Id DEM %.4f, model %.4f on %zu cells; "
+               "RMS difference of c %.4f (field), %.4f (x = 0 slice)\n", nwin, from / T,
+               id_dem_steady, id_mod_steady, ng, rms, slice_rms);
+        printf("granseg: wrote %s/{id.csv,slice.csv,field.csv,compare.json%s}\n", odir,
+               figures ? ",compare.png" : "");
+    }
+    free(rows.t); free(rows.id_dem); free(rows.id_cg); free(rows.id_model);
+    free(map); free(vs); free(vl); free(avs); free(avl); free(cm); free(wa); free(acm); free(cdem);
+    gs_sim_free(s);
+    gs_sim_free(g);
+    return rc;
+}

@@ -4,7 +4,7 @@ BUILD ?= build
 ASAN_BUILD ?= build-asan
 JOBS ?= $(shell nproc)
 
-.PHONY: all setup build demo test test-asan bench convergence soak fuzz valgrind sweep-bench clean
+.PHONY: all setup build demo test test-asan bench convergence soak fuzz valgrind sweep-bench validate clean
 
 all: build
 
@@ -55,6 +55,23 @@ valgrind: build
 sweep-bench: build
 	@cmake --build $(BUILD) --target sweep_check >/dev/null
 	bash bench/sweep_bench.sh $(BUILD)
+
+# DEM validation (docs/validation.md): a LIGGGHTS run of a scaled drum
+# (R0 = 20 mm, 1 and 2 mm grains, omega = 2 rad/s, 3 rotations; about 30 min
+# on one core of the 2-core machine under load), then calibrate and compare.
+# VALIDATE_NP > 1 runs LIGGGHTS under mpirun.  Not part of the test run.
+VALIDATE_DIR ?= results/dem-r20
+VALIDATE_NP ?= 1
+VALIDATE_CASE ?= --radius 20mm --ds 1mm --dl 2mm --omega 2 --rotations 3 --settle 0.6 \
+                 --dump-every 0.02 --steps-per-contact 50
+validate: build
+	$(BUILD)/granseg dem init $(VALIDATE_DIR) $(VALIDATE_CASE)
+	@if [ $(VALIDATE_NP) -gt 1 ]; then l="mpirun --allow-run-as-root -np $(VALIDATE_NP) liggghts"; \
+	  else l=liggghts; fi; s=$$(date +%s); \
+	  $$l -in $(VALIDATE_DIR)/in.drum > $(VALIDATE_DIR)/liggghts.out 2>&1 || exit 1; \
+	  echo "validate: LIGGGHTS took $$(( $$(date +%s) - s )) s wall" | tee $(VALIDATE_DIR)/wall.txt
+	$(BUILD)/granseg dem calibrate $(VALIDATE_DIR)
+	$(BUILD)/granseg dem compare $(VALIDATE_DIR)
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD) build-fuzz

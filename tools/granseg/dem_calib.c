@@ -28,6 +28,7 @@
  */
 #include <cjson/cJSON.h>
 #include <gsl/gsl_blas.h>
+#include <gsl/gsl_errno.h>
 #include <gsl/gsl_fit.h>
 #include <gsl/gsl_multifit_nlinear.h>
 #include <gsl/gsl_vector.h>
@@ -115,10 +116,10 @@ typedef struct {
 static int f23(const gsl_vector *p, void *data, gsl_vector *f)
 {
     const fit_data *d = data;
-    double d0 = gsl_vector_get(p, 0);
+    double e = gsl_vector_get(p, 0); /* eps = delta0 / R0 keeps the problem scaled */
     for (size_t i = 0; i < d->n; i++) {
         double q = 1 - d->x[i] * d->x[i] / (d->radius * d->radius);
-        double model = d->omega * (d->radius * d->radius / d0 - d0) * sqrt(q > 0 ? q : 0);
+        double model = d->omega * d->radius * (1 / e - e) * sqrt(q > 0 ? q : 0);
         gsl_vector_set(f, i, model - d->u[i]);
     }
     return GSL_SUCCESS;
@@ -127,10 +128,10 @@ static int f23(const gsl_vector *p, void *data, gsl_vector *f)
 static int df23(const gsl_vector *p, void *data, gsl_matrix *J)
 {
     const fit_data *d = data;
-    double d0 = gsl_vector_get(p, 0);
+    double e = gsl_vector_get(p, 0);
     for (size_t i = 0; i < d->n; i++) {
         double q = 1 - d->x[i] * d->x[i] / (d->radius * d->radius);
-        gsl_matrix_set(J, i, 0, d->omega * (-d->radius * d->radius / (d0 * d0) - 1) * sqrt(q > 0 ? q : 0));
+        gsl_matrix_set(J, i, 0, d->omega * d->radius * (-1 / (e * e) - 1) * sqrt(q > 0 ? q : 0));
     }
     return GSL_SUCCESS;
 }
@@ -204,24 +205,28 @@ int dem_fit_delta0(dem_frame *const *fr, int nf, const dem_map *m, double omega,
         gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &fp, nfit, 1);
     if (!ws) return -1;
     gsl_vector *p0 = gsl_vector_alloc(1);
-    gsl_vector_set(p0, 0, d0);
+    /* start off the linear estimate: started on the minimum itself the
+     * trust region rejects every step and never meets the step test */
+    gsl_vector_set(p0, 0, 0.8 * d0 / R);
     gsl_multifit_nlinear_init(p0, &fdf, ws);
     int info;
-    int st = gsl_multifit_nlinear_driver(200, 1e-10, 1e-10, 1e-10, NULL, NULL, &info, ws);
+    int st = gsl_multifit_nlinear_driver(200, 1e-9, 1e-9, 0.0, NULL, NULL, &info, ws);
     gsl_matrix *cov = gsl_matrix_alloc(1, 1);
     gsl_multifit_nlinear_covar(gsl_multifit_nlinear_jac(ws), 0.0, cov);
     gsl_vector *res = gsl_multifit_nlinear_residual(ws);
     double chi2;
     gsl_blas_ddot(res, res, &chi2);
-    out->delta0 = gsl_vector_get(gsl_multifit_nlinear_position(ws), 0);
-    out->delta0_err = sqrt(gsl_matrix_get(cov, 0, 0) * chi2 / (nfit > 1 ? nfit - 1 : 1));
+    out->delta0 = R * gsl_vector_get(gsl_multifit_nlinear_position(ws), 0);
+    out->delta0_err = R * sqrt(gsl_matrix_get(cov, 0, 0) * chi2 / (nfit > 1 ? nfit - 1 : 1));
     out->fit_rms = sqrt(chi2 / nfit);
     out->fit_points = (int)nfit;
     gsl_matrix_free(cov);
     gsl_vector_free(p0);
     gsl_multifit_nlinear_free(ws);
-    if (st != GSL_SUCCESS || !(out->delta0 > 0 && out->delta0 < R)) {
-        cli_msg("the fit of eq. 2.3 failed (delta0 = %g m)", out->delta0);
+    /* the start (the linear estimate) is often the minimum already: the
+     * trust region then reports no progress, which is convergence here */
+    if ((st != GSL_SUCCESS && st != GSL_ENOPROG) || !(out->delta0 > 0 && out->delta0 < R)) {
+        cli_msg("the fit of eq. 2.3 failed (%s, delta0 = %g m)", gsl_strerror(st), out->delta0);
         return -1;
     }
     return 0;

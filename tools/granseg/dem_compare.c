@@ -499,13 +499,17 @@ int dem_compare(int argc, char **argv)
     double *avs = calloc(ng, sizeof *avs), *avl = calloc(ng, sizeof *avl);
     double *cm = malloc(ng * sizeof *cm), *wa = malloc(ng * sizeof *wa);
     double *acm = calloc(ng, sizeof *acm), *cdem = malloc(ng * sizeof *cdem);
-    enum { NZ = 40 };
-    double zs[NZ], sl_s[NZ] = {0}, sl_v[NZ] = {0}, sl_m[NZ] = {0}, cd[NZ], cmz[NZ];
+    /* the slice at x = 0: bins one large diameter deep, two wide */
+    enum { NZMAX = 200 };
+    int NZ = (int)lround(c.radius / c.dl);
+    if (NZ < 8) NZ = 8;
+    if (NZ > NZMAX) NZ = NZMAX;
+    double zs[NZMAX], sl_s[NZMAX] = {0}, sl_v[NZMAX] = {0}, sl_m[NZMAX] = {0}, cd[NZMAX], cmz[NZMAX];
     int rc = 0;
     if (!map || !vs || !vl || !avs || !avl || !cm || !wa || !acm || !cdem) rc = EXIT_RUNTIME;
     for (size_t k = 0; !rc && k < nf; k++) map[k] = gs_sim_locate(g, gs_sim_xc(s)[k], gs_sim_zc(s)[k]);
     for (int q = 0; q < NZ; q++) zs[q] = -(q + 0.5) / NZ;
-    double half = 0.5 * (c.dl > 0.05 * c.radius ? c.dl : 0.05 * c.radius) / c.radius;
+    double half = c.dl / c.radius;
     dump_path(path, sizeof path, dir, dumpf);
     dem_dump d;
     dem_frame f = {0};
@@ -559,9 +563,15 @@ int dem_compare(int argc, char **argv)
             if (f.type[i] == 1) sl_s[q] += v;
             if (f.type[i] == 1 || f.type[i] == 2) sl_v[q] += v;
         }
-        for (int q = 0; q < NZ; q++) {
-            long k = gs_sim_locate(s, 0, zs[q]);
-            sl_m[q] += k >= 0 ? gs_sim_conc(s)[k] : NAN;
+        for (int q = 0; q < NZ; q++) { /* model: mean over 5 x 5 points of the bin */
+            double sum = 0;
+            int cnt = 0;
+            for (int a = 0; a < 5; a++)
+                for (int b = 0; b < 5; b++) {
+                    long k = gs_sim_locate(s, half * (2 * (a + 0.5) / 5 - 1), -(q + (b + 0.5) / 5) / NZ);
+                    if (k >= 0) { sum += gs_sim_conc(s)[k]; cnt++; }
+                }
+            sl_m[q] += cnt ? sum / cnt : NAN;
         }
     }
     dem_frame_free(&f);

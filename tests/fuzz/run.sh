@@ -7,8 +7,8 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 secs=${1:-60}
 b=build-fuzz
-inc="-Iinclude -Isrc -Itools/granseg $(pkg-config --cflags hdf5 libcjson cairo)"
-libs="$(pkg-config --libs hdf5 libcjson cairo) -lgif -lpthread -lm"
+inc="-Iinclude -Isrc -Itools/granseg $(pkg-config --cflags hdf5 libcjson cairo gsl)"
+libs="$(pkg-config --libs hdf5 libcjson cairo gsl) -lgif -lpthread -lm"
 tools=$(ls tools/granseg/*.c | grep -v '/main.c$')
 mkdir -p $b
 clang -std=c11 -D_POSIX_C_SOURCE=200809L -g -O1 -fsanitize=fuzzer,address,undefined \

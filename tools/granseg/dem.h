@@ -111,6 +111,7 @@ typedef struct {
     double D, D_err;                 /* from the normal MSD                  */
     int D_lags;
     long D_samples;
+    double msd[16], msd_err[16], msd_tau[16]; /* <dz'^2>(tau) per lag [m^2, s] */
     double S, S_err;                 /* percolation length, 0 if not measured */
     double mean;                     /* small-grain volume fraction          */
     double t_from, t_to;             /* window used [s of rotation]          */

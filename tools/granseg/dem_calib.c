@@ -18,7 +18,7 @@
  *    |x| < 0.25 R0 and -0.75 delta0 < z < -0.5 dl.
  * 4. D: the mean square displacement normal to the flow, <dz'^2> = 2 D tau
  *    (Fan et al. 2014's method), over grains that start inside the layer
- *    (-0.9 delta(x) < z < -0.5 dl, -0.6 R0 < x < 0.1 R0, so that they stay
+ *    (-0.9 delta(x) < z < -r, r the grain's radius, -0.6 R0 < x < 0.1 R0, so they stay
  *    where the layer is thick within the lags), with dz' the displacement
  *    minus the mean displacement of grains that started in the same
  *    (x, z / delta(x)) bin (removes the mean flow w and its gradient).  For
@@ -101,7 +101,8 @@ int dem_fit_surface(dem_frame *const *fr, int nf, double radius, double dl, dem_
     m->alpha = atan(-c1);
     m->h = c0 * cos(m->alpha);
     m->radius = radius;
-    if (alpha_err) *alpha_err = sqrt(cov11 * ss / (n > 2 ? n - 2 : 1)) / (1 + c1 * c1);
+    /* gsl_fit_linear already scales the covariance by the scatter */
+    if (alpha_err) *alpha_err = sqrt(cov11) / (1 + c1 * c1);
     return 0;
 }
 
@@ -324,6 +325,11 @@ int dem_fit_diffusion(dem_frame *const *fr, int nf, const double *t, const dem_m
     }
     out->D_lags = nl;
     out->D_samples = total;
+    for (int k = 0; k < nl; k++) {
+        out->msd[k] = msd[k];
+        out->msd_err[k] = err[k];
+        out->msd_tau[k] = tau[k];
+    }
     if (nl == 1) {
         out->D = msd[0] / (2 * tau[0]);
         out->D_err = err[0] / (2 * tau[0]);

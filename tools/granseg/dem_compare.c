@@ -158,6 +158,14 @@ static cJSON *calib_json(const dem_case *c, const dem_calib *k, const char *src)
         cJSON_AddNumberToObject(j, "S", k->S);
         cJSON_AddNumberToObject(j, "S_err", k->S_err);
     }
+    cJSON *ms = cJSON_CreateObject(), *mt = cJSON_CreateArray(), *mv = cJSON_CreateArray();
+    for (int q = 0; q < k->D_lags; q++) {
+        cJSON_AddItemToArray(mt, cJSON_CreateNumber(k->msd_tau[q]));
+        cJSON_AddItemToArray(mv, cJSON_CreateNumber(k->msd[q]));
+    }
+    cJSON_AddItemToObject(ms, "tau", mt);
+    cJSON_AddItemToObject(ms, "msd", mv);
+    cJSON_AddItemToObject(j, "normal_msd", ms);
     cJSON *sv = cJSON_CreateObject(), *ax = cJSON_CreateArray(), *au = cJSON_CreateArray(),
           *an = cJSON_CreateArray();
     for (int b = 0; b < k->nbins; b++) {
@@ -279,7 +287,7 @@ int dem_calibrate(int argc, char **argv)
     if (!quiet) {
         printf("frames %d, %.4g to %.4g s of rotation (%.3g to %.3g rotations)\n", k.frames,
                k.t_from, k.t_to, k.t_from / T, k.t_to / T);
-        printf("free surface       alpha   = %.2f +- %.2f deg, offset %.3g mm from the centre\n",
+        printf("free surface       alpha   = %.2f +- %.2g deg, offset %.3g mm from the centre\n",
                k.alpha * 180 / PI, k.alpha_err * 180 / PI, k.h * 1e3);
         printf("layer depth        delta0  = %.3f +- %.3f mm  (eq. 2.3 fit, %d bins, RMS "
                "residual %.3g mm/s)\n", k.delta0 * 1e3, k.delta0_err * 1e3, k.fit_points,
@@ -293,6 +301,10 @@ int dem_calibrate(int argc, char **argv)
                "samples; closure 0.042 gamma_dot dbar^2 = %.3g mm^2/s)\n", k.D * 1e6,
                k.D_err * 1e6, k.D_lags, k.D_samples,
                okd ? 0.042 * dv.gamma_dot * dv.dbar * dv.dbar * 1e6 : NAN);
+        for (int q = 0; q < k.D_lags; q++)
+            printf("  MSD normal to the flow at tau = %.3g s: %.4g +- %.2g mm^2 (2 D tau with "
+                   "this D: %.4g)\n", k.msd_tau[q], k.msd[q] * 1e6, k.msd_err[q] * 1e6,
+                   2 * k.D * k.msd_tau[q] * 1e6);
         printf("percolation length S       = %.3g mm (closure 0.26 ds ln(dl/ds); not measured)\n",
                S0 * 1e3);
         printf("small-grain volume fraction = %.4f\n", k.mean);

@@ -320,16 +320,16 @@ int dem_calibrate(int argc, char **argv)
 /* ---- compare ---- */
 
 typedef struct {
-    double *t, *id_dem, *id_cg, *id_model;
+    double *t, *id_dem, *id_cg, *id_model, *id_noise;
     int n, cap;
 } idrows;
 
-static int idrow_add(idrows *r, double t, double a, double b, double c)
+static int idrow_add(idrows *r, double t, double a, double b, double c, double noise)
 {
     if (r->n == r->cap) {
         int cap = r->cap ? 2 * r->cap : 256;
-        double **v[4] = {&r->t, &r->id_dem, &r->id_cg, &r->id_model};
-        for (int k = 0; k < 4; k++) {
+        double **v[5] = {&r->t, &r->id_dem, &r->id_cg, &r->id_model, &r->id_noise};
+        for (int k = 0; k < 5; k++) {
             double *p = realloc(*v[k], (size_t)cap * sizeof *p);
             if (!p) return -1;
             *v[k] = p;
@@ -340,6 +340,7 @@ static int idrow_add(idrows *r, double t, double a, double b, double c)
     r->id_dem[r->n] = a;
     r->id_cg[r->n] = b;
     r->id_model[r->n] = c;
+    r->id_noise[r->n] = noise;
     r->n++;
     return 0;
 }
@@ -366,6 +367,27 @@ static double getn(const cJSON *j, const char *k)
 {
     const cJSON *v = cJSON_GetObjectItemCaseSensitive(j, k);
     return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+}
+
+/* The sampling-noise floor of a frame's Id: the same grains at the same
+ * places with their (type, radius) pairs shuffled, i.e. a perfectly random
+ * mixture seen through the same cells.  The same permutation (by index; the
+ * dump is sorted by id) in every frame, so a relabelled grain keeps its
+ * label as it moves and the time average keeps the real correlations. */
+static void shuffle_labels(dem_frame *f, unsigned long long *st)
+{
+    for (long i = f->n - 1; i > 0; i--) {
+        *st ^= *st << 13;
+        *st ^= *st >> 7;
+        *st ^= *st << 17;
+        long j = (long)(*st % (unsigned long long)(i + 1));
+        int t = f->type[i];
+        double r = f->r[i];
+        f->type[i] = f->type[j];
+        f->r[i] = f->r[j];
+        f->type[j] = t;
+        f->r[j] = r;
+    }
 }
 
 /* Project the model's field onto the coarse grid: area-weighted means. */
@@ -405,8 +427,9 @@ static int draw_compare(const char *dir, const idrows *r, double T, const double
     double *rot = malloc((size_t)r->n * sizeof *rot);
     if (!rot) { page_close(&pg); return -1; }
     for (int k = 0; k < r->n; k++) rot[k] = r->t[k] / T;
-    plot_series se[3] = {
+    plot_series se[4] = {
         {rot, r->id_dem, r->n, {0.85, 0.2, 0.15}, 0, 0, "DEM"},
+        {rot, r->id_noise, r->n, {0.5, 0.5, 0.5}, 2, 0, "DEM noise floor (random labels)"},
         {rot, r->id_cg, r->n, {0.1, 0.3, 0.8}, 0, 0, "model (DEM grid)"},
         {rot, r->id_model, r->n, {0.1, 0.3, 0.8}, 1, 0, "model (own grid)"},
     };
@@ -415,7 +438,7 @@ static int draw_compare(const char *dir, const idrows *r, double T, const double
     ch.title = "Id against rotations";
     ch.xlabel = "rotations";
     ch.ylabel = "Id";
-    ch.s = se; ch.ns = 3; ch.legend = 4; ch.font = 12;
+    ch.s = se; ch.ns = 4; ch.legend = 1; ch.font = 12;
     plot_chart_draw(pg.cr, &ch, 0, 0, 560, 480);
     plot_series sp[2] = {
         {cd, zs, nz, {0.85, 0.2, 0.15}, 0, 0, "DEM"},
@@ -511,6 +534,9 @@ int dem_compare(int argc, char **argv)
     double *avs = calloc(ng, sizeof *avs), *avl = calloc(ng, sizeof *avl);
     double *cm = malloc(ng * sizeof *cm), *wa = malloc(ng * sizeof *wa);
     double *acm = calloc(ng, sizeof *acm), *cdem = malloc(ng * sizeof *cdem);
+    double *avsn = calloc(ng, sizeof *avsn), *avln = calloc(ng, sizeof *avln);
+    dem_frame sh = {0};
+    unsigned long long seed = 88172645463325252ULL;
     /* the slice at x = 0: bins one large diameter deep, two wide */
     enum { NZMAX = 200 };
     int NZ = (int)lround(c.radius / c.dl);
@@ -518,7 +544,8 @@ int dem_compare(int argc, char **argv)
     if (NZ > NZMAX) NZ = NZMAX;
     double zs[NZMAX], sl_s[NZMAX] = {0}, sl_v[NZMAX] = {0}, sl_m[NZMAX] = {0}, cd[NZMAX], cmz[NZMAX];
     int rc = 0;
-    if (!map || !vs || !vl || !avs || !avl || !cm || !wa || !acm || !cdem) rc = EXIT_RUNTIME;
+    if (!map || !vs || !vl || !avs || !avl || !cm || !wa || !acm || !cdem || !avsn || !avln)
+        rc = EXIT_RUNTIME;
     for (size_t k = 0; !rc && k < nf; k++) map[k] = gs_sim_locate(g, gs_sim_xc(s)[k], gs_sim_zc(s)[k]);
     for (int q = 0; q < NZ; q++) zs[q] = -(q + 0.5) / NZ;
     double half = c.dl / c.radius;
@@ -548,17 +575,26 @@ int dem_compare(int argc, char **argv)
         long nin = dem_coarse_add(g, &f, &m, vs, vl);
         double occ;
         double idd = dem_cells_id(g, vs, vl, cbar, cdem, &occ);
+        if (dem_frame_copy(&sh, &f) != 0) { rc = EXIT_RUNTIME; break; }
+        seed = 88172645463325252ULL; /* the same permutation every frame: labels follow grains */
+        shuffle_labels(&sh, &seed);
+        double *ns_ = cm, *nl_ = wa; /* scratch */
+        memset(ns_, 0, ng * sizeof *ns_);
+        memset(nl_, 0, ng * sizeof *nl_);
+        dem_coarse_add(g, &sh, &m, ns_, nl_);
+        double idn = dem_cells_id(g, ns_, nl_, cbar, NULL, NULL);
         double t0 = cli_now();
         if (gs_sim_run_to(s, t * c.omega) != GS_OK) { cli_msg("the model run failed"); rc = EXIT_RUNTIME; break; }
         tmodel += cli_now() - t0;
         project(s, map, ng, cm, wa);
         gs_diag dg;
         gs_sim_diag(s, &dg);
-        if (idrow_add(&rows, t, idd, id_of(g, cm, cbar), dg.id) != 0) { rc = EXIT_RUNTIME; break; }
+        if (idrow_add(&rows, t, idd, id_of(g, cm, cbar), dg.id, idn) != 0) { rc = EXIT_RUNTIME; break; }
         sumocc += (double)nin / (f.n > 0 ? (double)f.n : 1);
         nocc++;
         if (t < from - 1e-9) continue;
         nwin++;
+        dem_coarse_add(g, &sh, &m, avsn, avln);
         for (size_t k = 0; k < ng; k++) {
             avs[k] += vs[k];
             avl[k] += vl[k];
@@ -587,14 +623,16 @@ int dem_compare(int argc, char **argv)
         }
     }
     dem_frame_free(&f);
+    dem_frame_free(&sh);
     dem_dump_close(&d);
     if (!rc && nwin == 0) {
         cli_msg("no frames in the window (from %.4g s of rotation)", from);
         rc = EXIT_USAGE;
     }
-    double rms = NAN, id_dem_steady = NAN, id_mod_steady = NAN, slice_rms = NAN;
+    double rms = NAN, id_dem_steady = NAN, id_mod_steady = NAN, slice_rms = NAN, id_noise_steady = NAN;
     if (!rc) {
         /* steady fields: DEM from the summed volumes, model time-averaged */
+        id_noise_steady = dem_cells_id(g, avsn, avln, cbar, NULL, NULL);
         id_dem_steady = dem_cells_id(g, avs, avl, cbar, cdem, NULL);
         for (size_t k = 0; k < ng; k++) cm[k] = acm[k] / nwin;
         id_mod_steady = id_of(g, cm, cbar);
@@ -618,10 +656,10 @@ int dem_compare(int argc, char **argv)
     }
     atomic_file af;
     if (!rc && afile_open(&af, odir, "id.csv") == 0) {
-        fputs("time_s,rotation,Id_dem,Id_model_dem_grid,Id_model\n", af.fp);
+        fputs("time_s,rotation,Id_dem,Id_model_dem_grid,Id_model,Id_dem_noise\n", af.fp);
         for (int k = 0; k < rows.n; k++)
-            fprintf(af.fp, "%.6g,%.6g,%.6g,%.6g,%.6g\n", rows.t[k], rows.t[k] / T, rows.id_dem[k],
-                    rows.id_cg[k], rows.id_model[k]);
+            fprintf(af.fp, "%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", rows.t[k], rows.t[k] / T,
+                    rows.id_dem[k], rows.id_cg[k], rows.id_model[k], rows.id_noise[k]);
         if (afile_commit(&af) != 0) rc = EXIT_RUNTIME;
     } else if (!rc) rc = EXIT_RUNTIME;
     if (!rc && afile_open(&af, odir, "slice.csv") == 0) {
@@ -636,6 +674,13 @@ int dem_compare(int argc, char **argv)
                     gs_sim_area(g)[k], cdem[k], cm[k]);
         if (afile_commit(&af) != 0) rc = EXIT_RUNTIME;
     } else if (!rc) rc = EXIT_RUNTIME;
+    double mn = 0, md = 0, mm = 0;
+    int nm = 0;
+    for (int k = 0; k < rows.n; k++)
+        if (rows.t[k] >= from - 1e-9) {
+            mn += rows.id_noise[k]; md += rows.id_dem[k]; mm += rows.id_cg[k]; nm++;
+        }
+    if (nm) { mn /= nm; md /= nm; mm /= nm; }
     if (!rc) {
         cJSON *j = cJSON_CreateObject();
         cJSON_AddStringToObject(j, "granseg_version", gs_version());
@@ -645,6 +690,9 @@ int dem_compare(int argc, char **argv)
             {"S", dv.S}, {"S_from_closure", dv.S_from_closure}, {"D", dv.D}, {"mean", cbar},
             {"window_from_s", from}, {"frames_in_window", nwin},
             {"Id_dem_steady", id_dem_steady}, {"Id_model_steady_dem_grid", id_mod_steady},
+            {"Id_dem_noise_steady", id_noise_steady},
+            {"Id_dem_window_mean", md}, {"Id_dem_noise_window_mean", mn},
+            {"Id_model_dem_grid_window_mean", mm},
             {"Id_dem_first", rows.n ? rows.id_dem[0] : NAN},
             {"Id_dem_last", rows.n ? rows.id_dem[rows.n - 1] : NAN},
             {"Id_model_last", rows.n ? rows.id_model[rows.n - 1] : NAN},
@@ -667,13 +715,16 @@ int dem_compare(int argc, char **argv)
                dv.S_from_closure ? "closure" : "measured", dv.D * 1e6);
         printf("Id: DEM %.4f at t = 0 and %.4f at the end; model %.4f at the end (%.4f on the DEM grid)\n",
                rows.id_dem[0], rows.id_dem[rows.n - 1], rows.id_model[rows.n - 1], rows.id_cg[rows.n - 1]);
-        printf("steady window (%d frames from %.3g rotations): Id DEM %.4f, model %.4f on %zu cells; "
-               "RMS difference of c %.4f (field), %.4f (x = 0 slice)\n", nwin, from / T,
-               id_dem_steady, id_mod_steady, ng, rms, slice_rms);
+        printf("window (%d frames from %.3g rotations), per frame: Id DEM %.4f (noise floor of a "
+               "random mixture %.4f), model on the DEM grid %.4f\n", nwin, from / T, md, mn, mm);
+        printf("time-averaged fields on %zu cells: Id DEM %.4f (noise floor %.4f), model %.4f; RMS "
+               "difference of c %.4f (field), %.4f (x = 0 slice)\n", ng, id_dem_steady,
+               id_noise_steady, id_mod_steady, rms, slice_rms);
         printf("granseg: wrote %s/{id.csv,slice.csv,field.csv,compare.json%s}\n", odir,
                figures ? ",compare.png" : "");
     }
-    free(rows.t); free(rows.id_dem); free(rows.id_cg); free(rows.id_model);
+    free(rows.t); free(rows.id_dem); free(rows.id_cg); free(rows.id_model); free(rows.id_noise);
+    free(avsn); free(avln);
     free(map); free(vs); free(vl); free(avs); free(avl); free(cm); free(wa); free(acm); free(cdem);
     gs_sim_free(s);
     gs_sim_free(g);

@@ -319,30 +319,111 @@ int dem_calibrate(int argc, char **argv)
 
 /* ---- compare ---- */
 
+/* Id per frame: time, DEM, model on the DEM grid, model, DEM noise floor,
+ * and the same three on squares of side 2 dl. */
+enum { C_T, C_DEM, C_CG, C_MODEL, C_NOISE, C_SQDEM, C_SQNOISE, C_SQMODEL, NCOL };
 typedef struct {
-    double *t, *id_dem, *id_cg, *id_model, *id_noise;
+    double *v[NCOL];
     int n, cap;
 } idrows;
 
-static int idrow_add(idrows *r, double t, double a, double b, double c, double noise)
+static int idrow_add(idrows *r, const double *row)
 {
     if (r->n == r->cap) {
         int cap = r->cap ? 2 * r->cap : 256;
-        double **v[5] = {&r->t, &r->id_dem, &r->id_cg, &r->id_model, &r->id_noise};
-        for (int k = 0; k < 5; k++) {
-            double *p = realloc(*v[k], (size_t)cap * sizeof *p);
+        for (int k = 0; k < NCOL; k++) {
+            double *p = realloc(r->v[k], (size_t)cap * sizeof *p);
             if (!p) return -1;
-            *v[k] = p;
+            r->v[k] = p;
         }
         r->cap = cap;
     }
-    r->t[r->n] = t;
-    r->id_dem[r->n] = a;
-    r->id_cg[r->n] = b;
-    r->id_model[r->n] = c;
-    r->id_noise[r->n] = noise;
+    for (int k = 0; k < NCOL; k++) r->v[k][r->n] = row[k];
     r->n++;
     return 0;
+}
+
+/*
+ * Squares of side b over the half disk (those wholly inside it): a second,
+ * coarser view of Id, where a perfectly mixed packing shows less noise.
+ */
+typedef struct {
+    int nx, nz;
+    double b, R; /* in units of R0: R = 1 */
+    unsigned char *in;
+} squares;
+
+static int sq_init(squares *q, double b)
+{
+    q->b = b;
+    q->R = 1;
+    q->nx = (int)floor(2 / b);
+    q->nz = (int)floor(1 / b);
+    q->in = calloc((size_t)(q->nx * q->nz), 1);
+    if (!q->in) return -1;
+    for (int i = 0; i < q->nx; i++)
+        for (int j = 0; j < q->nz; j++) {
+            double x0 = -1 + i * b, x1 = x0 + b, z1 = -(j + 1) * b;
+            q->in[i * q->nz + j] = x0 * x0 + z1 * z1 <= 1 && x1 * x1 + z1 * z1 <= 1;
+        }
+    return 0;
+}
+
+static int sq_index(const squares *q, double x, double z)
+{
+    int i = (int)floor((x + 1) / q->b), j = (int)floor(-z / q->b);
+    if (i < 0 || i >= q->nx || j < 0 || j >= q->nz || !q->in[i * q->nz + j]) return -1;
+    return i * q->nz + j;
+}
+
+static void sq_add(const squares *q, const dem_frame *f, const dem_map *m, double *vs, double *vl)
+{
+    for (long i = 0; i < f->n; i++) {
+        double x, z;
+        dem_to_model(m, f->x[i], f->z[i], &x, &z);
+        int k = sq_index(q, x / m->radius, z / m->radius);
+        if (k < 0) continue;
+        double v = f->r[i] * f->r[i] * f->r[i];
+        if (f->type[i] == 1) vs[k] += v;
+        else if (f->type[i] == 2) vl[k] += v;
+    }
+}
+
+static double sq_id(const squares *q, const double *vs, const double *vl, double cbar, double *c)
+{
+    double num = 0;
+    int n = 0;
+    for (int k = 0; k < q->nx * q->nz; k++) {
+        double v = vs[k] + vl[k];
+        if (c) c[k] = q->in[k] && v > 0 ? vs[k] / v : NAN;
+        if (!q->in[k] || !(v > 0)) continue;
+        num += (vs[k] / v - cbar) * (vs[k] / v - cbar);
+        n++;
+    }
+    return n ? num / n / (cbar * (1 - cbar)) : NAN;
+}
+
+/* The model's mean over 4 x 4 points of each square. */
+static double sq_model(const squares *q, const gs_sim *s, double cbar, double *c)
+{
+    double num = 0;
+    int n = 0;
+    for (int k = 0; k < q->nx * q->nz; k++) {
+        if (c) c[k] = NAN;
+        if (!q->in[k]) continue;
+        int i = k / q->nz, j = k % q->nz, cnt = 0;
+        double sum = 0;
+        for (int a = 0; a < 4; a++)
+            for (int b = 0; b < 4; b++) {
+                long cell = gs_sim_locate(s, -1 + (i + (a + 0.5) / 4) * q->b, -(j + (b + 0.5) / 4) * q->b);
+                if (cell >= 0) { sum += gs_sim_conc(s)[cell]; cnt++; }
+            }
+        if (!cnt) continue;
+        if (c) c[k] = sum / cnt;
+        num += (sum / cnt - cbar) * (sum / cnt - cbar);
+        n++;
+    }
+    return n ? num / n / (cbar * (1 - cbar)) : NAN;
 }
 
 static int read_json_file(const char *path, cJSON **out)
@@ -426,19 +507,21 @@ static int draw_compare(const char *dir, const idrows *r, double T, const double
     if (page_open(&pg, path, 1100, 480) != 0) return -1;
     double *rot = malloc((size_t)r->n * sizeof *rot);
     if (!rot) { page_close(&pg); return -1; }
-    for (int k = 0; k < r->n; k++) rot[k] = r->t[k] / T;
-    plot_series se[4] = {
-        {rot, r->id_dem, r->n, {0.85, 0.2, 0.15}, 0, 0, "DEM"},
-        {rot, r->id_noise, r->n, {0.5, 0.5, 0.5}, 2, 0, "DEM noise floor (random labels)"},
-        {rot, r->id_cg, r->n, {0.1, 0.3, 0.8}, 0, 0, "model (DEM grid)"},
-        {rot, r->id_model, r->n, {0.1, 0.3, 0.8}, 1, 0, "model (own grid)"},
+    for (int k = 0; k < r->n; k++) rot[k] = r->v[C_T][k] / T;
+    plot_series se[6] = {
+        {rot, r->v[C_DEM], r->n, {0.85, 0.2, 0.15}, 0, 0, "DEM, streamline cells"},
+        {rot, r->v[C_NOISE], r->n, {0.85, 0.2, 0.15}, 2, 0, "its noise floor (random labels)"},
+        {rot, r->v[C_CG], r->n, {0.1, 0.3, 0.8}, 0, 0, "model, same cells"},
+        {rot, r->v[C_SQDEM], r->n, {0.95, 0.6, 0.1}, 0, 0, "DEM, 2 dl squares"},
+        {rot, r->v[C_SQNOISE], r->n, {0.95, 0.6, 0.1}, 2, 0, "its noise floor"},
+        {rot, r->v[C_SQMODEL], r->n, {0.2, 0.65, 0.3}, 0, 0, "model, 2 dl squares"},
     };
     plot_chart ch;
     plot_chart_init(&ch);
     ch.title = "Id against rotations";
     ch.xlabel = "rotations";
     ch.ylabel = "Id";
-    ch.s = se; ch.ns = 4; ch.legend = 1; ch.font = 12;
+    ch.s = se; ch.ns = 6; ch.legend = 1; ch.font = 11;
     plot_chart_draw(pg.cr, &ch, 0, 0, 560, 480);
     plot_series sp[2] = {
         {cd, zs, nz, {0.85, 0.2, 0.15}, 0, 0, "DEM"},
@@ -536,6 +619,12 @@ int dem_compare(int argc, char **argv)
     double *acm = calloc(ng, sizeof *acm), *cdem = malloc(ng * sizeof *cdem);
     double *avsn = calloc(ng, sizeof *avsn), *avln = calloc(ng, sizeof *avln);
     dem_frame sh = {0};
+    squares sq = {0};
+    if (sq_init(&sq, 2 * c.dl / c.radius) != 0) return EXIT_RUNTIME;
+    int nsq = sq.nx * sq.nz;
+    double *qs = calloc((size_t)nsq, sizeof *qs), *ql = calloc((size_t)nsq, sizeof *ql);
+    double *qsn = calloc((size_t)nsq, sizeof *qsn), *qln = calloc((size_t)nsq, sizeof *qln);
+    if (!qs || !ql || !qsn || !qln) return EXIT_RUNTIME;
     unsigned long long seed = 88172645463325252ULL;
     /* the slice at x = 0: bins one large diameter deep, two wide */
     enum { NZMAX = 200 };
@@ -589,7 +678,12 @@ int dem_compare(int argc, char **argv)
         project(s, map, ng, cm, wa);
         gs_diag dg;
         gs_sim_diag(s, &dg);
-        if (idrow_add(&rows, t, idd, id_of(g, cm, cbar), dg.id, idn) != 0) { rc = EXIT_RUNTIME; break; }
+        for (int k = 0; k < nsq; k++) qs[k] = ql[k] = qsn[k] = qln[k] = 0;
+        sq_add(&sq, &f, &m, qs, ql);
+        sq_add(&sq, &sh, &m, qsn, qln);
+        double row[NCOL] = {t, idd, id_of(g, cm, cbar), dg.id, idn, sq_id(&sq, qs, ql, cbar, NULL),
+                            sq_id(&sq, qsn, qln, cbar, NULL), sq_model(&sq, s, cbar, NULL)};
+        if (idrow_add(&rows, row) != 0) { rc = EXIT_RUNTIME; break; }
         sumocc += (double)nin / (f.n > 0 ? (double)f.n : 1);
         nocc++;
         if (t < from - 1e-9) continue;
@@ -656,10 +750,13 @@ int dem_compare(int argc, char **argv)
     }
     atomic_file af;
     if (!rc && afile_open(&af, odir, "id.csv") == 0) {
-        fputs("time_s,rotation,Id_dem,Id_model_dem_grid,Id_model,Id_dem_noise\n", af.fp);
-        for (int k = 0; k < rows.n; k++)
-            fprintf(af.fp, "%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", rows.t[k], rows.t[k] / T,
-                    rows.id_dem[k], rows.id_cg[k], rows.id_model[k], rows.id_noise[k]);
+        fputs("time_s,rotation,Id_dem,Id_model_dem_grid,Id_model,Id_dem_noise,Id_sq_dem,"
+              "Id_sq_noise,Id_sq_model\n", af.fp);
+        for (int k = 0; k < rows.n; k++) {
+            fprintf(af.fp, "%.6g,%.6g", rows.v[C_T][k], rows.v[C_T][k] / T);
+            for (int q = 1; q < NCOL; q++) fprintf(af.fp, ",%.6g", rows.v[q][k]);
+            fputc('\n', af.fp);
+        }
         if (afile_commit(&af) != 0) rc = EXIT_RUNTIME;
     } else if (!rc) rc = EXIT_RUNTIME;
     if (!rc && afile_open(&af, odir, "slice.csv") == 0) {
@@ -674,13 +771,15 @@ int dem_compare(int argc, char **argv)
                     gs_sim_area(g)[k], cdem[k], cm[k]);
         if (afile_commit(&af) != 0) rc = EXIT_RUNTIME;
     } else if (!rc) rc = EXIT_RUNTIME;
-    double mn = 0, md = 0, mm = 0;
+    double wm[NCOL] = {0};
     int nm = 0;
     for (int k = 0; k < rows.n; k++)
-        if (rows.t[k] >= from - 1e-9) {
-            mn += rows.id_noise[k]; md += rows.id_dem[k]; mm += rows.id_cg[k]; nm++;
+        if (rows.v[C_T][k] >= from - 1e-9) {
+            for (int q = 0; q < NCOL; q++) wm[q] += rows.v[q][k];
+            nm++;
         }
-    if (nm) { mn /= nm; md /= nm; mm /= nm; }
+    for (int q = 0; q < NCOL; q++) wm[q] = nm ? wm[q] / nm : NAN;
+    double md = wm[C_DEM], mn = wm[C_NOISE], mm = wm[C_CG];
     if (!rc) {
         cJSON *j = cJSON_CreateObject();
         cJSON_AddStringToObject(j, "granseg_version", gs_version());
@@ -693,9 +792,12 @@ int dem_compare(int argc, char **argv)
             {"Id_dem_noise_steady", id_noise_steady},
             {"Id_dem_window_mean", md}, {"Id_dem_noise_window_mean", mn},
             {"Id_model_dem_grid_window_mean", mm},
-            {"Id_dem_first", rows.n ? rows.id_dem[0] : NAN},
-            {"Id_dem_last", rows.n ? rows.id_dem[rows.n - 1] : NAN},
-            {"Id_model_last", rows.n ? rows.id_model[rows.n - 1] : NAN},
+            {"square_side", sq.b * c.radius},
+            {"Id_sq_dem_window_mean", wm[C_SQDEM]}, {"Id_sq_noise_window_mean", wm[C_SQNOISE]},
+            {"Id_sq_model_window_mean", wm[C_SQMODEL]},
+            {"Id_dem_first", rows.n ? rows.v[C_DEM][0] : NAN},
+            {"Id_dem_last", rows.n ? rows.v[C_DEM][rows.n - 1] : NAN},
+            {"Id_model_last", rows.n ? rows.v[C_MODEL][rows.n - 1] : NAN},
             {"rms_field", rms}, {"rms_slice", slice_rms},
             {"grid_cells", (double)ng}, {"grains_located", nocc ? sumocc / nocc : NAN},
             {"model_seconds", tmodel}, {"wall_seconds", cli_now() - tw},
@@ -713,8 +815,12 @@ int dem_compare(int argc, char **argv)
         printf("model: eps = %.4g, Lambda = %.4g, Pe = %.4g (Lambda Pe = %.4g), S = %.3g mm (%s), "
                "D = %.3g mm^2/s\n", dv.eps, dv.lambda, dv.pe, dv.lambda_pe, dv.S * 1e3,
                dv.S_from_closure ? "closure" : "measured", dv.D * 1e6);
-        printf("Id: DEM %.4f at t = 0 and %.4f at the end; model %.4f at the end (%.4f on the DEM grid)\n",
-               rows.id_dem[0], rows.id_dem[rows.n - 1], rows.id_model[rows.n - 1], rows.id_cg[rows.n - 1]);
+        int e = rows.n - 1;
+        printf("Id: DEM %.4f at t = 0 and %.4f at the end (noise floor %.4f); model %.4f at the end "
+               "(%.4f on the DEM grid)\n", rows.v[C_DEM][0], rows.v[C_DEM][e], rows.v[C_NOISE][e],
+               rows.v[C_MODEL][e], rows.v[C_CG][e]);
+        printf("on %.3g mm squares, window mean: Id DEM %.4f (noise floor %.4f), model %.4f\n",
+               sq.b * c.radius * 1e3, wm[C_SQDEM], wm[C_SQNOISE], wm[C_SQMODEL]);
         printf("window (%d frames from %.3g rotations), per frame: Id DEM %.4f (noise floor of a "
                "random mixture %.4f), model on the DEM grid %.4f\n", nwin, from / T, md, mn, mm);
         printf("time-averaged fields on %zu cells: Id DEM %.4f (noise floor %.4f), model %.4f; RMS "
@@ -723,7 +829,8 @@ int dem_compare(int argc, char **argv)
         printf("granseg: wrote %s/{id.csv,slice.csv,field.csv,compare.json%s}\n", odir,
                figures ? ",compare.png" : "");
     }
-    free(rows.t); free(rows.id_dem); free(rows.id_cg); free(rows.id_model); free(rows.id_noise);
+    for (int k = 0; k < NCOL; k++) free(rows.v[k]);
+    free(qs); free(ql); free(qsn); free(qln); free(sq.in);
     free(avsn); free(avln);
     free(map); free(vs); free(vl); free(avs); free(avl); free(cm); free(wa); free(acm); free(cdem);
     gs_sim_free(s);

@@ -311,7 +311,8 @@ int dem_calibrate(int argc, char **argv)
         if (okd)
             printf("model: eps = %.4g, Lambda = %.4g, Pe = %.4g, Lambda Pe = %.4g\n", dv.eps,
                    dv.lambda, dv.pe, dv.lambda_pe);
-        printf("granseg: wrote %s\n", outf ? outf : "DIR/calibration.json");
+        if (outf) printf("granseg: wrote %s\n", outf);
+        else printf("granseg: wrote %s/calibration.json\n", dir);
     }
     dem_calib_free(&k);
     return rc ? EXIT_RUNTIME : 0;

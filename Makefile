@@ -68,7 +68,7 @@ validate: build
 	$(BUILD)/granseg dem init $(VALIDATE_DIR) $(VALIDATE_CASE)
 	@if [ $(VALIDATE_NP) -gt 1 ]; then l="mpirun --allow-run-as-root -np $(VALIDATE_NP) liggghts"; \
 	  else l=liggghts; fi; s=$$(date +%s); \
-	  $$l -in $(VALIDATE_DIR)/in.drum > $(VALIDATE_DIR)/liggghts.out 2>&1 || exit 1; \
+	  $$l -in $(VALIDATE_DIR)/in.drum -log $(VALIDATE_DIR)/log.liggghts > $(VALIDATE_DIR)/liggghts.out 2>&1 || exit 1; \
 	  echo "validate: LIGGGHTS took $$(( $$(date +%s) - s )) s wall" | tee $(VALIDATE_DIR)/wall.txt
 	$(BUILD)/granseg dem calibrate $(VALIDATE_DIR)
 	$(BUILD)/granseg dem compare $(VALIDATE_DIR)

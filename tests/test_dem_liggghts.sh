@@ -23,7 +23,7 @@ for f in in.drum wall.stl ends.stl dem.json; do
   [ -s "$d/$f" ] && ok "$f written" || bad "$f missing"
 done
 start=$(date +%s.%N)
-if "$lig" -in "$d/in.drum" >"$tmp/lig.out" 2>&1; then
+if "$lig" -in "$d/in.drum" -log "$d/log.liggghts" >"$tmp/lig.out" 2>&1; then
   ok "LIGGGHTS ran the deck in $(echo "$(date +%s.%N) - $start" | bc) s ($lig)"
 else
   bad "LIGGGHTS failed: $(grep -m1 ERROR "$tmp/lig.out")"

@@ -619,6 +619,8 @@ static int cmd_run(int argc, char **argv)
         gs_sim_diag(s, &d);
         if (row_add(&rb, &d, omega) != 0) rc = EXIT_RUNTIME;
     }
+    char *cmd_keep = ck.cmd; /* av points into it: a later checkpoint writes it */
+    ck.cmd = NULL;
     ckpt_free(&ck);
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
@@ -698,6 +700,7 @@ static int cmd_run(int argc, char **argv)
                o.out, tf);
     snap_free(&sn);
     gs_sim_free(s);
+    free(cmd_keep);
     return rc;
 }
 

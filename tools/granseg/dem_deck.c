@@ -346,7 +346,7 @@ static const char *init_usage =
     "Writes DIR/in.drum, DIR/wall.stl, DIR/ends.stl and DIR/dem.json; run with\n"
     "  liggghts -in DIR/in.drum      (frames go to DIR/dump.drum)\n"
     "defaults: ds 1 mm, dl 2 mm, R0 30 mm, omega 1 rad/s, mean 0.5, gap 4.33 dl,\n"
-    "density 2500, e 0.8, mu 0.4, tc 1e-3 s, dt = tc/100, packing 0.57, +-10%% sizes,\n"
+    "density 2500, e 0.8, mu 0.4, tc 1e-3 s, dt = tc/100, packing 0.57, +-10% sizes,\n"
     "settle 0.7 s, 2 rotations, a frame every 0.05 s.\n";
 
 int dem_init(int argc, char **argv)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # test_dem_liggghts.sh GRANSEG -- smoke test: granseg dem init writes a deck
-# for a small drum (R0 = 8 mm, ~530 grains), LIGGGHTS runs it for a few
-# thousand steps, and granseg reads its dump.  Exit 77 (skipped) without
+# for a small drum (R0 = 8 mm, ~500 grains, dt = tc/20 to keep it short),
+# LIGGGHTS runs it for ~9000 steps (seconds), and granseg reads its dump.  Exit 77 (skipped) without
 # LIGGGHTS.
 set -u
 bin=$1
@@ -17,7 +17,7 @@ ok() { echo "ok  : $*"; pass=$((pass + 1)); }
 bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
 
 d=$tmp/drum
-"$bin" dem init "$d" --radius 8mm --settle 0.4 --rotations 0.005 --dump-every 0.02 >"$tmp/init" &&
+"$bin" dem init "$d" --radius 8mm --settle 0.4 --rotations 0.01 --dump-every 0.02 --steps-per-contact 20 >"$tmp/init" &&
   ok "dem init: $(head -1 "$tmp/init")" || bad "dem init failed"
 for f in in.drum wall.stl ends.stl dem.json; do
   [ -s "$d/$f" ] && ok "$f written" || bad "$f missing"

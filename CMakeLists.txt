@@ -49,7 +49,9 @@ target_link_libraries(granseg_draw PUBLIC granseg PkgConfig::CAIRO ${GIF_LIBRARY
                                    ${HDF5_C_LIBRARIES})
 
 # DEM dumps and calibration (granseg dem), shared with the tests
-add_library(granseg_dem STATIC tools/granseg/dem_dump.c tools/granseg/dem_calib.c)
+# DEM calibration, plus the tool's JSON file reader it shares with main.c
+add_library(granseg_dem STATIC tools/granseg/dem_dump.c tools/granseg/dem_calib.c
+                               tools/granseg/json.c)
 target_include_directories(granseg_dem PUBLIC tools/granseg)
 target_link_libraries(granseg_dem PUBLIC granseg_draw granseg PkgConfig::GSL PkgConfig::CJSON)
 

@@ -38,6 +38,9 @@ int phys_flag(int argc, char **argv, int *i, gs_physical *ph, unsigned *seen);
 int phys_finish(const gs_physical *ph, unsigned seen, gs_derived *d);
 struct cJSON;
 struct cJSON *phys_json(const gs_physical *ph, const gs_derived *d);
+/* Parse a JSON file (up to 1 MiB) into *out; on failure a message ("cannot
+ * read PATH" + hint, or "PATH is not valid JSON") and -1. */
+int cli_read_json(const char *path, const char *hint, struct cJSON **out);
 int cmd_params(int argc, char **argv);
 
 /* ---- output.c ---- */

@@ -358,22 +358,8 @@ static double jnum(const cJSON *j, const char *k, int *ok)
 
 int dem_calibration_load(const char *path, gs_physical *ph, double *mean_out, int *has_S)
 {
-    FILE *fp = fopen(path, "r");
-    if (!fp) {
-        cli_msg("--calibration: cannot read %s", path);
-        return -1;
-    }
-    char *buf = malloc(1 << 20);
-    size_t n = buf ? fread(buf, 1, (1 << 20) - 1, fp) : 0;
-    fclose(fp);
-    if (!buf) return -1;
-    buf[n] = 0;
-    cJSON *j = cJSON_Parse(buf);
-    free(buf);
-    if (!j) {
-        cli_msg("--calibration: %s is not valid JSON", path);
-        return -1;
-    }
+    cJSON *j;
+    if (cli_read_json(path, " (--calibration)", &j) != 0) return -1;
     int ok = 1;
     ph->ds = jnum(j, "ds", &ok);
     ph->dl = jnum(j, "dl", &ok);

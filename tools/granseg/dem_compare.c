@@ -429,20 +429,7 @@ static double sq_model(const squares *q, const gs_sim *s, double cbar, double *c
 
 static int read_json_file(const char *path, cJSON **out)
 {
-    FILE *fp = fopen(path, "r");
-    if (!fp) {
-        cli_msg("cannot read %s (run granseg dem calibrate first)", path);
-        return -1;
-    }
-    char *buf = malloc(1 << 20);
-    size_t n = buf ? fread(buf, 1, (1 << 20) - 1, fp) : 0;
-    fclose(fp);
-    if (!buf) return -1;
-    buf[n] = 0;
-    *out = cJSON_Parse(buf);
-    free(buf);
-    if (!*out) cli_msg("%s is not valid JSON", path);
-    return *out ? 0 : -1;
+    return cli_read_json(path, " (run granseg dem calibrate first)", out);
 }
 
 static double getn(const cJSON *j, const char *k)

@@ -112,20 +112,8 @@ int dem_case_load(const char *dir, dem_case *c)
 {
     char path[4200];
     snprintf(path, sizeof path, "%s/dem.json", dir);
-    FILE *fp = fopen(path, "r");
-    if (!fp) {
-        cli_msg("cannot read %s (not a directory made by granseg dem init?)", path);
-        return -1;
-    }
-    char buf[65536];
-    size_t n = fread(buf, 1, sizeof buf - 1, fp);
-    fclose(fp);
-    buf[n] = 0;
-    cJSON *j = cJSON_Parse(buf);
-    if (!j) {
-        cli_msg("%s is not valid JSON", path);
-        return -1;
-    }
+    cJSON *j;
+    if (cli_read_json(path, " (not a directory made by granseg dem init?)", &j) != 0) return -1;
     dem_case_default(c);
     c->ds = num(j, "ds", c->ds);
     c->dl = num(j, "dl", c->dl);

@@ -860,18 +860,8 @@ static int cmd_analyze(int argc, char **argv)
     }
     char path[4200];
     snprintf(path, sizeof path, "%s/run.json", argv[2]);
-    FILE *fp = fopen(path, "r");
-    if (!fp) {
-        cli_msg("analyze: cannot read %s (not a granseg run directory?)", path);
-        return EXIT_USAGE;
-    }
-    char *buf = malloc(1 << 20);
-    size_t n = buf ? fread(buf, 1, (1 << 20) - 1, fp) : 0;
-    fclose(fp);
-    if (!buf) return EXIT_RUNTIME;
-    buf[n] = 0;
-    cJSON *j = cJSON_Parse(buf);
-    free(buf);
+    cJSON *j;
+    if (cli_read_json(path, " (not a granseg run directory?)", &j) != 0) return EXIT_USAGE;
     cJSON *l = j ? cJSON_GetObjectItemCaseSensitive(j, "lobes") : NULL;
     cJSON *dm = l ? cJSON_GetObjectItemCaseSensitive(l, "dominant_mode") : NULL;
     cJSON *ms = l ? cJSON_GetObjectItemCaseSensitive(l, "mode_strength") : NULL;

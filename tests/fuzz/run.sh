@@ -18,8 +18,11 @@ tools_nomain=$(echo $tools)
 clang -std=c11 -D_POSIX_C_SOURCE=200809L -g -O1 -fsanitize=fuzzer,address,undefined \
   -fno-sanitize-recover=undefined $inc tests/fuzz/fuzz_cases.c $tools_nomain src/*.c \
   $libs -o $b/fuzz_cases
-half=$(( (secs + 1) / 2 ))
-for t in args cases; do
+clang -std=c11 -D_POSIX_C_SOURCE=200809L -g -O1 -fsanitize=fuzzer,address,undefined \
+  -fno-sanitize-recover=undefined $inc tests/fuzz/fuzz_files.c $tools src/*.c \
+  $libs -o $b/fuzz_files
+half=$(( (secs + 2) / 3 ))
+for t in args cases files; do
   scratch=$(mktemp -d)
   $b/fuzz_$t -max_total_time="$half" -max_len=2048 -timeout=10 -print_final_stats=1 -close_fd_mask=2 \
     "$scratch" tests/fuzz/corpus/$t 2>&1 | tail -6

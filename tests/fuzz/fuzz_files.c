@@ -1,0 +1,49 @@
+/*
+ * fuzz_files.c -- libFuzzer target for the input files of `granseg run`:
+ * the input is written to a file and read as an eps schedule (--schedule),
+ * a rotation-speed table (--omega-table) and a calibration JSON
+ * (--calibration).  Built by `make fuzz`.
+ */
+#include <stdint.h>
+#include <stdio.h>
+
+#define main granseg_cli_main
+#include "../../tools/granseg/main.c"
+#undef main
+
+int LLVMFuzzerInitialize(int *argc, char ***argv);
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+
+static char path[64];
+
+int LLVMFuzzerInitialize(int *argc, char ***argv)
+{
+    (void)argc;
+    (void)argv;
+    snprintf(path, sizeof path, "/tmp/granseg-fuzz-file.%ld", (long)getpid());
+    if (!freopen("/dev/null", "w", stdout)) return 0;
+    return 0;
+}
+
+static void parse(char **av, int ac)
+{
+    cli_failed = 0;
+    run_opts o;
+    if (parse_run(ac, av, &o) == 0 || o.phases) free(o.phases);
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    FILE *fp = fopen(path, "wb");
+    if (!fp) return 0;
+    fwrite(data, 1, size, fp);
+    fclose(fp);
+    char *a1[] = {"granseg", "run", "--schedule", path, "--schedule-period", "1", "--out", "/tmp/x", NULL};
+    parse(a1, 8);
+    char *a2[] = {"granseg", "run", "--ds", "1mm", "--dl", "2mm", "--radius", "75mm", "--omega", "0.5",
+                  "--delta0", "8mm", "--omega-table", path, "--omega-period", "20", "--out", "/tmp/x", NULL};
+    parse(a2, 18);
+    char *a3[] = {"granseg", "run", "--calibration", path, "--out", "/tmp/x", NULL};
+    parse(a3, 6);
+    return 0;
+}

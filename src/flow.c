@@ -445,6 +445,25 @@ void gs_flow_ring_coords(const gs_flow *f, double x, double z, double *r, double
     *s = sv;
 }
 
+/* Bed point (x, z): its label X (clamped to [0, Xmax]; a ring point is the
+ * caller's to catch first) and the time since it left the layer, measured
+ * clockwise about the drum centre from its streamline's exit point. */
+static double bed_coords(const gs_flow *f, double x, double z, double Xmax, double *X)
+{
+    double XX = gs_flow_X_of_r(f, hypot(x, z - f->d));
+    if (XX < 0) XX = 0;
+    if (XX > Xmax) XX = Xmax;
+    *X = XX;
+    double xe, ze;
+    exit_point(f, XX, &xe, &ze);
+    double sb = atan2(ze - f->d, xe) - atan2(z - f->d, x);
+    while (sb < 0) sb += 2 * M_PI;
+    while (sb >= 2 * M_PI) sb -= 2 * M_PI;
+    double tb = gs_flow_tbed(f, XX);
+    if (sb > tb) sb = (sb - tb < 2 * M_PI - sb) ? tb : 0;
+    return sb;
+}
+
 /* Streamline X of (x, z) and, in the bed, the time sb since it left the
  * layer (s is then tl(X) + sb); no quadrature: 1 in the layer, 0 in the bed. */
 int gs_flow_label(const gs_flow *f, double x, double z, double *X, double *sb)
@@ -462,18 +481,7 @@ int gs_flow_label(const gs_flow *f, double x, double z, double *X, double *sb)
         *X = XX > Xmax ? Xmax : XX;
         return 1;
     }
-    double XX = gs_flow_X_of_r(f, hypot(x, z - f->d));
-    if (XX < 0) XX = 0;
-    if (XX > Xmax) XX = Xmax;
-    *X = XX;
-    double xe, ze;
-    exit_point(f, XX, &xe, &ze);
-    double s = atan2(ze - f->d, xe) - atan2(z - f->d, x);
-    while (s < 0) s += 2 * M_PI;
-    while (s >= 2 * M_PI) s -= 2 * M_PI;
-    double tb = gs_flow_tbed(f, XX);
-    if (s > tb) s = (s - tb < 2 * M_PI - s) ? tb : 0;
-    *sb = s;
+    *sb = bed_coords(f, x, z, Xmax, X);
     return 0;
 }
 
@@ -501,19 +509,8 @@ static void coords_general(const gs_flow *f, double x, double z, double *X, doub
         *s = gs_flow_layer_dt(f, XX, 0, acos(q));
         return;
     }
-    double r = hypot(x, z - f->d);
-    double XX = gs_flow_X_of_r(f, r);
-    if (XX < 0) XX = 0; /* a ring point: caller checks rmin first */
-    if (XX > Xmax) XX = Xmax;
-    *X = XX;
-    double xe, ze;
-    exit_point(f, XX, &xe, &ze);
-    double sb = atan2(ze - f->d, xe) - atan2(z - f->d, x);
-    while (sb < 0) sb += 2 * M_PI;
-    while (sb >= 2 * M_PI) sb -= 2 * M_PI;
-    double tb = gs_flow_tbed(f, XX);
-    if (sb > tb) sb = (sb - tb < 2 * M_PI - sb) ? tb : 0;
-    *s = gs_flow_tl(f, XX) + sb;
+    double sb = bed_coords(f, x, z, Xmax, X);
+    *s = gs_flow_tl(f, *X) + sb;
 }
 
 void gs_flow_coords(const gs_flow *f, double x, double z, double *X, double *s)

@@ -2,13 +2,8 @@
 # test_dem_cli.sh GRANSEG -- granseg dem without LIGGGHTS: the deck and its
 # contact parameters, bad input refused with exit 2, and granseg run
 # --calibration taking delta0, D and the grains from a calibration.json.
-set -u
 bin=$1
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { echo "ok  : $*"; pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+. "$(dirname "$0")/lib.sh"
 
 d=$tmp/deck
 "$bin" dem init "$d" --radius 30mm --ds 1mm --dl 2mm --omega 1 >/dev/null && ok "dem init" || bad "dem init"
@@ -50,5 +45,4 @@ awk '/"eps"/{gsub(/[ ,]/,""); split($0,a,":"); print a[2]; exit}' "$j" |
 echo '{"ds": 0.001}' >"$tmp/badcal.json"
 "$bin" run --calibration "$tmp/badcal.json" --out "$tmp/r3" 2>"$tmp/err"; rc=$?
 [ $rc -eq 2 ] && grep -q "needs the numbers" "$tmp/err" && ok "incomplete calibration refused" || bad "bad calibration: exit $rc"
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+finish

@@ -3,18 +3,13 @@
 # for a small drum (R0 = 8 mm, ~500 grains, dt = tc/20 to keep it short),
 # LIGGGHTS runs it for ~9000 steps (seconds), and granseg reads its dump.  Exit 77 (skipped) without
 # LIGGGHTS.
-set -u
 bin=$1
 lig=$(command -v liggghts || command -v lmp_serial || command -v lmp_auto || true)
 if [ -z "$lig" ]; then
   echo "SKIP: LIGGGHTS is not installed (apt-get install liggghts); smoke test not run"
   exit 77
 fi
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-pass=0 fail=0
-ok() { echo "ok  : $*"; pass=$((pass + 1)); }
-bad() { echo "FAIL: $*"; fail=$((fail + 1)); }
+. "$(dirname "$0")/lib.sh"
 
 d=$tmp/drum
 "$bin" dem init "$d" --radius 8mm --settle 0.4 --rotations 0.01 --dump-every 0.02 --steps-per-contact 20 >"$tmp/init" &&
@@ -44,5 +39,4 @@ awk -v f="${frac:-0}" 'BEGIN { exit !(f > 0.4 && f < 0.6) }' &&
 zmax=$(echo "$info" | sed -n 's/.*z from \([-0-9.e]*\) to \([-0-9.e]*\) m.*/\2/p')
 awk -v z="${zmax:-1}" 'BEGIN { exit !(z < 0.008) }' && ok "grains inside the drum (z max $zmax m)" ||
   bad "grain above the drum: $zmax"
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+finish

@@ -38,17 +38,22 @@ find_path(GIF_INCLUDE_DIR gif_lib.h REQUIRED)
 # OpenMP are private: callers of the shared library link only -lgranseg;
 # the static archive carries them as link-only dependencies.
 find_package(GSL REQUIRED)
+# SuiteSparse KLU and UMFPACK (Debian libsuitesparse-dev): the steady
+# solver's sparse LU (src/steady.c); Debian ships no CMake package for them
+find_library(UMFPACK_LIBRARY NAMES umfpack REQUIRED)
+find_library(KLU_LIBRARY NAMES klu REQUIRED)
+find_path(UMFPACK_INCLUDE_DIR suitesparse/umfpack.h REQUIRED)
 include(GNUInstallDirs)
 set(GS_LIB_SOURCES src/flow.c src/grid.c src/segdiff.c src/sim.c src/params.c
                    src/accuracy.c src/physics.c src/remap.c src/lobes.c
-                   src/schedule.c)
-set(GS_LIB_DEPS GSL::gsl m)
+                   src/schedule.c src/steady.c)
+set(GS_LIB_DEPS GSL::gsl ${KLU_LIBRARY} ${UMFPACK_LIBRARY} m)
 if(OpenMP_C_FOUND)
   list(APPEND GS_LIB_DEPS OpenMP::OpenMP_C)
 endif()
 add_library(granseg_objects OBJECT ${GS_LIB_SOURCES})
 set_target_properties(granseg_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_include_directories(granseg_objects PRIVATE include src)
+target_include_directories(granseg_objects PRIVATE include src ${UMFPACK_INCLUDE_DIR})
 target_link_libraries(granseg_objects PRIVATE ${GS_LIB_DEPS})
 
 add_library(granseg_shared SHARED $<TARGET_OBJECTS:granseg_objects>)
@@ -85,7 +90,7 @@ add_library(granseg::granseg_static ALIAS granseg_static)
 # In-tree consumers (tool, tests, bench) link `granseg`: the static library
 # plus what they used to inherit from it (GSL, libm, OpenMP compile flags).
 add_library(granseg INTERFACE)
-target_link_libraries(granseg INTERFACE granseg_static PkgConfig::GSL m)
+target_link_libraries(granseg INTERFACE granseg_static PkgConfig::GSL ${KLU_LIBRARY} ${UMFPACK_LIBRARY} m)
 if(OpenMP_C_FOUND)
   target_link_libraries(granseg INTERFACE OpenMP::OpenMP_C)
 endif()

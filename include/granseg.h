@@ -296,6 +296,34 @@ gs_status gs_errest_run_to(gs_errest *e, double t);
 gs_status gs_errest_eval(const gs_errest *e, double id, gs_idest *out);
 void gs_errest_free(gs_errest *e);
 
+/*
+ * The steady state under constant rotation, solved directly: the fixed point
+ * c = T(c) of the time-step map T (the state long time stepping converges
+ * to, at the same resolution), by Newton on the layer's sub-steps with a
+ * sparse direct solver (docs/method.md s.12).  The current field is the
+ * initial guess; its mass is kept (per closed set of cells: at fill > 1/2
+ * each never-surfacing ring keeps its own).  On success the field is
+ * replaced by the steady state; t and the step count are unchanged.
+ * When Newton does not converge the case is time-stepped and Newton retried
+ * every 5 rotations, up to max_rotations (0: no fallback); info->fallback
+ * says so, and if no retry converges the time-stepped field is kept and
+ * GS_ECONV returned.  Not for modulated runs (GS_EINVAL).
+ */
+typedef struct {
+    int iterations;          /* Newton iterations (of the last attempt)      */
+    int factorisations;      /* sparse LU factorisations (of the last one)   */
+    int stages;              /* continuation stages in Lambda (0: none)      */
+    long unknowns;           /* size of the Newton system                    */
+    long nnz;                /* non-zeros of its Jacobian                    */
+    double newton_residual;  /* max-norm of the system's residual at the end */
+    double residual;         /* max |T(c) - c| over the cells, one time step
+                                computed by the time stepping's own code    */
+    double seconds;          /* wall time of gs_sim_steady                   */
+    int fallback;            /* 1: Newton failed from the initial guess      */
+    double fallback_rotations; /* rotations time-stepped before it converged */
+} gs_steady_info;
+gs_status gs_sim_steady(gs_sim *s, double max_rotations, gs_steady_info *info);
+
 /* Diagnostics and build statistics. */
 void gs_sim_diag(const gs_sim *s, gs_diag *d);
 void gs_sim_stats(const gs_sim *s, gs_stats *st);

@@ -165,6 +165,28 @@ gs_status gs_segdiff_column(int n, const double *h, double seg, double dif,
                             double t, int max_substeps, double *c,
                             double *work);
 
+/* The pieces of gs_segdiff_column, shared with the steady solver (steady.c):
+ * the face coefficients gp, gm (n - 1 faces), sub-step length and theta for
+ * advancing by t (returns the number of sub-steps); R = F_{k-1} - F_k and
+ * its tridiagonal Jacobian (jl, jd, ju may be NULL); one theta-scheme
+ * sub-step solved by Newton (work: 6n doubles). */
+int gs_column_plan(int n, const double *h, double seg, double dif, double t,
+                   int max_substeps, double *gp, double *gm, double *tau,
+                   double *theta);
+void gs_column_residual(int n, const double *c, const double *gp,
+                        const double *gm, double *R, double *jl, double *jd,
+                        double *ju);
+gs_status gs_column_substep(int n, const double *h, const double *gp,
+                            const double *gm, double tau, double theta,
+                            double *c, double *work);
+
+/* ---- steady.c: Newton on the fixed point of the step map; c is the
+ * initial guess and, on GS_OK, the fixed point; at most about max_factors
+ * LU factorisations (info: iterations, factorisations, stages, unknowns,
+ * nnz, newton_residual, seconds of the solve) ---- */
+gs_status gs_steady_solve(const gs_grid *g, const gs_segdiff *sd, double *c,
+                          int max_factors, gs_steady_info *info);
+
 /* ---- util ---- */
 gs_status gs_range_msg(char *msg, size_t len, const char *name, double v, const char *range);
 double gs_wall_seconds(void);

@@ -104,13 +104,10 @@ static void thomas(int n, double *l, double *dg, double *u, double *r)
     for (int k = n - 2; k >= 0; k--) r[k] = (r[k] - u[k] * r[k + 1]) / dg[k];
 }
 
-gs_status gs_segdiff_column(int n, const double *h, double seg, double dif,
-                            double t, int max_substeps, double *c,
-                            double *work)
+int gs_column_plan(int n, const double *h, double seg, double dif, double t,
+                   int max_substeps, double *gp, double *gm, double *tau,
+                   double *theta)
 {
-    if (n < 2 || t <= 0) return GS_OK;
-    double *gp = work, *gm = gp + n, *c0 = gm + n, *R0 = c0 + n, *R = R0 + n;
-    double *jl = R + n, *jd = jl + n, *ju = jd + n;
     double rmax = 0;
     for (int k = 0; k + 1 < n; k++) {
         double d = 0.5 * (h[k] + h[k + 1]);
@@ -135,40 +132,69 @@ gs_status gs_segdiff_column(int n, const double *h, double seg, double dif,
     int nsub = (int)ceil(0.5 * t * rmax - 1e-12);
     if (nsub < 1) nsub = 1;
     if (nsub > max_substeps) nsub = max_substeps;
-    double tau = t / nsub;
-    double theta = 1 - 1 / (tau * rmax);
-    if (theta < 0.5) theta = 0.5;
-    for (int s = 0; s < nsub; s++) {
-        memcpy(c0, c, (size_t)n * sizeof *c);
-        residual(n, c0, gp, gm, R0, NULL, NULL, NULL);
-        int it;
-        double prev = INFINITY;
-        for (it = 0; it < 50; it++) {
-            residual(n, c, gp, gm, R, jl, jd, ju);
-            double dmax = 0;
-            for (int k = 0; k < n; k++) {
-                R[k] = -(h[k] * (c[k] - c0[k]) -
-                         tau * (theta * R[k] + (1 - theta) * R0[k]));
-                jl[k] *= -tau * theta;
-                ju[k] *= -tau * theta;
-                jd[k] = h[k] - tau * theta * jd[k];
-            }
-            thomas(n, jl, jd, ju, R);
-            for (int k = 0; k < n; k++) {
-                double v = c[k] + R[k];
-                /* the root lies in [0, 1]; outside it c(1 - c) has spurious
-                 * roots, so iterates are kept inside */
-                if (v < -1e-10 || v > 1 + 1e-10) v = v < 0 ? 0 : 1;
-                if (fabs(v - c[k]) > dmax) dmax = fabs(v - c[k]);
-                c[k] = v;
-            }
-            if (!(dmax == dmax)) return GS_ENUMERIC;
-            /* converged, or in the quadratic regime where the next update
-             * would be below dmax^2 / prev ~ 1e-12 */
-            if (dmax < 1e-11 || (dmax < 1e-7 && dmax < 1e-4 * prev)) break;
-            prev = dmax;
+    *tau = t / nsub;
+    *theta = 1 - 1 / (*tau * rmax);
+    if (*theta < 0.5) *theta = 0.5;
+    return nsub;
+}
+
+void gs_column_residual(int n, const double *c, const double *gp,
+                        const double *gm, double *R, double *jl, double *jd,
+                        double *ju)
+{
+    residual(n, c, gp, gm, R, jl, jd, ju);
+}
+
+gs_status gs_column_substep(int n, const double *h, const double *gp,
+                            const double *gm, double tau, double theta,
+                            double *c, double *work)
+{
+    double *c0 = work, *R0 = c0 + n, *R = R0 + n;
+    double *jl = R + n, *jd = jl + n, *ju = jd + n;
+    memcpy(c0, c, (size_t)n * sizeof *c);
+    residual(n, c0, gp, gm, R0, NULL, NULL, NULL);
+    int it;
+    double prev = INFINITY;
+    for (it = 0; it < 50; it++) {
+        residual(n, c, gp, gm, R, jl, jd, ju);
+        double dmax = 0;
+        for (int k = 0; k < n; k++) {
+            R[k] = -(h[k] * (c[k] - c0[k]) -
+                     tau * (theta * R[k] + (1 - theta) * R0[k]));
+            jl[k] *= -tau * theta;
+            ju[k] *= -tau * theta;
+            jd[k] = h[k] - tau * theta * jd[k];
         }
-        if (it == 50) return GS_ECONV;
+        thomas(n, jl, jd, ju, R);
+        for (int k = 0; k < n; k++) {
+            double v = c[k] + R[k];
+            /* the root lies in [0, 1]; outside it c(1 - c) has spurious
+             * roots, so iterates are kept inside */
+            if (v < -1e-10 || v > 1 + 1e-10) v = v < 0 ? 0 : 1;
+            if (fabs(v - c[k]) > dmax) dmax = fabs(v - c[k]);
+            c[k] = v;
+        }
+        if (!(dmax == dmax)) return GS_ENUMERIC;
+        /* converged, or in the quadratic regime where the next update
+         * would be below dmax^2 / prev ~ 1e-12 */
+        if (dmax < 1e-11 || (dmax < 1e-7 && dmax < 1e-4 * prev)) break;
+        prev = dmax;
+    }
+    return it == 50 ? GS_ECONV : GS_OK;
+}
+
+gs_status gs_segdiff_column(int n, const double *h, double seg, double dif,
+                            double t, int max_substeps, double *c,
+                            double *work)
+{
+    if (n < 2 || t <= 0) return GS_OK;
+    double *gp = work, *gm = gp + n;
+    double tau, theta;
+    int nsub = gs_column_plan(n, h, seg, dif, t, max_substeps, gp, gm, &tau,
+                              &theta);
+    for (int s = 0; s < nsub; s++) {
+        gs_status st = gs_column_substep(n, h, gp, gm, tau, theta, c, gm + n);
+        if (st != GS_OK) return st;
     }
     return GS_OK;
 }

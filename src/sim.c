@@ -341,6 +341,62 @@ gs_status gs_sim_run_to(gs_sim *s, double t)
     return GS_OK;
 }
 
+/* max |T(c) - c| for one step T of the time stepping (no state changed) */
+static gs_status step_residual(gs_sim *s, double *res)
+{
+    size_t n = (size_t)s->g->ncells;
+    double half = 0.5 * s->g->dt;
+    memcpy(s->prev, s->c, n * sizeof(double));
+    gs_status st = gs_segdiff_apply(&s->sd, s->prev, half, s->work);
+    if (st == GS_OK) {
+        gs_grid_apply(s->g, s->prev, s->tmp);
+        st = gs_segdiff_apply(&s->sd, s->tmp, half, s->work);
+    }
+    double m = 0;
+    for (size_t i = 0; st == GS_OK && i < n; i++) {
+        double d = fabs(s->tmp[i] - s->c[i]);
+        if (!(d <= m)) m = d;
+    }
+    *res = m;
+    return st;
+}
+
+gs_status gs_sim_steady(gs_sim *s, double max_rotations, gs_steady_info *info)
+{
+    gs_steady_info tmp;
+    if (!info) info = &tmp;
+    memset(info, 0, sizeof *info);
+    if (!s || s->nph || !(max_rotations >= 0) || max_rotations > 1e6) return GS_EINVAL;
+    double t0 = gs_wall_seconds();
+    size_t n = (size_t)s->g->ncells;
+    double *c = malloc(n * sizeof *c);
+    if (!c) return GS_ENOMEM;
+    gs_steady_info r;
+    gs_status st;
+    double done = 0;
+    for (;;) {
+        memcpy(c, s->c, n * sizeof *c);
+        st = gs_steady_solve(s->g, &s->sd, c, 100, &r);
+        if (st == GS_OK || st == GS_ENOMEM || done >= max_rotations) break;
+        /* fall back: time-step 5 rotations (or what is left), then retry */
+        info->fallback = 1;
+        double chunk = max_rotations - done < 5 ? max_rotations - done : 5;
+        st = gs_sim_run_to(s, s->t + GS_TWO_PI * chunk);
+        if (st != GS_OK) break;
+        done += chunk;
+    }
+    if (st == GS_OK) memcpy(s->c, c, n * sizeof *c);
+    free(c);
+    int fb = info->fallback;
+    *info = r;
+    info->fallback = fb;
+    info->fallback_rotations = done;
+    gs_status rs = step_residual(s, &info->residual);
+    if (st == GS_OK) st = rs;
+    info->seconds = gs_wall_seconds() - t0;
+    return st;
+}
+
 void gs_sim_inject_fault(gs_sim *s, long step)
 {
     if (s) s->fault_step = step;

@@ -1,0 +1,684 @@
+/*
+ * steady.c -- the steady state as the fixed point of the time-step map.
+ *
+ * Under a constant rotation one step is the map T(c) = S(dt/2) P S(dt/2) c
+ * (sim.c): P the exact-area advection matrix, S the segregation/diffusion
+ * sub-steps on every layer column (segdiff.c).  The steady state the time
+ * stepping converges to is the fixed point c = T(c); we solve for it
+ * directly, with the sub-steps as unknowns of their own, so the system stays
+ * as sparse as the step itself:
+ *
+ *   unknowns  c (every cell), and for each active column (two or more finite
+ *             volumes) the column values after every sub-step of the first
+ *             half step (y_1 .. y_m) and of the second (z_1 .. z_m);
+ *   y_0 = Avg(c),  a = c on cells outside the columns, Bcast(y_m) in them,
+ *   b = P a,       z_0 = Avg(b);
+ *   sub-step k:    h (y_k - y_{k-1}) = tau [theta R(y_k) + (1 - theta) R(y_{k-1})]
+ *                  (the same coefficients, sub-step count and theta as the
+ *                  time stepping, from gs_column_plan), divided by h;
+ *   fixed point:   c = b outside the columns, c = Bcast(z_m) in them.
+ *
+ * Avg averages the member cells of a column's finite volume, Bcast writes
+ * the volume's value back to its members.  The map conserves mass, so the
+ * system is singular once per closed set of cells (a connected component of
+ * the coupling by P and by the columns: the whole drum, and at fill > 1/2
+ * each never-surfacing ring cycle): in each component one fixed-point
+ * equation is replaced by its mass, sum area c = the initial guess's mass.
+ *
+ * Newton with the exact Jacobian, factorised by KLU (SuiteSparse; UMFPACK
+ * only turns the triplets into columns, once); the ordering is computed
+ * once, the factorisation every iteration.  Iterates are kept in [0, 1] and the step is halved while it
+ * does not reduce the residual.  At the end the fixed point is checked with
+ * the time stepping's own code: max |T(c) - c| is returned.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <suitesparse/klu.h>
+#include <suitesparse/umfpack.h>
+
+#include "gs_internal.h"
+
+typedef struct {
+    int n, nsub;         /* finite volumes, sub-steps per half step */
+    double tau, theta;
+    double *gp, *gm;     /* n - 1 face coefficients */
+    const gs_column *col;
+    long base;           /* first unknown of the column's stages */
+} scol;
+
+typedef struct {
+    const gs_grid *g;
+    const gs_segdiff *sd;
+    double t;            /* the half step the columns advance */
+    long N, nvar;        /* cells, unknowns */
+    int nc;              /* active columns */
+    scol *cols;
+    int *colof, *grpof;  /* cell -> active column, finite volume (-1: none) */
+    long *rep;           /* cell -> representative of its component */
+    unsigned char *isrep;/* 1 where the fixed-point row is the mass row */
+    double *cmass, *carea; /* per representative: mass, area */
+    unsigned char *hascol; /* per representative: the component has columns */
+    long *reps;          /* representatives of the components with columns */
+    int nrep;
+    double *a, *b, *G;   /* work */
+    double *y0, *R, *jl, *jd, *ju, *R0, *jl0, *jd0, *ju0;
+    /* triplets */
+    long nz, cap;
+    int *Ti, *Tj;
+    double *Tx;
+} sys;
+
+static long var_stage(const scol *c, int half, int k, int gi)
+{
+    return c->base + (long)((half * c->nsub + k - 1) * c->n + gi);
+}
+
+static long find(long *par, long i)
+{
+    while (par[i] != i) {
+        par[i] = par[par[i]];
+        i = par[i];
+    }
+    return i;
+}
+
+static void unite(long *par, long i, long j)
+{
+    i = find(par, i);
+    j = find(par, j);
+    if (i != j) {
+        if (i < j) par[j] = i;
+        else par[i] = j;
+    }
+}
+
+static void sys_free(sys *S)
+{
+    if (S->cols)
+        for (int i = 0; i < S->nc; i++) {
+            free(S->cols[i].gp);
+            free(S->cols[i].gm);
+        }
+    free(S->cols);
+    free(S->colof);
+    free(S->grpof);
+    free(S->rep);
+    free(S->isrep);
+    free(S->cmass);
+    free(S->hascol);
+    free(S->reps);
+    free(S->carea);
+    free(S->a);
+    free(S->b);
+    free(S->G);
+    free(S->y0);
+    free(S->Ti);
+    free(S->Tj);
+    free(S->Tx);
+    memset(S, 0, sizeof *S);
+}
+
+static gs_status sys_build(sys *S, const gs_grid *g, const gs_segdiff *sd,
+                           double t, const double *c)
+{
+    memset(S, 0, sizeof *S);
+    S->g = g;
+    S->sd = sd;
+    S->t = t;
+    S->N = g->ncells;
+    long N = S->N;
+    S->cols = calloc((size_t)sd->ncol, sizeof *S->cols);
+    S->colof = malloc((size_t)N * sizeof(int));
+    S->grpof = malloc((size_t)N * sizeof(int));
+    S->rep = malloc((size_t)N * sizeof(long));
+    S->isrep = calloc((size_t)N, 1);
+    S->cmass = calloc((size_t)N, sizeof(double));
+    S->carea = calloc((size_t)N, sizeof(double));
+    S->hascol = calloc((size_t)N, 1);
+    S->a = malloc((size_t)N * sizeof(double));
+    S->b = malloc((size_t)N * sizeof(double));
+    int nm = sd->nmax + 1;
+    S->y0 = malloc((size_t)(10 * nm) * sizeof(double));
+    if (!S->cols || !S->colof || !S->grpof || !S->rep || !S->isrep ||
+        !S->cmass || !S->carea || !S->hascol || !S->a || !S->b || !S->y0)
+        return GS_ENOMEM;
+    S->R = S->y0 + nm;
+    S->jl = S->R + nm;
+    S->jd = S->jl + nm;
+    S->ju = S->jd + nm;
+    S->R0 = S->ju + nm;
+    S->jl0 = S->R0 + nm;
+    S->jd0 = S->jl0 + nm;
+    S->ju0 = S->jd0 + nm;
+    for (long j = 0; j < N; j++) S->colof[j] = S->grpof[j] = -1;
+    double seg = sd->lambda * sd->eps, dif = sd->eps * sd->eps / sd->pe;
+    long base = N;
+    for (int i = 0; i < sd->ncol; i++) {
+        const gs_column *col = &sd->cols[i];
+        if (col->n < 2) continue;
+        scol *sc = &S->cols[S->nc];
+        sc->col = col;
+        sc->n = col->n;
+        sc->gp = malloc((size_t)col->n * sizeof(double));
+        sc->gm = malloc((size_t)col->n * sizeof(double));
+        if (!sc->gp || !sc->gm) {
+            S->nc++;
+            return GS_ENOMEM;
+        }
+        sc->nsub = gs_column_plan(col->n, col->h, seg, dif, t, sd->max_substeps,
+                                  sc->gp, sc->gm, &sc->tau, &sc->theta);
+        sc->base = base;
+        base += 2L * sc->nsub * sc->n;
+        for (int gi = 0; gi < col->n; gi++)
+            for (long q = col->first[gi]; q < col->first[gi + 1]; q++) {
+                S->colof[col->members[q]] = S->nc;
+                S->grpof[col->members[q]] = gi;
+            }
+        S->nc++;
+    }
+    S->nvar = base;
+    if (S->nvar > 2000000000L) return GS_ENOMEM; /* UMFPACK's int indices */
+    /* closed sets of cells: coupled by P and by the columns */
+    long *par = S->rep;
+    for (long j = 0; j < N; j++) par[j] = j;
+    for (long j = 0; j < N; j++)
+        for (long k = g->rowptr[j]; k < g->rowptr[j + 1]; k++)
+            if (g->val[k] != 0) unite(par, j, g->colidx[k]);
+    for (int i = 0; i < S->nc; i++) {
+        const gs_column *col = S->cols[i].col;
+        for (long q = 1; q < col->first[col->n]; q++)
+            unite(par, col->members[0], col->members[q]);
+    }
+    for (long j = 0; j < N; j++) par[j] = find(par, j);
+    for (long j = 0; j < N; j++) {
+        S->cmass[par[j]] += g->area[j] * c[j];
+        S->carea[par[j]] += g->area[j];
+    }
+    for (long j = 0; j < N; j++) {
+        S->isrep[par[j]] = 1;
+        if (S->colof[j] >= 0) S->hascol[par[j]] = 1;
+    }
+    for (long j = 0; j < N; j++) S->nrep += S->isrep[j] && S->hascol[j];
+    S->reps = malloc((size_t)(S->nrep + 1) * sizeof(long));
+    if (!S->reps) return GS_ENOMEM;
+    S->nrep = 0;
+    for (long j = 0; j < N; j++)
+        if (S->isrep[j] && S->hascol[j]) S->reps[S->nrep++] = j;
+    S->G = malloc((size_t)S->nvar * sizeof(double));
+    if (!S->G) return GS_ENOMEM;
+    return GS_OK;
+}
+
+static void push(sys *S, long i, long j, double v)
+{
+    if (S->nz < S->cap) {
+        S->Ti[S->nz] = (int)i;
+        S->Tj[S->nz] = (int)j;
+        S->Tx[S->nz] = v;
+    }
+    S->nz++;
+}
+
+/* the unknown that holds a_k: c_k outside the columns, y_m in them */
+static long var_a(const sys *S, long k)
+{
+    int i = S->colof[k];
+    if (i < 0) return k;
+    const scol *sc = &S->cols[i];
+    return var_stage(sc, 0, sc->nsub, S->grpof[k]);
+}
+
+/* y0 = Avg(v) for column sc */
+static void col_avg(const scol *sc, const double *v, double *y0)
+{
+    const gs_column *col = sc->col;
+    for (int gi = 0; gi < sc->n; gi++) {
+        double m = 0;
+        for (long q = col->first[gi]; q < col->first[gi + 1]; q++)
+            m += v[col->members[q]] * col->marea[q];
+        y0[gi] = m / col->areas[gi];
+    }
+}
+
+/*
+ * Residual G(x) and, when jac, the Jacobian as triplets (the same order
+ * every call, zeros included, so the pattern is fixed).
+ */
+static void evaluate(sys *S, const double *x, int jac)
+{
+    const gs_grid *g = S->g;
+    long N = S->N;
+    S->nz = 0;
+    /* a, b */
+    for (long k = 0; k < N; k++) S->a[k] = x[var_a(S, k)];
+    gs_grid_apply(g, S->a, S->b);
+    /* stage equations */
+    for (int i = 0; i < S->nc; i++) {
+        const scol *sc = &S->cols[i];
+        const gs_column *col = sc->col;
+        int n = sc->n;
+        const double *h = col->h;
+        for (int half = 0; half < 2; half++) {
+            for (int k = 1; k <= sc->nsub; k++) {
+                const double *yk = x + var_stage(sc, half, k, 0);
+                const double *ym;
+                if (k > 1) ym = x + var_stage(sc, half, k - 1, 0);
+                else {
+                    col_avg(sc, half ? S->b : x, S->y0);
+                    ym = S->y0;
+                }
+                gs_column_residual(n, yk, sc->gp, sc->gm, S->R, S->jl, S->jd, S->ju);
+                gs_column_residual(n, ym, sc->gp, sc->gm, S->R0, S->jl0, S->jd0, S->ju0);
+                double ti = sc->tau * sc->theta, te = sc->tau * (1 - sc->theta);
+                long row0 = var_stage(sc, half, k, 0);
+                for (int gi = 0; gi < n; gi++)
+                    S->G[row0 + gi] = (yk[gi] - ym[gi]) -
+                                      (ti * S->R[gi] + te * S->R0[gi]) / h[gi];
+                if (!jac) continue;
+                for (int gi = 0; gi < n; gi++) {
+                    long row = row0 + gi;
+                    /* d/dy_k */
+                    if (gi > 0) push(S, row, row - 1, -ti * S->jl[gi] / h[gi]);
+                    push(S, row, row, 1 - ti * S->jd[gi] / h[gi]);
+                    if (gi + 1 < n) push(S, row, row + 1, -ti * S->ju[gi] / h[gi]);
+                    /* d/dy_{k-1}: T0[gi][gj], gj = gi-1, gi, gi+1 */
+                    for (int gj = gi - 1; gj <= gi + 1; gj++) {
+                        if (gj < 0 || gj >= n) continue;
+                        double t0 = gj == gi ? -1 - te * S->jd0[gi] / h[gi]
+                                    : gj < gi ? -te * S->jl0[gi] / h[gi]
+                                              : -te * S->ju0[gi] / h[gi];
+                        if (k > 1) {
+                            push(S, row, var_stage(sc, half, k - 1, gj), t0);
+                            continue;
+                        }
+                        for (long q = col->first[gj]; q < col->first[gj + 1]; q++) {
+                            long cell = col->members[q];
+                            double w = t0 * col->marea[q] / col->areas[gj];
+                            if (!half) {
+                                push(S, row, cell, w);
+                                continue;
+                            }
+                            for (long e = g->rowptr[cell]; e < g->rowptr[cell + 1]; e++)
+                                push(S, row, var_a(S, g->colidx[e]), w * g->val[e]);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    /* fixed-point rows.  A component without columns (a never-surfacing
+     * ring) is only moved by P, whose fixed point there is uniform: its
+     * rows are c_j = its mean.  In a component with columns the row of
+     * the representative r is its mass: sum_j a_j c_j = m with a_j =
+     * area_j / area of the component; the Jacobian gets the sparse row
+     * e_r in its place and the solve adds the rank-one correction
+     * (Sherman-Morrison, see solve_bordered). */
+    for (long j = 0; j < N; j++) {
+        long r = S->rep[j];
+        if (!S->hascol[r]) {
+            S->G[j] = x[j] - S->cmass[r] / S->carea[r];
+            if (jac) push(S, j, j, 1);
+            continue;
+        }
+        if (S->isrep[j]) {
+            S->G[j] = -S->cmass[j];
+            if (jac) push(S, j, j, 1);
+            continue;
+        }
+        int i = S->colof[j];
+        if (i >= 0) {
+            const scol *sc = &S->cols[i];
+            long v = var_stage(sc, 1, sc->nsub, S->grpof[j]);
+            S->G[j] = x[j] - x[v];
+            if (jac) {
+                push(S, j, j, 1);
+                push(S, j, v, -1);
+            }
+        } else {
+            S->G[j] = x[j] - S->b[j];
+            if (jac) {
+                push(S, j, j, 1);
+                for (long e = g->rowptr[j]; e < g->rowptr[j + 1]; e++)
+                    push(S, j, var_a(S, g->colidx[e]), -g->val[e]);
+            }
+        }
+    }
+    for (long j = 0; j < N; j++) {
+        long r = S->rep[j];
+        if (S->hascol[r]) S->G[r] += g->area[j] * x[j];
+    }
+    for (int q = 0; q < S->nrep; q++) S->G[S->reps[q]] /= S->carea[S->reps[q]];
+}
+
+/*
+ * Solve J' dx = rhs, where J' is the factorised J'' (rows e_r for the
+ * representatives r) with row r replaced by the mass weights a: J' = J'' +
+ * sum_r e_r (a_r - e_r)^T.  Woodbury with k = nrep (normally 1):
+ * dx = y - Z (I + V^T Z)^{-1} V^T y, y = J''^{-1} rhs, Z = J''^{-1} U.
+ */
+static double vdot_mass(const sys *S, int q, const double *v)
+{
+    long r = S->reps[q];
+    double m = 0;
+    for (long j = 0; j < S->N; j++)
+        if (S->rep[j] == r) m += S->g->area[j] * v[j];
+    return m / S->carea[r] - v[r];
+}
+/* Fill the stages of x from c by running the sub-steps forward (the map
+ * itself), so Newton starts from a consistent point. */
+static gs_status forward_stages(sys *S, double *x, double *work)
+{
+    const gs_grid *g = S->g;
+    for (int half = 0; half < 2; half++) {
+        if (half) {
+            for (long k = 0; k < S->N; k++) S->a[k] = x[var_a(S, k)];
+            gs_grid_apply(g, S->a, S->b);
+        }
+        for (int i = 0; i < S->nc; i++) {
+            const scol *sc = &S->cols[i];
+            col_avg(sc, half ? S->b : x, S->y0);
+            for (int k = 1; k <= sc->nsub; k++) {
+                gs_status st = gs_column_substep(sc->n, sc->col->h, sc->gp, sc->gm,
+                                                 sc->tau, sc->theta, S->y0, work);
+                if (st != GS_OK) return st;
+                memcpy(x + var_stage(sc, half, k, 0), S->y0, (size_t)sc->n * sizeof(double));
+            }
+        }
+    }
+    return GS_OK;
+}
+
+/* Solve the k x k system A x = b in place (partial pivoting); 0 on success */
+static int small_solve(int k, double *A, double *b)
+{
+    for (int c = 0; c < k; c++) {
+        int p = c;
+        for (int r = c + 1; r < k; r++)
+            if (fabs(A[r * k + c]) > fabs(A[p * k + c])) p = r;
+        if (!(fabs(A[p * k + c]) > 0)) return -1;
+        if (p != c) {
+            for (int j = 0; j < k; j++) {
+                double t = A[c * k + j];
+                A[c * k + j] = A[p * k + j];
+                A[p * k + j] = t;
+            }
+            double t = b[c];
+            b[c] = b[p];
+            b[p] = t;
+        }
+        for (int r = c + 1; r < k; r++) {
+            double m = A[r * k + c] / A[c * k + c];
+            for (int j = c; j < k; j++) A[r * k + j] -= m * A[c * k + j];
+            b[r] -= m * b[c];
+        }
+    }
+    for (int c = k - 1; c >= 0; c--) {
+        for (int j = c + 1; j < k; j++) b[c] -= A[c * k + j] * b[j];
+        b[c] /= A[c * k + c];
+    }
+    return 0;
+}
+
+static double norm_inf(const double *v, long n)
+{
+    double m = 0;
+    for (long i = 0; i < n; i++)
+        if (!(fabs(v[i]) <= m)) m = fabs(v[i]);
+    return m;
+}
+
+/* Newton's linear algebra: the Jacobian's columns (pattern fixed after the
+ * first call, Map[t] = slot of triplet t), its KLU ordering and factors,
+ * and the Woodbury work for the mass rows. */
+typedef struct {
+    int *Ap, *Ai, *Map;
+    double *Ax, *Z, *Mw, *xn, *dx; /* Mw: M, a copy, and w (2k^2 + k) */
+    klu_symbolic *sym;
+    klu_numeric *num;
+    klu_common kc;
+    int factors; /* factorisations done */
+    int ok;      /* the factors may be used (possibly of an earlier point) */
+    long nnz;    /* non-zeros of the Jacobian */
+} lin;
+
+static void lin_free(lin *L)
+{
+    if (L->num) klu_free_numeric(&L->num, &L->kc);
+    if (L->sym) klu_free_symbolic(&L->sym, &L->kc);
+    free(L->Ap);
+    free(L->Ai);
+    free(L->Map);
+    free(L->Ax);
+    free(L->Z);
+    free(L->Mw);
+    free(L->xn);
+    free(L->dx);
+}
+
+/* Factorise the Jacobian of the last evaluate(S, x, 1): J'' (the mass rows
+ * replaced by e_r), Z = J''^{-1} U and the Woodbury matrix I + V^T Z. */
+static gs_status lin_factor(sys *S, lin *L)
+{
+    int n = (int)S->nvar;
+    if (!L->sym) {
+        if (umfpack_di_triplet_to_col(n, n, (int)S->nz, S->Ti, S->Tj, S->Tx, L->Ap, L->Ai,
+                                      L->Ax, L->Map) != UMFPACK_OK)
+            return GS_ENOMEM;
+        /* COLAMD: about 30% less fill than AMD on these matrices */
+        L->kc.ordering = 1;
+        if (!(L->sym = klu_analyze(n, L->Ap, L->Ai, &L->kc))) return GS_ENOMEM;
+        L->nnz = L->Ap[n];
+    } else {
+        memset(L->Ax, 0, (size_t)L->Ap[n] * sizeof *L->Ax);
+        for (long t = 0; t < S->nz; t++) L->Ax[L->Map[t]] += S->Tx[t];
+    }
+    /* the first factorisation chooses the pivots; later ones keep them
+     * (klu_refactor) unless the pivots have become small (rcond) */
+    int fresh = !L->num;
+    if (L->num && (!klu_refactor(L->Ap, L->Ai, L->Ax, L->sym, L->num, &L->kc) ||
+                   !klu_rcond(L->sym, L->num, &L->kc) || L->kc.rcond < 1e-12)) {
+        klu_free_numeric(&L->num, &L->kc);
+        fresh = 1;
+    }
+    if (fresh && !(L->num = klu_factor(L->Ap, L->Ai, L->Ax, L->sym, &L->kc))) return GS_ECONV;
+    L->factors++;
+    L->ok = 1;
+    int k = S->nrep;
+    memset(L->Z, 0, (size_t)k * (size_t)S->nvar * sizeof *L->Z);
+    for (int q = 0; q < k; q++) L->Z[(size_t)q * (size_t)S->nvar + (size_t)S->reps[q]] = 1;
+    if (k > 0 && !klu_solve(L->sym, L->num, n, k, L->Z, &L->kc)) return GS_ECONV;
+    for (int q = 0; q < k; q++)
+        for (int p2 = 0; p2 < k; p2++)
+            L->Mw[q * k + p2] = (q == p2) + vdot_mass(S, q, L->Z + (size_t)p2 * (size_t)S->nvar);
+    return GS_OK;
+}
+
+/* dx = -J'^{-1} G with the current factors (Sherman-Morrison-Woodbury for
+ * the mass rows: dx = y - Z M^{-1} V^T y, y = J''^{-1} (-G)) */
+static gs_status lin_solve(sys *S, lin *L)
+{
+    int n = (int)S->nvar, k = S->nrep;
+    for (long i = 0; i < S->nvar; i++) L->dx[i] = -S->G[i];
+    if (!klu_solve(L->sym, L->num, n, 1, L->dx, &L->kc)) return GS_ECONV;
+    if (k > 0) {
+        double *M = L->Mw + k * k, *w = M + k * k;
+        memcpy(M, L->Mw, (size_t)(k * k) * sizeof *M);
+        for (int q = 0; q < k; q++) w[q] = vdot_mass(S, q, L->dx);
+        if (small_solve(k, M, w) != 0) return GS_ECONV;
+        for (int q = 0; q < k; q++) {
+            const double *zq = L->Z + (size_t)q * (size_t)S->nvar;
+            for (long i = 0; i < S->nvar; i++) L->dx[i] -= zq[i] * w[q];
+        }
+    }
+    return GS_OK;
+}
+
+/* Set the columns' face coefficients for segregation lam (the sub-step
+ * count, tau and theta stay those of the case: the continuation changes
+ * only the physics, and its last stage is the case itself). */
+static void sys_set_lambda(sys *S, double lam)
+{
+    const gs_segdiff *sd = S->sd;
+    double seg = lam * sd->eps, dif = sd->eps * sd->eps / sd->pe, tau, theta;
+    for (int i = 0; i < S->nc; i++) {
+        scol *sc = &S->cols[i];
+        (void)gs_column_plan(sc->n, sc->col->h, seg, dif, S->t, sd->max_substeps, sc->gp,
+                             sc->gm, &tau, &theta);
+    }
+}
+
+/*
+ * Newton-chord from x: the factors are kept while each step reduces the
+ * residual at least fivefold, and refreshed (at the current point) when a
+ * step does less; a step that fails to reduce it with fresh factors is
+ * halved up to four times.  At most maxit factorisations and 8 maxit steps;
+ * GS_OK when the residual is below tol, GS_ECONV otherwise.  Factors from a
+ * previous call (another continuation stage) are used first.
+ */
+static gs_status newton(sys *S, lin *L, double *x, double tol, int maxit, int *iters,
+                        double *res)
+{
+    gs_status st;
+    evaluate(S, x, 0);
+    double gn = norm_inf(S->G, S->nvar);
+    int fresh = 0, nf = 0;
+    for (int it = 0;; it++) {
+        *res = gn;
+        if (!(gn == gn)) return GS_ENUMERIC;
+        if (gn <= tol) return GS_OK;
+        if (it >= 8 * maxit) return GS_ECONV;
+        if (!L->ok) {
+            if (nf == maxit) return GS_ECONV;
+            evaluate(S, x, 1);
+            st = lin_factor(S, L);
+            if (st != GS_OK) return st;
+            fresh = 1;
+            nf++;
+        }
+        st = lin_solve(S, L);
+        if (st != GS_OK) return st;
+        ++*iters;
+        double alpha = 1, gt;
+        for (;;) {
+            for (long i = 0; i < S->nvar; i++) {
+                double v = x[i] + alpha * L->dx[i];
+                L->xn[i] = v < 0 ? 0 : v > 1 ? 1 : v;
+            }
+            evaluate(S, L->xn, 0);
+            gt = norm_inf(S->G, S->nvar);
+            if (gt < gn || !fresh || alpha < 1.0 / 16) break;
+            alpha *= 0.5;
+        }
+        if (gt < gn) {
+            memcpy(x, L->xn, (size_t)S->nvar * sizeof *x);
+            /* slow contraction: refresh the factors for the next step */
+            if (gt > 0.2 * gn) {
+                L->ok = 0;
+            }
+            fresh = 0;
+            gn = gt;
+            continue;
+        }
+        if (fresh) /* no descent even with fresh factors */
+            return gn <= 100 * tol ? GS_OK : GS_ECONV;
+        /* stale factors: refresh and retry from the same point */
+        L->ok = 0;
+    }
+}
+
+gs_status gs_steady_solve(const gs_grid *g, const gs_segdiff *sd, double *c,
+                          int max_factors, gs_steady_info *info)
+{
+    double t0 = gs_wall_seconds();
+    memset(info, 0, sizeof *info);
+    sys S;
+    lin L;
+    memset(&L, 0, sizeof L);
+    klu_defaults(&L.kc);
+    double *x = NULL, *xs = NULL, *work = NULL;
+    gs_status st = sys_build(&S, g, sd, 0.5 * g->dt, c);
+    if (st == GS_OK) {
+        size_t nv = (size_t)S.nvar;
+        x = malloc(nv * sizeof *x);
+        xs = malloc(nv * sizeof *xs);
+        L.xn = malloc(nv * sizeof *L.xn);
+        L.dx = malloc(nv * sizeof *L.dx);
+        work = malloc((size_t)(8 * sd->nmax + 8) * sizeof *work);
+        L.Z = malloc((size_t)(S.nrep + 1) * nv * sizeof *L.Z);
+        L.Mw = malloc((size_t)(2 * S.nrep + 1) * (size_t)(S.nrep + 1) * sizeof *L.Mw);
+        if (!x || !xs || !L.xn || !L.dx || !work || !L.Z || !L.Mw) st = GS_ENOMEM;
+    }
+    if (st == GS_OK) {
+        memcpy(x, c, (size_t)S.N * sizeof *x);
+        st = forward_stages(&S, x, work);
+    }
+    /* the pattern: count, allocate */
+    if (st == GS_OK) {
+        evaluate(&S, x, 1);
+        S.cap = S.nz;
+        S.Ti = malloc((size_t)S.cap * sizeof(int));
+        S.Tj = malloc((size_t)S.cap * sizeof(int));
+        S.Tx = malloc((size_t)S.cap * sizeof(double));
+        L.Ap = malloc((size_t)(S.nvar + 1) * sizeof(int));
+        L.Ai = malloc((size_t)S.cap * sizeof(int));
+        L.Ax = malloc((size_t)S.cap * sizeof(double));
+        L.Map = malloc((size_t)S.cap * sizeof(int));
+        if (!S.Ti || !S.Tj || !S.Tx || !L.Ap || !L.Ai || !L.Ax || !L.Map) st = GS_ENOMEM;
+    }
+    info->unknowns = S.nvar;
+    int iters = 0;
+    double res = INFINITY;
+    const double tol = 1e-13;
+    if (st == GS_OK) {
+        /* Lambda Pe up to kd = 10: Newton on the case itself.  Beyond it
+         * (a steep front, which Newton from a mixed guess overshoots):
+         * continuation in Lambda from Lambda Pe = kd, a factor q = 10 per
+         * stage, each stage from the last solution and solved to tmid
+         * (the last one to tol); q is squared after an easy stage (two
+         * factorisations or fewer) and square-rooted after a failed one,
+         * which is retried from the last solution.  kd, q and tmid were
+         * chosen on Lambda Pe = 100 and 1000 (docs/method.md s.12): from a
+         * mixed guess Newton converges up to Lambda Pe ~ 20 and fails
+         * beyond, and q = 3 or 30 and tmid = 1e-9 or 1e-4 cost up to 1.7x
+         * the factorisations. */
+        const double kd = 10, tmid = 1e-6;
+        double q = 10;
+        double lam = sd->lambda, cur = lam * sd->pe > kd ? kd / sd->pe : lam;
+        int f0;
+        sys_set_lambda(&S, cur);
+        st = newton(&S, &L, x, cur == lam ? tol : tmid, 12, &iters, &res);
+        while (st == GS_OK && cur < lam) {
+            double next = cur * q < lam ? cur * q : lam;
+            memcpy(xs, x, (size_t)S.nvar * sizeof *x);
+            sys_set_lambda(&S, next);
+            f0 = L.factors;
+            gs_status s2 = newton(&S, &L, x, next == lam ? tol : tmid, 10, &iters, &res);
+            if (s2 == GS_OK) {
+                cur = next;
+                info->stages++;
+                if (L.factors - f0 <= 2) q = q * q;
+                continue;
+            }
+            if (s2 != GS_ECONV || q < 1.05 || L.factors >= max_factors) {
+                st = s2;
+                break;
+            }
+            q = sqrt(q);
+            memcpy(x, xs, (size_t)S.nvar * sizeof *x);
+        }
+    }
+    info->iterations = iters;
+    info->factorisations = L.factors;
+    info->nnz = L.nnz;
+    info->newton_residual = res;
+    if (st == GS_OK) memcpy(c, x, (size_t)S.N * sizeof *c);
+    lin_free(&L);
+    free(x);
+    free(xs);
+    free(work);
+    sys_free(&S);
+    info->seconds = gs_wall_seconds() - t0;
+    return st;
+}

@@ -1,0 +1,213 @@
+/*
+ * test_steady.c -- gs_sim_steady, the steady state as the fixed point of the
+ * time-step map (src/steady.c, docs/method.md s.12):
+ *   - for Lambda Pe = 0.1 ... 1000, eps 0.05 ... 0.2, fill 0.3 ... 0.7 and
+ *     mean 1/3 or 1/2: one time step of the time stepping's own code moves
+ *     the solution by < 1e-11 (computed here with gs_sim_step), mass is kept
+ *     to 1e-12, c is in [0, 1];
+ *   - where the time stepping reaches its steady state in affordable time
+ *     (Lambda Pe <= 5: 7 to 60 rotations), its field after the rotations
+ *     given lies within 1e-4 of the solver's in max norm and its Id within
+ *     1e-4 relative (the rotation counts were measured once, the field then
+ *     within 3e-5);
+ *   - at Lambda Pe >= 10 the time stepping approaches the steady state over
+ *     hundreds of rotations (docs/method.md s.12: 2000 rotations at Lambda
+ *     Pe = 100 to 2e-4): started from the steady state with a perturbation it
+ *     moves back towards it, the distance falling in every 4-rotation block;
+ *   - rings that never surface (fill 0.7) keep their mean; a modulated run is
+ *     refused; the default case at the default resolution agrees with 60
+ *     rotations of time stepping.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "check.h"
+#include "granseg.h"
+
+static double maxdiff(const double *a, const double *b, size_t n)
+{
+    double m = 0;
+    for (size_t i = 0; i < n; i++)
+        if (!(fabs(a[i] - b[i]) <= m)) m = fabs(a[i] - b[i]);
+    return m;
+}
+
+static void coarse(gs_params *p)
+{
+    p->cells = 20;
+    p->columns = 32;
+    p->steps_per_rotation = 100;
+}
+
+/* Steady state of *p; the fixed-point checks; the sim (caller frees). */
+static gs_sim *solve(const gs_params *p, const char *name, double *id)
+{
+    gs_sim *s;
+    if (gs_sim_new(p, &s) != GS_OK) {
+        CHECK(0, "%s: gs_sim_new", name);
+        return NULL;
+    }
+    gs_steady_info in;
+    gs_status st = gs_sim_steady(s, 0, &in);
+    CHECK(st == GS_OK && !in.fallback, "%s: Newton converged (%d factorisations, %d stages, "
+          "%ld unknowns, %.3f s)", name, in.factorisations, in.stages, in.unknowns, in.seconds);
+    size_t n = gs_sim_ncells(s);
+    double *c = malloc(n * sizeof *c);
+    memcpy(c, gs_sim_conc(s), n * sizeof *c);
+    gs_diag d;
+    gs_sim_diag(s, &d);
+    *id = d.id;
+    CHECK(fabs(d.mass_rel_err) < 1e-12 && d.c_min >= 0 && d.c_max <= 1,
+          "%s: mass error %.1e, c in [%.3g, %.3g]", name, d.mass_rel_err, d.c_min, d.c_max);
+    /* one step of the time stepping from the solution */
+    gs_status s2 = gs_sim_step(s);
+    double r = s2 == GS_OK ? maxdiff(c, gs_sim_conc(s), n) : INFINITY;
+    CHECK(r < 1e-11, "%s: one time step moves the steady state by %.1e (info: %.1e), Id %.6f",
+          name, r, in.residual, d.id);
+    CHECK(fabs(in.residual - r) <= 1e-14 + 0.01 * r, "%s: the residual it reports (%.2e) is "
+          "the step's (%.2e)", name, in.residual, r);
+    gs_sim_set_conc(s, c); /* back to the steady state, t = 0 */
+    free(c);
+    return s;
+}
+
+/* From the mixed state, rot rotations of time stepping against the steady
+ * state. */
+static void against_stepping(const gs_params *p, const char *name, int rot)
+{
+    double id;
+    gs_sim *s = solve(p, name, &id);
+    gs_sim *t;
+    if (!s || gs_sim_new(p, &t) != GS_OK) {
+        gs_sim_free(s);
+        CHECK(0, "%s: set-up", name);
+        return;
+    }
+    gs_status st = gs_sim_run_to(t, rot * GS_TWO_PI);
+    gs_diag d;
+    gs_sim_diag(t, &d);
+    double m = maxdiff(gs_sim_conc(s), gs_sim_conc(t), gs_sim_ncells(s));
+    CHECK(st == GS_OK && m <= 1e-4 && fabs(d.id - id) <= 1e-4 * id,
+          "%s: after %d rotations of time stepping field within %.1e, Id %.8f vs steady %.8f "
+          "(%.1e relative)", name, rot, m, d.id, id, fabs(d.id - id) / id);
+    gs_sim_free(s);
+    gs_sim_free(t);
+}
+
+/* Perturbed steady state, time-stepped: the distance falls block by block. */
+static void attracts(const gs_params *p, const char *name)
+{
+    double id;
+    gs_sim *s = solve(p, name, &id);
+    if (!s) return;
+    size_t n = gs_sim_ncells(s);
+    const double *cs = gs_sim_conc(s), *x = gs_sim_xc(s), *z = gs_sim_zc(s);
+    double d, L, area;
+    gs_fill_chord(p->fill, &d, &L, &area);
+    double *c = malloc(n * sizeof *c), *ref = malloc(n * sizeof *ref);
+    memcpy(ref, cs, n * sizeof *c);
+    /* c + 0.2 c (1 - c) sin(pi r), r from the drum centre (so the rings
+     * that never surface, fill > 1/2, stay uniform): in [0, 1]; the mass
+     * changes, so compare with the steady state of the new mass */
+    for (size_t i = 0; i < n; i++)
+        c[i] = ref[i] + 0.2 * ref[i] * (1 - ref[i]) * sin(GS_PI * hypot(x[i], z[i] - d));
+    gs_sim_set_conc(s, c);
+    gs_steady_info in;
+    CHECK(gs_sim_steady(s, 0, &in) == GS_OK, "%s: steady state of the perturbed mass", name);
+    memcpy(ref, gs_sim_conc(s), n * sizeof *c);
+    gs_sim_set_conc(s, c);
+    double prev = maxdiff(c, ref, n), first = prev;
+    int falling = 1;
+    for (int b = 1; b <= 5; b++) {
+        gs_sim_run_to(s, 4 * b * GS_TWO_PI);
+        double m = maxdiff(gs_sim_conc(s), ref, n);
+        falling &= m < prev;
+        prev = m;
+    }
+    CHECK(falling && prev < first, "%s: perturbed by %.3f, after 20 rotations %.3f from the "
+          "steady state, falling in every 4-rotation block", name, first, prev);
+    free(c);
+    free(ref);
+    gs_sim_free(s);
+}
+
+int main(void)
+{
+    gs_params p;
+    /* where time stepping converges in tens of rotations */
+    struct { double lam, pe, eps, fill, mean; int rot; const char *name; } ts[] = {
+        {0.02, 5, 0.1, 0.5, 0.5, 23, "Lambda Pe = 0.1"},
+        {1, 5, 0.2, 0.5, 0.5, 29, "Lambda = 1, Pe = 5, eps = 0.2"},
+        {0.25, 20, 0.1, 0.5, 0.5, 42, "Lambda = 0.25, Pe = 20"},
+        {1, 2, 0.1, 0.7, 1.0 / 3, 33, "fill 0.7, mean 1/3, Lambda Pe = 2"},
+        {0.5, 2, 0.1, 0.3, 1.0 / 3, 7, "fill 0.3, mean 1/3, Lambda Pe = 1"},
+    };
+    for (size_t k = 0; k < sizeof ts / sizeof ts[0]; k++) {
+        gs_params_default(&p);
+        coarse(&p);
+        p.lambda = ts[k].lam;
+        p.pe = ts[k].pe;
+        p.eps = ts[k].eps;
+        p.fill = ts[k].fill;
+        p.mean = ts[k].mean;
+        against_stepping(&p, ts[k].name, ts[k].rot);
+    }
+    /* strong segregation: fixed point and attraction */
+    struct { double lam, pe, eps, fill, mean; const char *name; } hi[] = {
+        {1, 10, 0.1, 0.5, 0.5, "Lambda Pe = 10"},
+        {10, 10, 0.1, 0.5, 0.5, "Lambda Pe = 100"},
+        {5, 10, 0.1, 0.3, 1.0 / 3, "fill 0.3, mean 1/3, Lambda Pe = 50"},
+        {5, 10, 0.1, 0.7, 1.0 / 3, "fill 0.7, mean 1/3, Lambda Pe = 50"},
+        {10, 100, 0.05, 0.5, 0.5, "Lambda Pe = 1000, eps = 0.05"},
+    };
+    for (size_t k = 0; k < sizeof hi / sizeof hi[0]; k++) {
+        gs_params_default(&p);
+        coarse(&p);
+        p.lambda = hi[k].lam;
+        p.pe = hi[k].pe;
+        p.eps = hi[k].eps;
+        p.fill = hi[k].fill;
+        p.mean = hi[k].mean;
+        attracts(&p, hi[k].name);
+    }
+    /* the automatic resolution at Lambda Pe = 1000 (bands focused on the front) */
+    gs_params_default(&p);
+    p.lambda = 1;
+    p.pe = 1000;
+    gs_params_auto(&p, NULL, 0);
+    double id;
+    gs_sim *s = solve(&p, "Lambda Pe = 1000, automatic resolution", &id);
+    CHECK(id > 0.99, "Lambda Pe = 1000: steady Id %.6f > 0.99", id);
+    gs_sim_free(s);
+    /* never-surfacing rings keep the mean they start with */
+    gs_params_default(&p);
+    coarse(&p);
+    p.fill = 0.7;
+    p.lambda = 2;
+    s = solve(&p, "fill 0.7, Lambda Pe = 10", &id);
+    if (s) {
+        double r = 0.05, err = 0, d, L, area;
+        gs_fill_chord(p.fill, &d, &L, &area);
+        for (int k = 0; k < 8; k++) {
+            long cell = gs_sim_locate(s, r * cos(k * 0.7), d + r * sin(k * 0.7));
+            if (cell >= 0) err = fmax(err, fabs(gs_sim_conc(s)[cell] - p.mean));
+        }
+        CHECK(err < 1e-12, "fill 0.7: the core near the drum centre keeps c = mean to %.1e", err);
+    }
+    gs_sim_free(s);
+    /* the default case at the default resolution against 60 rotations */
+    gs_params_default(&p);
+    against_stepping(&p, "default case and resolution", 60);
+    /* refused: a modulated run, bad arguments */
+    gs_params_default(&p);
+    coarse(&p);
+    gs_phase ph[2] = {{0, 0.1, 1, 5, 0}, {GS_PI, 0.05, 1, 5, 0}}; /* half a rotation each */
+    gs_sim *m = NULL;
+    gs_status st = gs_sim_new_modulated(&p, ph, 2, GS_TWO_PI, &m);
+    gs_steady_info in;
+    CHECK(st == GS_OK && gs_sim_steady(m, 0, &in) == GS_EINVAL, "a modulated run is refused");
+    gs_sim_free(m);
+    CHECK(gs_sim_steady(NULL, 0, NULL) == GS_EINVAL, "NULL is refused");
+    return CHECK_DONE();
+}

@@ -324,6 +324,15 @@ typedef struct {
 } gs_steady_info;
 gs_status gs_sim_steady(gs_sim *s, double max_rotations, gs_steady_info *info);
 
+/*
+ * The discretisation error of a steady Id (of s, not modulated, after
+ * gs_sim_steady): the case's steady states at the resolutions halved once
+ * and twice (gs_params_coarse, steps too), from the mixed state, and
+ * gs_id_error of the three (out->id_half, id_quarter, err, order,
+ * extrapolated as in gs_errest_eval).  max_rotations as for gs_sim_steady.
+ */
+gs_status gs_sim_steady_error(const gs_sim *s, double max_rotations, gs_idest *out);
+
 /* Diagnostics and build statistics. */
 void gs_sim_diag(const gs_sim *s, gs_diag *d);
 void gs_sim_stats(const gs_sim *s, gs_stats *st);

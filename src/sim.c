@@ -397,6 +397,33 @@ gs_status gs_sim_steady(gs_sim *s, double max_rotations, gs_steady_info *info)
     return st;
 }
 
+gs_status gs_sim_steady_error(const gs_sim *s, double max_rotations, gs_idest *out)
+{
+    if (!s || !out || s->nph) return GS_EINVAL;
+    gs_diag d;
+    gs_sim_diag(s, &d);
+    double id[2];
+    for (int level = 1; level <= 2; level++) {
+        gs_params q;
+        gs_sim *c = NULL;
+        gs_status st = gs_params_coarse(&s->p, level, 1, &q);
+        if (st == GS_OK) st = gs_sim_new(&q, &c);
+        if (st == GS_OK) st = gs_sim_steady(c, max_rotations, NULL);
+        if (st == GS_OK) {
+            gs_diag e;
+            gs_sim_diag(c, &e);
+            id[level - 1] = e.id;
+        }
+        gs_sim_free(c);
+        if (st != GS_OK) return st;
+    }
+    out->id = d.id;
+    out->id_half = id[0];
+    out->id_quarter = id[1];
+    out->extrapolated = 2 * d.id - id[0]; /* Richardson with order 1 */
+    return gs_id_error(d.id, id[0], id[1], &out->err, &out->order);
+}
+
 void gs_sim_inject_fault(gs_sim *s, long step)
 {
     if (s) s->fault_step = step;

@@ -13,6 +13,8 @@ add_test(NAME test_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh
                                $<TARGET_FILE:granseg_cli>)
 add_test(NAME test_cli_conventions
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_conventions.sh $<TARGET_FILE:granseg_cli>)
+add_test(NAME test_steady_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_steady_cli.sh
+                                      $<TARGET_FILE:granseg_cli>)
 add_test(NAME test_robust COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_robust.sh
                                   $<TARGET_FILE:granseg_cli>)
 # hostile inputs (issue 19): damaged checkpoints and fields.h5 (made with

@@ -2,6 +2,7 @@
  * main.c -- the granseg command-line tool: dispatch to the commands.
  *
  *   run                   run.h       (run_opts.c, run_cmd.c, output.c, checkpoint.c)
+ *   steady                run.h       (steady_cmd.c, and run's options and outputs)
  *   sweep                 sweep.h     (sweep*.c)
  *   plot, plot-sweep, movie, figures   plotcmd.h (plotcmd.c, figures.c, plot.c)
  *   dem                   dem.h       (dem_*.c)
@@ -23,6 +24,7 @@
 
 static const char *overview =
     "usage: granseg run [options] --out DIR       a run from the mixed state\n"
+    "       granseg steady [options] --out DIR    the steady state, solved directly\n"
     "       granseg sweep --cases FILE.csv --out DIR [options]   many runs to steady state\n"
     "       granseg params --ds L --dl L --omega W --radius L --delta0 L [--json]\n"
     "       granseg analyze DIR [--json]          the lobe analysis of a run\n"
@@ -50,6 +52,7 @@ typedef struct {
 
 static const command commands[] = {
     {"run", cmd_run, run_usage},
+    {"steady", cmd_steady, steady_usage},
     {"sweep", cmd_sweep, sweep_usage},
     {"params", cmd_params, params_usage},
     {"analyze", cmd_analyze, analyze_usage},

@@ -148,23 +148,41 @@ static cJSON *idest_json(const gs_idest *ie)
 }
 
 char *run_json(const run_opts *o, const gs_sim *s, const gs_diag *d, const gs_idest *ie,
-               double tb, double ts, double to, int complete, const char *error)
+               const gs_steady_info *si, double tb, double ts, double to, int complete,
+               const char *error)
 {
     const gs_params *p = gs_sim_params(s);
     gs_stats st;
     gs_sim_stats(s, &st);
     cJSON *j = cJSON_CreateObject(), *q = cJSON_CreateObject();
     cJSON_AddStringToObject(j, "granseg_version", gs_version());
-    cJSON_AddStringToObject(j, "command", "run");
+    cJSON_AddStringToObject(j, "command", si ? "steady" : "run");
     cJSON_AddBoolToObject(j, "complete", complete);
     cJSON_AddNumberToObject(j, "steps_done", (double)gs_sim_steps(s));
     if (error) cJSON_AddStringToObject(j, "error", error);
     params_to_json(p, q);
     cJSON_AddNumberToObject(q, "LambdaPe", p->lambda * p->pe);
-    cJSON_AddNumberToObject(q, "rotations", o->rotations);
-    cJSON_AddNumberToObject(q, "output_every", o->output_every);
-    cJSON_AddNumberToObject(q, "checkpoint_every", o->checkpoint_every);
+    if (!si) {
+        cJSON_AddNumberToObject(q, "rotations", o->rotations);
+        cJSON_AddNumberToObject(q, "output_every", o->output_every);
+        cJSON_AddNumberToObject(q, "checkpoint_every", o->checkpoint_every);
+    }
     cJSON_AddItemToObject(j, "parameters", q);
+    if (si) {
+        cJSON *y = cJSON_CreateObject();
+        cJSON_AddStringToObject(y, "method", si->fallback ? "time stepping, then Newton"
+                                                          : "Newton");
+        cJSON_AddNumberToObject(y, "factorisations", si->factorisations);
+        cJSON_AddNumberToObject(y, "iterations", si->iterations);
+        cJSON_AddNumberToObject(y, "continuation_stages", si->stages);
+        cJSON_AddNumberToObject(y, "unknowns", (double)si->unknowns);
+        cJSON_AddNumberToObject(y, "jacobian_nnz", (double)si->nnz);
+        cJSON_AddNumberToObject(y, "newton_residual", si->newton_residual);
+        cJSON_AddNumberToObject(y, "step_residual", si->residual);
+        cJSON_AddNumberToObject(y, "fallback_rotations", si->fallback_rotations);
+        cJSON_AddNumberToObject(y, "seconds", si->seconds);
+        cJSON_AddItemToObject(j, "steady", y);
+    }
     cJSON *res = cJSON_CreateObject();
     cJSON_AddBoolToObject(res, "automatic", o->res_given != RES_ALL);
     cJSON_AddStringToObject(res, "why", o->res_why);
@@ -214,9 +232,13 @@ char *run_json(const run_opts *o, const gs_sim *s, const gs_diag *d, const gs_id
     cJSON_AddNumberToObject(l, "rms", lb.rms);
     cJSON_AddItemToObject(j, "lobes", l);
     cJSON *f = cJSON_CreateObject();
-    cJSON_AddNumberToObject(f, "rotation", d->t / TWO_PI);
-    cJSON_AddNumberToObject(f, "t", d->t);
-    if (o->physical) cJSON_AddNumberToObject(f, "time_s", d->t / o->ph.omega);
+    if (si) {
+        cJSON_AddBoolToObject(f, "steady", 1);
+    } else {
+        cJSON_AddNumberToObject(f, "rotation", d->t / TWO_PI);
+        cJSON_AddNumberToObject(f, "t", d->t);
+        if (o->physical) cJSON_AddNumberToObject(f, "time_s", d->t / o->ph.omega);
+    }
     cJSON_AddNumberToObject(f, "Id", d->id);
     if (ie) {
         cJSON_AddNumberToObject(f, "Id_err", ie->err);

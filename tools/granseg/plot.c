@@ -545,8 +545,12 @@ static void map_title(cairo_t *cr, const plot_map *m, const map_frame *fr)
     char buf[256];
     if (m->label) snprintf(buf, sizeof buf, "%s", m->label);
     else
-        snprintf(buf, sizeof buf, "\u039b = %g, Pe = %g, \u03b5 = %g, t = %g rotation%s",
-                 m->lambda, m->pe, m->eps, m->rotation, m->rotation == 1 ? "" : "s");
+        if (m->rotation < 0) /* GS_STEADY_ROTATION: the steady state */
+            snprintf(buf, sizeof buf, "\u039b = %g, Pe = %g, \u03b5 = %g, steady state",
+                     m->lambda, m->pe, m->eps);
+        else
+            snprintf(buf, sizeof buf, "\u039b = %g, Pe = %g, \u03b5 = %g, t = %g rotation%s",
+                     m->lambda, m->pe, m->eps, m->rotation, m->rotation == 1 ? "" : "s");
     double xm = fr->left + 0.5 * fr->s * (fr->x1 - fr->x0);
     cairo_set_source_rgb(cr, 0, 0, 0);
     plot_text(cr, xm, fr->top - 0.5 * fr->f, fr->f, 0.5, 1, 0, buf);

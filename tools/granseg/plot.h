@@ -61,7 +61,8 @@ typedef double (*plot_sample_fn)(const void *ctx, double x, double z);
 typedef struct {
     plot_sample_fn sample;
     const void *ctx;
-    double lambda, pe, eps, rotation; /* for the title and the layer bottom */
+    double lambda, pe, eps, rotation; /* for the title and the layer bottom;
+                                         rotation < 0: the steady state */
     double fill;       /* fill fraction; 0 (as after init): half full */
     plot_cmap cmap;
     int streamlines;   /* overlay streamlines of the mean flow */

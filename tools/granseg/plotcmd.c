@@ -269,13 +269,15 @@ static int run_maps(const char *dir, snap_view *v, const plot_opts *o)
         view_snap(v, k, &m);
         m.cmap = o->cmap;
         m.streamlines = o->streamlines;
-        snprintf(path, sizeof path, "%s/map-r%g.png", dir, m.rotation);
+        if (m.rotation < 0) snprintf(path, sizeof path, "%s/map-steady.png", dir);
+        else snprintf(path, sizeof path, "%s/map-r%g.png", dir, m.rotation);
         rc = plot_map_file(path, &m, w);
         if (k) page_next(&pdf);
         plot_map_draw(pdf.cr, &m, 0, 0, w, h);
         if (rc == 0 && o->closeup) {
             closeup_window(&m);
-            snprintf(path, sizeof path, "%s/closeup-r%g.png", dir, m.rotation);
+            if (m.rotation < 0) snprintf(path, sizeof path, "%s/closeup-steady.png", dir);
+            else snprintf(path, sizeof path, "%s/closeup-r%g.png", dir, m.rotation);
             rc = plot_map_file(path, &m, 1.6 * w);
         }
     }
@@ -341,7 +343,8 @@ static int run_profile_plot(const char *dir, snap_view *v)
                 buf[i] = -(i + 0.5) / NZ;
                 buf[(size_t)(k + 1) * NZ + (size_t)i] = m.sample(m.ctx, 0, buf[i]);
             }
-            snprintf(lab[k], sizeof lab[k], "t = %g rot.", m.rotation);
+            if (m.rotation < 0) snprintf(lab[k], sizeof lab[k], "steady state");
+            else snprintf(lab[k], sizeof lab[k], "t = %g rot.", m.rotation);
             se[k] = (plot_series){buf + (size_t)(k + 1) * NZ, buf, NZ, {0, 0, 0}, 0, 0, lab[k]};
             ramp(k, ns, se[k].rgb);
         }
@@ -389,7 +392,9 @@ int plot_run_dir(const char *dir, const plot_opts *o)
     }
     snap_view v = {&F, s, {0}, {0}};
     if (rc == 0) rc = run_maps(dir, &v, o);
-    if (rc == 0) rc = run_id_plot(dir, &F.p, &ids);
+    /* a steady state (`granseg steady`: its one row at rotation -1) has no
+     * history to draw */
+    if (rc == 0 && !(ids.n == 1 && ids.rot[0] < 0)) rc = run_id_plot(dir, &F.p, &ids);
     if (rc == 0) rc = run_profile_plot(dir, &v);
     gs_sim_free(s);
     id_free(&ids);

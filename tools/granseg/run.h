@@ -13,6 +13,7 @@
 
 /* Everything `granseg run` was asked to do. */
 typedef struct {
+    const char *cmd; /* "run" or "steady" (argv[1]), for messages and run.json */
     gs_params p;
     gs_physical ph;
     gs_derived d;
@@ -47,6 +48,9 @@ void run_opts_free(run_opts *o);
 void run_usage(FILE *fp);
 
 int cmd_run(int argc, char **argv);
+/* `granseg steady` (steady_cmd.c): the steady state solved directly. */
+int cmd_steady(int argc, char **argv);
+void steady_usage(FILE *fp);
 
 /* ---- output.c ---- */
 typedef struct {
@@ -70,9 +74,11 @@ typedef struct {
 
 int row_add(rowbuf *rb, const gs_diag *d, double omega, double id_err);
 int write_id_csv(const char *dir, const rowbuf *rb);
-/* The text of run.json (cJSON_Print; the caller frees it). */
+/* The text of run.json (cJSON_Print; the caller frees it); si: the steady
+ * solver's account (`granseg steady`), NULL for a run. */
 char *run_json(const run_opts *o, const gs_sim *s, const gs_diag *d, const gs_idest *ie,
-               double tb, double ts, double to, int complete, const char *error);
+               const gs_steady_info *si, double tb, double ts, double to, int complete,
+               const char *error);
 int write_fields_h5(const char *dir, const gs_sim *s, const snapshots *sn,
                     const char *extra_json);
 int write_run_json(const char *dir, const char *json);

@@ -484,7 +484,7 @@ static int run_check(run_opts *o, int snaps_given)
     }
     o->nsnap = k;
     if (!o->out) {
-        cli_msg("run needs --out DIR");
+        cli_msg("%s needs --out DIR", o->cmd);
         return -1;
     }
     return 0;
@@ -493,6 +493,7 @@ static int run_check(run_opts *o, int snaps_given)
 int parse_run(int argc, char **argv, run_opts *o)
 {
     run_defaults(o);
+    o->cmd = argc > 1 && strcmp(argv[1], "steady") == 0 ? "steady" : "run";
     int snaps_given = 0, model = 0;
     unsigned seen = 0;
     if (run_calibration(argc, argv, o, &seen) != 0) return -1;
@@ -503,7 +504,8 @@ int parse_run(int argc, char **argv, run_opts *o)
         if (rc == 0) rc = modulation_flag(argc, argv, &i, o);
         if (rc == 0) rc = output_flag(argc, argv, &i, o, &snaps_given);
         if (rc == 0) rc = resolution_flag(argc, argv, &i, o);
-        if (rc == 0) cli_msg("unknown option '%s' for run (see granseg run --help)", argv[i]);
+        if (rc == 0)
+            cli_msg("unknown option '%s' for %s (see granseg %s --help)", argv[i], o->cmd, o->cmd);
         if (rc <= 0) return -1;
     }
     if (run_physical(o, seen, model) != 0) return -1;

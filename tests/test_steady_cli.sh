@@ -1,0 +1,81 @@
+#!/usr/bin/env bash
+# test_steady_cli.sh GRANSEG -- `granseg steady`: the steady state with its
+# error bar, a run's outputs with one snapshot at rotation -1, figures that
+# `granseg plot` redraws; options of time and modulation refused with exit 2
+# and no output; the same Id as the library's time stepping converges to
+# (tests/test_steady.c checks the field).
+bin=$1
+. "$(dirname "$0")/lib.sh"
+
+out="$tmp/s"
+if "$bin" steady --lambda 1 --pe 5 --cells 20 --columns 32 --steps-per-rotation 100 \
+     --out "$out" >"$tmp/log" 2>&1; then
+  ok "steady: exit 0: $(head -1 "$tmp/log")"
+else
+  bad "steady: exit $?: $(cat "$tmp/log")"
+fi
+for f in fields.h5 id.csv run.json map-steady.png maps.pdf profile.png; do
+  [ -s "$out/$f" ] && ok "steady wrote $f" || bad "steady did not write $f"
+done
+[ ! -e "$out/id.png" ] && ok "no id.png (no history)" || bad "id.png drawn for a steady state"
+rows=$(tail -n +2 "$out/id.csv" | wc -l)
+row=$(tail -1 "$out/id.csv")
+[ "$rows" -eq 1 ] && [[ "$row" == -1,-1,* ]] && ok "id.csv: one row at rotation -1: $row" ||
+  bad "id.csv: $rows rows, last '$row'"
+if grep -q '"command":[[:space:]]*"steady"' "$out/run.json" &&
+   grep -q '"complete":[[:space:]]*true' "$out/run.json" &&
+   grep -q '"method":[[:space:]]*"Newton"' "$out/run.json" &&
+   grep -q '"Id_err"' "$out/run.json"; then
+  ok "run.json: command steady, complete, Newton, Id_err"
+else
+  bad "run.json: $(head -c 400 "$out/run.json")"
+fi
+# the printed Id is the one in id.csv, to its printed digits
+printed=$(sed -n 's/.*Id = \([0-9.]*\) ± .*/\1/p' "$tmp/log")
+stored=$(echo "$row" | cut -d, -f3)
+dec=${printed#*.}
+want=$(printf "%.${#dec}f" "$stored")
+[ -n "$printed" ] && [ "$printed" = "$want" ] && ok "printed Id $printed = id.csv's $stored" ||
+  bad "printed Id '$printed', id.csv $stored"
+# time stepping of the same case for long enough agrees (Lambda Pe = 5 at this
+# resolution: 60 rotations leave 1.5e-7 of Id, measured)
+"$bin" run --lambda 1 --pe 5 --cells 20 --columns 32 --steps-per-rotation 100 --rotations 60 \
+  --no-figures --no-error-estimate --quiet --out "$tmp/r" 2>"$tmp/err"
+idr=$(tail -1 "$tmp/r/id.csv" | cut -d, -f3)
+if awk -v a="$stored" -v b="$idr" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= 1e-4 * a) }'; then
+  ok "run of 60 rotations: Id $idr, steady $stored (within 1e-4 relative)"
+else
+  bad "run of 60 rotations: Id $idr, steady $stored"
+fi
+# granseg plot redraws a steady directory
+rm -f "$out/map-steady.png"
+"$bin" plot "$out" --quiet 2>"$tmp/err" && [ -s "$out/map-steady.png" ] &&
+  ok "granseg plot redraws map-steady.png" || bad "granseg plot: $(cat "$tmp/err")"
+# --json
+js=$("$bin" steady --cells 20 --columns 32 --steps-per-rotation 100 --no-figures --json \
+       --out "$tmp/j" 2>/dev/null)
+[[ "$js" == "{"*'"Id":'*'"Id_err":'*'"factorisations":'*"}" ]] && ok "--json: $js" ||
+  bad "--json: '$js'"
+
+expect_usage() { # name, expected text in message, args...
+  local name=$1 want=$2; shift 2
+  local o="$tmp/$name"
+  "$bin" steady "$@" --out "$o" 2>"$tmp/err" >/dev/null
+  local rc=$? msg
+  msg=$(cat "$tmp/err")
+  if [ $rc -eq 2 ] && [ "$(wc -l <"$tmp/err")" -eq 1 ] && [[ "$msg" == granseg:*"$want"* ]] &&
+     [ ! -e "$o/run.json" ] && [ ! -e "$o/id.csv" ]; then
+    ok "$name: exit 2, '$msg'"
+  else
+    bad "$name: exit $rc, message '$msg'"
+  fi
+}
+expect_usage rotations "--rotations is an option of run" --rotations 4
+expect_usage snapshots "--snapshots is an option of run" --snapshots 1,2
+expect_usage resume "--resume is an option of run" --resume "$tmp/x"
+expect_usage modulated "constant rotation" --eps-low 0.05 --forcing-frequency 2
+expect_usage unknown "unknown option '--bogus' for steady" --bogus 1
+expect_usage maxrot "max-rotations = -1" --max-rotations -1
+expect_usage pe "pe = 0" --pe 0
+"$bin" steady --help | grep -q "usage: granseg steady" && ok "steady --help" || bad "steady --help"
+finish

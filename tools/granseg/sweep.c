@@ -219,6 +219,55 @@ static void case_output(const sw_opts *o, size_t k, const trace *tr, int m, sw_r
     if (afile_commit(&af) != 0) fail(r, "cannot write %s/id.csv", dir);
 }
 
+/* --steady: the steady state solved directly, Id_err from the steady states
+ * at 1/2 and 1/4 resolution; case output: the one id.csv row of `granseg
+ * steady` (rotation -1). */
+static void steady_case(const sw_opts *o, size_t k, gs_sim *s, sw_result *r)
+{
+    gs_steady_info si;
+    gs_status st = gs_sim_steady(s, o->max_rot, &si);
+    r->rotations = si.fallback_rotations;
+    if (st != GS_OK) {
+        fail(r, "steady: Newton did not converge, nor after %.4g rotations of time stepping "
+             "(%s)", si.fallback_rotations, gs_strerror(st));
+        return;
+    }
+    gs_diag d;
+    gs_sim_diag(s, &d);
+    r->id = d.id;
+    r->mass_err = d.mass_rel_err;
+    r->cmin = d.c_min;
+    r->cmax = d.c_max;
+    strcpy(r->status, "ok");
+    if (si.fallback)
+        snprintf(r->reason, sizeof r->reason, "Newton after %.4g rotations of time stepping",
+                 si.fallback_rotations);
+    if (o->error_estimate) {
+        gs_idest ie;
+        st = gs_sim_steady_error(s, o->max_rot, &ie);
+        if (st != GS_OK) {
+            fail(r, "error estimate: %s", gs_strerror(st));
+            return;
+        }
+        r->id_err = ie.err;
+    }
+    if (!o->case_output) return;
+    char dir[4200];
+    snprintf(dir, sizeof dir, "%s/cases/%06zu", o->out, k);
+    atomic_file af;
+    if (ensure_dir(dir) != 0 || afile_open(&af, dir, "id.csv") != 0) {
+        fail(r, "cannot write %s/id.csv", dir);
+        return;
+    }
+    id_csv_header(af.fp, 0);
+    double row[ID_COLS];
+    d.t = -GS_TWO_PI;
+    id_row(&d, 0, 0, 0, row);
+    row[1] = -1;
+    id_csv_row(af.fp, row, 0);
+    if (afile_commit(&af) != 0) fail(r, "cannot write %s/id.csv", dir);
+}
+
 int sw_run_case(const sw_opts *o, size_t k, sw_plans *pc, sw_result *r)
 {
     double t0 = cli_now();
@@ -234,6 +283,8 @@ int sw_run_case(const sw_opts *o, size_t k, sw_plans *pc, sw_result *r)
         fail(r, "cannot build the grid: %s", gs_strerror(st));
     else if ((st = gs_sim_new_with_plan(p, pl, &s)) != GS_OK)
         fail(r, "cannot set up the solver: %s", gs_strerror(st));
+    else if (o->steady)
+        steady_case(o, k, s, r);
     else {
         trace tr = {0};
         rc = advance(o, s, &tr, r);

@@ -44,6 +44,7 @@ typedef struct {
     int retry_failed;      /* run failed cases of the journal again      */
     unsigned res_given;    /* RES_* counts given; the rest from each case */
     int error_estimate;    /* Id_err from companion runs                 [1] */
+    int steady;            /* --steady: Id_steady solved directly (no t_steady) */
     const char *out;
 } sw_opts;
 

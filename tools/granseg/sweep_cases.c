@@ -264,6 +264,12 @@ static const char *sweep_help =
     "                        resolution, as for granseg run: what is not given\n"
     "                        is chosen per case from Lambda Pe, eps, fill, mean\n"
     "  --no-error-estimate   no Id_err column (skips the companion runs)\n"
+    "  --steady              Id_steady solved directly (granseg steady: the fixed\n"
+    "                        point of the time stepping, tens of times faster and\n"
+    "                        exact where the time stepping has not settled);\n"
+    "                        t_steady is then empty, rotations is 0 (or what the\n"
+    "                        fallback time-stepped, capped by --max-rotations),\n"
+    "                        Id_err from steady states at 1/2 and 1/4 resolution\n"
     "\n"
     "Exit status: 0 all cases done, 1 a case failed (or an I/O error),\n"
     "2 bad usage or input, 3 interrupted by SIGINT/SIGTERM (run the same\n"
@@ -325,6 +331,7 @@ static int parse_flag(int argc, char **argv, int *i, sw_opts *o, sets *s,
     }
     else if (strcmp(argv[*i], "--no-error-estimate") == 0) o->error_estimate = 0;
     else if (strcmp(argv[*i], "--case-output") == 0) o->case_output = 1;
+    else if (strcmp(argv[*i], "--steady") == 0) o->steady = 1;
     else if (strcmp(argv[*i], "--progress") == 0) o->progress = 1;
     else if (strcmp(argv[*i], "--no-progress") == 0) o->progress = -1;
     else if (strcmp(argv[*i], "--quiet") == 0) o->quiet = 1;
@@ -384,6 +391,7 @@ static uint64_t list_hash(const sw_opts *o)
              b->steps_per_rotation, b->bed_cells_per_step, b->quad_nodes, b->max_substeps,
              b->focus_cells, o->res_given, o->error_estimate);
     uint64_t h = fnv(1469598103934665603ULL, buf);
+    if (o->steady) h = fnv(h, "steady\n");
     for (size_t k = 0; k < o->ncases; k++) {
         const gs_params *p = &o->cases[k].p;
         snprintf(buf, sizeof buf, "%.17g,%.17g,%.17g,%.17g\n", p->lambda, p->pe, p->eps,

@@ -4,7 +4,8 @@
  * the default resolution and two finer ones; and the numerical diffusion of
  * pure advection (decay of Id of a half-and-half field, which the exact flow
  * conserves); the automatic resolution with and without the error bar at
- * Lambda Pe = 5 and 100.  Single thread for the stepping (make bench sets
+ * Lambda Pe = 5 and 100; the steady solver (gs_sim_steady) over Lambda Pe
+ * and fill, and its cost against resolution.  Single thread for the stepping (make bench sets
  * OMP_NUM_THREADS=1 for the build too).
  */
 #include <math.h>
@@ -110,8 +111,60 @@ static void advect(int cells, int cols, int steps, int m)
     gs_grid_free(&g);
 }
 
+/* gs_sim_steady at the automatic resolution (or cells x scale when scale >
+ * 0), solve time only; with the Id of 8 rotations of time stepping beside. */
+static void steady(double lambda, double pe, double fill, double scale)
+{
+    gs_params p;
+    gs_params_default(&p);
+    p.lambda = lambda;
+    p.pe = pe;
+    p.fill = fill;
+    if (scale > 0) {
+        p.cells = (int)lround(20 * scale);
+        p.columns = (int)lround(32 * scale);
+        p.steps_per_rotation = (int)lround(100 * scale);
+    } else if (gs_params_auto(&p, NULL, 0) != GS_OK) {
+        return;
+    }
+    gs_sim *s;
+    if (gs_sim_new(&p, &s) != GS_OK) return;
+    gs_steady_info in;
+    gs_status st = gs_sim_steady(s, 0, &in);
+    gs_diag d;
+    gs_sim_diag(s, &d);
+    printf("| %g | %g | %g | %d+%d | %zu | %ld | %ld | %d | %d | %.1f | %.6f | %.0e | %s |\n",
+           lambda, pe, fill, p.cells, p.focus_cells, gs_sim_ncells(s), in.unknowns, in.nnz,
+           in.factorisations, in.stages, 1e3 * in.seconds, d.id, in.residual,
+           st == GS_OK ? "ok" : gs_strerror(st));
+    gs_sim_free(s);
+}
+
 int main(void)
 {
+    printf("### Steady states (gs_sim_steady), automatic resolution, one thread\n\n");
+    printf("| Lambda | Pe | fill | bands | grid cells | unknowns | Jacobian nnz | LU "
+           "factorisations | continuation stages | solve ms | Id | one-step residual | "
+           "status |\n");
+    printf("|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+    steady(1, 5, 0.5, 0);
+    steady(0.02, 5, 0.5, 0);
+    steady(1, 5, 0.3, 0);
+    steady(1, 5, 0.7, 0);
+    steady(1, 10, 0.5, 0);
+    steady(10, 10, 0.5, 0);
+    steady(2, 50, 0.5, 0);
+    steady(10, 100, 0.5, 0);
+    steady(1, 1000, 0.5, 0);
+    steady(10, 100, 0.7, 0);
+    printf("\n### Steady-state cost against resolution: Lambda = 1, Pe = 5 (bands, columns, "
+           "steps = 20, 32, 100 times the factor)\n\n");
+    printf("| Lambda | Pe | fill | bands | grid cells | unknowns | Jacobian nnz | LU "
+           "factorisations | continuation stages | solve ms | Id | one-step residual | "
+           "status |\n");
+    printf("|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
+    for (int k = 0; k < 3; k++) steady(1, 5, 0.5, 1 << k);
+    printf("\n");
     printf("### Automatic resolution, 8 rotations, one thread (as granseg run)\n\n");
     printf("| Lambda | Pe | bands | sub-steps | grid cells | error bar | end-to-end s | Id | bar |\n");
     printf("|---:|---:|---|---:|---:|---|---:|---:|---:|\n");

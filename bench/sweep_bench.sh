@@ -6,7 +6,9 @@
 #      among cases, for short cases (1 rotation each) and for whole cases;
 #   3. figure 11 in full: LambdaPe = 0.1 ... 100 (7 values), six (Lambda, Pe)
 #      pairs each (Pe = 1, 2, 5, 10, 20, 50), eps = 0.1, default resolution,
-#      its wall time on all cores, and the figure 10 collapse (sweep_check).
+#      its wall time on all cores, and the figure 10 collapse (sweep_check);
+#   4. the same grid with --steady (the steady states solved directly), with
+#      and without the error bars, process start included.
 # Prints markdown; numbers go to docs/sweeps.md.
 set -eu
 b=${1:-build}
@@ -63,3 +65,22 @@ echo
 echo
 echo "slowest cases (wall_s, rotations):"
 tail -n +2 "$tmp/f11/summary.csv" | sort -t, -k14 -g -r | head -3 | cut -d, -f2,3,10,14
+echo
+echo "### 4. Figure 11 with --steady: the 42 steady states solved directly, all cores"
+echo
+echo "(the load average before: $(cut -d' ' -f1 /proc/loadavg); process start included)"
+echo
+echo "| run | wall s | CPU s |"
+echo "|---|---|---|"
+f11=(--lambda-pe 0.1,0.3,1,3,10,30,100 --pe 1,2,5,10,20,50 --eps 0.1 --steady)
+w=$(wall "$bin" sweep "${f11[@]}" --out "$tmp/y1")
+echo "| --steady (with Id_err) | $(f3 $w) | $(cpu) |"
+w=$(wall "$bin" sweep "${f11[@]}" --no-error-estimate --out "$tmp/y2")
+echo "| --steady --no-error-estimate | $(f3 $w) | $(cpu) |"
+echo
+echo "Id_steady of the time stepping (section 3) against the steady states, largest"
+echo "differences (LambdaPe, Pe, time-stepped, steady, relative):"
+join -t, <(tail -n +2 "$tmp/f11/summary.csv" | cut -d, -f1,6,3,7 | sort -t, -k1,1) \
+         <(tail -n +2 "$tmp/y1/summary.csv" | cut -d, -f1,7 | sort -t, -k1,1) |
+  awk -F, '{d = ($4 - $5) / $5; if (d < 0) d = -d; printf "%s,%s,%s,%s,%.2e\n", $3, $2, $4, $5, d}' |
+  sort -t, -k5 -g -r | head -5

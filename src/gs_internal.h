@@ -144,6 +144,10 @@ typedef struct {
     double *h;       /* n group heights (area / column width) */
     double *areas;   /* group areas */
     double *marea;   /* member areas */
+    /* the column plan for advancing by t_plan (half the grid's map step):
+     * face coefficients (n - 1), sub-steps, their length and theta */
+    double *gp, *gm, t_plan, tau, theta;
+    int nsub;
 } gs_column;
 
 typedef struct {

@@ -34,8 +34,9 @@
  * sub-steps tau; theta = 1/2 (Crank-Nicolson) when tau * rmax <= 2, which
  * keeps the explicit half positive, otherwise the smallest theta that does
  * (theta -> 1 is backward Euler).  The nonlinear system is solved by Newton
- * with the exact tridiagonal Jacobian until the update is below 1e-11, or below 1e-7 and
- * falling quadratically (each Newton
+ * with the exact tridiagonal Jacobian until the update is below 1e-11, or it
+ * falls quadratically and the error it leaves (estimated from the last two
+ * updates) is below 1e-13 (each Newton
  * iterate already conserves the column mass exactly: the Jacobian of the
  * telescoping fluxes has zero column sums);
  * iterates are kept in [0, 1], where the monotone scheme has its only root
@@ -175,9 +176,12 @@ gs_status gs_column_substep(int n, const double *h, const double *gp,
             c[k] = v;
         }
         if (!(dmax == dmax)) return GS_ENUMERIC;
-        /* converged, or in the quadratic regime where the next update
-         * would be below dmax^2 / prev ~ 1e-12 */
-        if (dmax < 1e-11 || (dmax < 1e-7 && dmax < 1e-4 * prev)) break;
+        /* converged, or in the quadratic regime (the update shrinks by
+         * 10x or more) where the error left, K dmax^2 with K ~ dmax /
+         * prev^2, is below 1e-13 */
+        if (dmax < 1e-11 ||
+            (it > 0 && dmax < 0.1 * prev && dmax * dmax * dmax < 1e-13 * prev * prev))
+            break;
         prev = dmax;
     }
     return it == 50 ? GS_ECONV : GS_OK;
@@ -236,6 +240,8 @@ void gs_segdiff_free(gs_segdiff *sd)
             free(sd->cols[i].h);
             free(sd->cols[i].areas);
             free(sd->cols[i].marea);
+            free(sd->cols[i].gp);
+            free(sd->cols[i].gm);
         }
     free(sd->cols);
     memset(sd, 0, sizeof *sd);
@@ -303,6 +309,20 @@ gs_status gs_segdiff_build(gs_segdiff *sd, const gs_grid *g,
         }
         col->n = ng;
         if (ng > sd->nmax) sd->nmax = ng;
+        /* the plan for the half step, computed once (it depends only on
+         * the column, Lambda, Pe and t) */
+        col->t_plan = 0.5 * g->dt;
+        col->gp = malloc((size_t)(ng + 1) * sizeof(double));
+        col->gm = malloc((size_t)(ng + 1) * sizeof(double));
+        if (!col->gp || !col->gm) {
+            gs_segdiff_free(sd);
+            return GS_ENOMEM;
+        }
+        if (ng >= 2)
+            col->nsub = gs_column_plan(ng, col->h, sd->lambda * sd->eps,
+                                       sd->eps * sd->eps / sd->pe, col->t_plan,
+                                       sd->max_substeps, col->gp, col->gm, &col->tau,
+                                       &col->theta);
     }
     return GS_OK;
 }
@@ -321,8 +341,14 @@ gs_status gs_segdiff_apply(const gs_segdiff *sd, double *c, double t,
                 m += c[col->members[q]] * col->marea[q];
             cg[gi] = m / col->areas[gi];
         }
-        gs_status st = gs_segdiff_column(col->n, col->h, seg, dif, t,
-                                         sd->max_substeps, cg, w8);
+        gs_status st = GS_OK;
+        if (t == col->t_plan) { /* the plan of the build */
+            for (int s = 0; s < col->nsub && st == GS_OK; s++)
+                st = gs_column_substep(col->n, col->h, col->gp, col->gm, col->tau,
+                                       col->theta, cg, w8);
+        } else {
+            st = gs_segdiff_column(col->n, col->h, seg, dif, t, sd->max_substeps, cg, w8);
+        }
         if (st != GS_OK) return st;
         for (int gi = 0; gi < col->n; gi++)
             for (long q = col->first[gi]; q < col->first[gi + 1]; q++)

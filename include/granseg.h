@@ -333,6 +333,25 @@ gs_status gs_sim_steady(gs_sim *s, double max_rotations, gs_steady_info *info);
  */
 gs_status gs_sim_steady_error(const gs_sim *s, double max_rotations, gs_idest *out);
 
+/*
+ * How fast the steady state is approached (s must hold one, from
+ * gs_sim_steady; GS_EINVAL otherwise): the eigenvalue mu of the time-step
+ * map linearised there with the largest modulus below 1 among
+ * perturbations of zero mass (Arnoldi with 100 vectors on the shift-invert
+ * operator (I - J_T)^{-1}, which finds the eigenvalues nearest 1; converged
+ * Ritz values only, GS_ECONV when none is), as a
+ * factor per rotation |mu|^M and an e-folding time in rotations.  This is
+ * the final approach, which governs how long time stepping takes to settle
+ * to a given tolerance; it is not the 95% time t_steady of a sweep.
+ */
+typedef struct {
+    double mu_re, mu_im;       /* the eigenvalue per time step              */
+    double per_rotation;       /* |mu|^M                                    */
+    double efold_rotations;    /* -1 / (M ln |mu|)                          */
+    double ritz_residual;      /* relative residual of the Ritz value       */
+} gs_relax;
+gs_status gs_sim_relaxation(const gs_sim *s, gs_relax *out);
+
 /* Diagnostics and build statistics. */
 void gs_sim_diag(const gs_sim *s, gs_diag *d);
 void gs_sim_stats(const gs_sim *s, gs_stats *st);

@@ -424,6 +424,20 @@ gs_status gs_sim_steady_error(const gs_sim *s, double max_rotations, gs_idest *o
     return gs_id_error(d.id, id[0], id[1], &out->err, &out->order);
 }
 
+gs_status gs_sim_relaxation(const gs_sim *s, gs_relax *out)
+{
+    if (!s || !out || s->nph) return GS_EINVAL;
+    memset(out, 0, sizeof *out);
+    gs_status st = gs_steady_slowest(s->g, &s->sd, s->c, 100, &out->mu_re, &out->mu_im,
+                                     &out->ritz_residual);
+    if (st != GS_OK) return st;
+    double mod = hypot(out->mu_re, out->mu_im);
+    int m = s->p.steps_per_rotation;
+    out->per_rotation = pow(mod, m);
+    out->efold_rotations = mod < 1 ? -1 / (m * log(mod)) : INFINITY;
+    return GS_OK;
+}
+
 void gs_sim_inject_fault(gs_sim *s, long step)
 {
     if (s) s->fault_step = step;

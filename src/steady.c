@@ -35,6 +35,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <gsl/gsl_complex_math.h>
+#include <gsl/gsl_eigen.h>
 #include <suitesparse/klu.h>
 #include <suitesparse/umfpack.h>
 
@@ -680,5 +682,151 @@ gs_status gs_steady_solve(const gs_grid *g, const gs_segdiff *sd, double *c,
     free(work);
     sys_free(&S);
     info->seconds = gs_wall_seconds() - t0;
+    return st;
+}
+
+/*
+ * The slowest modes of the step map linearised at a steady state c: Arnoldi
+ * (m steps, modified Gram-Schmidt) on the shift-invert operator (I - J_T)^{-1}
+ * restricted to perturbations of zero mass in every component, applied by
+ * one solve with the Newton Jacobian at c (the c rows of the Newton system
+ * are c - T(c) once the sub-steps are eliminated, so its Schur complement is
+ * I - J_T).  Its largest eigenvalues theta are those of J_T nearest 1:
+ * mu = 1 - 1/theta.  Returns, among the Ritz values whose relative residual
+ * is below 1e-6, the mu of largest modulus below 1, and that residual.  The
+ * slow modes come in families mu ~ e^{i k phi} (perturbations carried round
+ * by the bed's rotation) with |1 - mu| ~ k phi, so they are the largest theta
+ * but clustered: 30 vectors found them on a 20-band grid, 100 on the
+ * automatic one at Lambda Pe = 100 (30 and 60 did not).
+ */
+gs_status gs_steady_slowest(const gs_grid *g, const gs_segdiff *sd, const double *c, int m,
+                            double *mu_re, double *mu_im, double *ritz)
+{
+    sys S;
+    lin L;
+    memset(&L, 0, sizeof L);
+    klu_defaults(&L.kc);
+    double *x = NULL, *work = NULL, *V = NULL, *H = NULL;
+    gsl_matrix *A = NULL;
+    gsl_vector_complex *ev = NULL;
+    gsl_matrix_complex *evec = NULL;
+    gsl_eigen_nonsymmv_workspace *ws = NULL;
+    gs_status st = sys_build(&S, g, sd, 0.5 * g->dt, c);
+    long N = S.N;
+    if (m > N - 1) m = (int)(N - 1);
+    if (m < 2) st = GS_EINVAL;
+    if (st == GS_OK) {
+        size_t nv = (size_t)S.nvar;
+        x = malloc(nv * sizeof *x);
+        L.xn = malloc(nv * sizeof *L.xn);
+        L.dx = malloc(nv * sizeof *L.dx);
+        work = malloc((size_t)(8 * sd->nmax + 8) * sizeof *work);
+        L.Z = malloc((size_t)(S.nrep + 1) * nv * sizeof *L.Z);
+        L.Mw = malloc((size_t)(2 * S.nrep + 1) * (size_t)(S.nrep + 1) * sizeof *L.Mw);
+        V = malloc((size_t)(m + 1) * (size_t)N * sizeof *V);
+        H = calloc((size_t)(m + 1) * (size_t)m, sizeof *H);
+        if (!x || !L.xn || !L.dx || !work || !L.Z || !L.Mw || !V || !H) st = GS_ENOMEM;
+    }
+    if (st == GS_OK) {
+        memcpy(x, c, (size_t)N * sizeof *x);
+        st = forward_stages(&S, x, work);
+    }
+    if (st == GS_OK) {
+        evaluate(&S, x, 1);
+        S.cap = S.nz;
+        S.Ti = malloc((size_t)S.cap * sizeof(int));
+        S.Tj = malloc((size_t)S.cap * sizeof(int));
+        S.Tx = malloc((size_t)S.cap * sizeof(double));
+        L.Ap = malloc((size_t)(S.nvar + 1) * sizeof(int));
+        L.Ai = malloc((size_t)S.cap * sizeof(int));
+        L.Ax = malloc((size_t)S.cap * sizeof(double));
+        L.Map = malloc((size_t)S.cap * sizeof(int));
+        if (!S.Ti || !S.Tj || !S.Tx || !L.Ap || !L.Ai || !L.Ax || !L.Map) st = GS_ENOMEM;
+    }
+    if (st == GS_OK) {
+        evaluate(&S, x, 1);
+        /* only at a steady state does the spectrum mean anything */
+        if (!(norm_inf(S.G, S.nvar) < 1e-8)) st = GS_EINVAL;
+    }
+    if (st == GS_OK) st = lin_factor(&S, &L);
+    /* zero-mass projection: per component with columns; 0 elsewhere */
+    double *cm = S.cmass; /* reused as the per-component sum */
+    int k = 0;
+    for (long j = 0; st == GS_OK && j < N; j++) V[j] = sin(1.0 + 0.37 * (double)j);
+    for (k = 0; st == GS_OK && k <= m; k++) {
+        double *v = V + (size_t)k * (size_t)N;
+        if (k > 0) {
+            /* w = Op v_{k-1}: the Newton system with right-hand side v on
+             * the fixed-point rows (0 on the mass rows and stage rows) */
+            const double *u = V + (size_t)(k - 1) * (size_t)N;
+            memset(S.G, 0, (size_t)S.nvar * sizeof *S.G);
+            for (long j = 0; j < N; j++)
+                if (S.hascol[S.rep[j]] && !S.isrep[j]) S.G[j] = -u[j];
+            st = lin_solve(&S, &L);
+            if (st != GS_OK) break;
+            memcpy(v, L.dx, (size_t)N * sizeof *v);
+        }
+        for (long j = 0; j < N; j++) cm[j] = 0;
+        for (long j = 0; j < N; j++) cm[S.rep[j]] += g->area[j] * v[j];
+        for (long j = 0; j < N; j++)
+            v[j] = S.hascol[S.rep[j]] ? v[j] - cm[S.rep[j]] / S.carea[S.rep[j]] : 0;
+        /* modified Gram-Schmidt against v_0 .. v_{k-1} */
+        for (int i = 0; i < k; i++) {
+            const double *q = V + (size_t)i * (size_t)N;
+            double h = 0;
+            for (long j = 0; j < N; j++) h += q[j] * v[j];
+            for (long j = 0; j < N; j++) v[j] -= h * q[j];
+            H[(size_t)i * (size_t)m + (size_t)(k - 1)] = h;
+        }
+        double nrm = 0;
+        for (long j = 0; j < N; j++) nrm += v[j] * v[j];
+        nrm = sqrt(nrm);
+        if (k > 0) H[(size_t)k * (size_t)m + (size_t)(k - 1)] = nrm;
+        if (!(nrm > 1e-300)) { st = GS_ENUMERIC; break; }
+        for (long j = 0; j < N; j++) v[j] /= nrm;
+    }
+    if (st == GS_OK) {
+        A = gsl_matrix_alloc((size_t)m, (size_t)m);
+        ev = gsl_vector_complex_alloc((size_t)m);
+        evec = gsl_matrix_complex_alloc((size_t)m, (size_t)m);
+        ws = gsl_eigen_nonsymmv_alloc((size_t)m);
+        if (!A || !ev || !evec || !ws) st = GS_ENOMEM;
+    }
+    if (st == GS_OK) {
+        for (int i = 0; i < m; i++)
+            for (int j = 0; j < m; j++) gsl_matrix_set(A, (size_t)i, (size_t)j, H[(size_t)i * (size_t)m + (size_t)j]);
+        if (gsl_eigen_nonsymmv(A, ev, evec, ws) != 0) st = GS_ECONV;
+    }
+    if (st == GS_OK) {
+        double best = -1, hm = H[(size_t)m * (size_t)m + (size_t)(m - 1)];
+        for (int i = 0; i < m; i++) {
+            gsl_complex th = gsl_vector_complex_get(ev, (size_t)i);
+            double tr = GSL_REAL(th), ti = GSL_IMAG(th), t2 = tr * tr + ti * ti;
+            if (!(t2 > 0)) continue;
+            /* mu = 1 - 1/theta */
+            double mr = 1 - tr / t2, mi = ti / t2, mod = hypot(mr, mi);
+            gsl_complex yl0 = gsl_matrix_complex_get(evec, (size_t)(m - 1), (size_t)i);
+            double rz = fabs(hm) * gsl_complex_abs(yl0) / sqrt(t2);
+            /* converged Ritz values only (relative residual 1e-6) */
+            if (rz < 1e-6 && mod < 1 && mod > best) {
+                best = mod;
+                *mu_re = mr;
+                *mu_im = mi;
+                gsl_complex yl = gsl_matrix_complex_get(evec, (size_t)(m - 1), (size_t)i);
+                *ritz = fabs(hm) * gsl_complex_abs(yl) / sqrt(t2);
+            }
+        }
+        if (best < 0) st = GS_ECONV;
+    }
+    gsl_eigen_nonsymmv_free(ws);
+    gsl_matrix_complex_free(evec);
+    gsl_vector_complex_free(ev);
+    gsl_matrix_free(A);
+    lin_free(&L);
+    free(V);
+    free(H);
+    free(x);
+    free(work);
+    sys_free(&S);
     return st;
 }

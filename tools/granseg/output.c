@@ -148,8 +148,8 @@ static cJSON *idest_json(const gs_idest *ie)
 }
 
 char *run_json(const run_opts *o, const gs_sim *s, const gs_diag *d, const gs_idest *ie,
-               const gs_steady_info *si, double tb, double ts, double to, int complete,
-               const char *error)
+               const gs_steady_info *si, const gs_relax *rx, double tb, double ts, double to,
+               int complete, const char *error)
 {
     const gs_params *p = gs_sim_params(s);
     gs_stats st;
@@ -181,6 +181,15 @@ char *run_json(const run_opts *o, const gs_sim *s, const gs_diag *d, const gs_id
         cJSON_AddNumberToObject(y, "step_residual", si->residual);
         cJSON_AddNumberToObject(y, "fallback_rotations", si->fallback_rotations);
         cJSON_AddNumberToObject(y, "seconds", si->seconds);
+        if (rx) {
+            cJSON *x = cJSON_CreateObject();
+            cJSON_AddNumberToObject(x, "efold_rotations", rx->efold_rotations);
+            cJSON_AddNumberToObject(x, "per_rotation", rx->per_rotation);
+            cJSON_AddNumberToObject(x, "mu_re", rx->mu_re);
+            cJSON_AddNumberToObject(x, "mu_im", rx->mu_im);
+            cJSON_AddNumberToObject(x, "ritz_residual", rx->ritz_residual);
+            cJSON_AddItemToObject(y, "slowest_mode", x);
+        }
         cJSON_AddItemToObject(j, "steady", y);
     }
     cJSON *res = cJSON_CreateObject();

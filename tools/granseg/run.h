@@ -75,10 +75,11 @@ typedef struct {
 int row_add(rowbuf *rb, const gs_diag *d, double omega, double id_err);
 int write_id_csv(const char *dir, const rowbuf *rb);
 /* The text of run.json (cJSON_Print; the caller frees it); si: the steady
- * solver's account (`granseg steady`), NULL for a run. */
+ * solver's account and rx its slowest mode (`granseg steady`; rx may be
+ * NULL), both NULL for a run. */
 char *run_json(const run_opts *o, const gs_sim *s, const gs_diag *d, const gs_idest *ie,
-               const gs_steady_info *si, double tb, double ts, double to, int complete,
-               const char *error);
+               const gs_steady_info *si, const gs_relax *rx, double tb, double ts, double to,
+               int complete, const char *error);
 int write_fields_h5(const char *dir, const gs_sim *s, const snapshots *sn,
                     const char *extra_json);
 int write_run_json(const char *dir, const char *json);

@@ -277,12 +277,12 @@ static int run_write(run_state *r, int rc, const char *why)
     double t2 = cli_now();
     int complete = !rc;
     const gs_idest *ie = r->est ? &r->ie : NULL;
-    char *pre = run_json(o, r->s, &r->d, ie, NULL, r->tb, r->ts, 0, complete, why);
+    char *pre = run_json(o, r->s, &r->d, ie, NULL, NULL, r->tb, r->ts, 0, complete, why);
     int wrote = write_fields_h5(o->out, r->s, &r->sn, pre) == 0;
     free(pre);
     wrote &= write_id_csv(o->out, &r->rb) == 0;
     r->to = cli_now() - t2;
-    char *js_txt = run_json(o, r->s, &r->d, ie, NULL, r->tb, r->ts, r->to, complete && wrote, why);
+    char *js_txt = run_json(o, r->s, &r->d, ie, NULL, NULL, r->tb, r->ts, r->to, complete && wrote, why);
     wrote &= write_run_json(o->out, js_txt) == 0;
     free(js_txt);
     if (!wrote && !rc) rc = EXIT_RUNTIME;

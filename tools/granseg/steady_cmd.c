@@ -37,7 +37,9 @@ static const char *steady_help =
     "\n"
     "Writes DIR/{fields.h5,id.csv,run.json} as `granseg run` does, with one\n"
     "snapshot and one id.csv row at rotation -1 (the steady state), run.json\n"
-    "\"steady\" (method, factorisations, residuals) and \"final\" (Id, Id_err);\n"
+    "\"steady\" (method, factorisations, residuals, and slowest_mode: the e-folding\n"
+    "time in rotations with which time stepping approaches this state) and \"final\"\n"
+    "(Id, Id_err);\n"
     "figures map-steady.png, maps.pdf, profile.png.  Prints\n"
     "Id = 0.2984 +- 0.0048 (discretisation).\n"
     "\n"
@@ -149,6 +151,8 @@ int cmd_steady(int argc, char **argv)
         err = "the error estimate failed";
         rc = EXIT_RUNTIME;
     }
+    gs_relax rx;
+    int have_rx = rc == 0 && gs_sim_relaxation(s, &rx) == GS_OK;
     double ts = si.seconds + (cli_now() - te0);
     gs_diag d;
     gs_sim_diag(s, &d);
@@ -172,12 +176,12 @@ int cmd_steady(int argc, char **argv)
     }
     double t2 = cli_now();
     const gs_idest *iep = o.error_estimate && rc == 0 ? &ie : NULL;
-    char *pre = run_json(&o, s, &d, iep, &si, tb, ts, 0, rc == 0, err);
+    char *pre = run_json(&o, s, &d, iep, &si, have_rx ? &rx : NULL, tb, ts, 0, rc == 0, err);
     wrote = wrote && pre && write_fields_h5(o.out, s, &sn, pre) == 0;
     free(pre);
     wrote = wrote && write_id_csv(o.out, &rb) == 0;
     double to = cli_now() - t2;
-    char *js = run_json(&o, s, &d, iep, &si, tb, ts, to, rc == 0 && wrote, err);
+    char *js = run_json(&o, s, &d, iep, &si, have_rx ? &rx : NULL, tb, ts, to, rc == 0 && wrote, err);
     wrote = wrote && js && write_run_json(o.out, js) == 0;
     free(js);
     if (!wrote && rc == 0) rc = EXIT_RUNTIME;
@@ -204,6 +208,8 @@ int cmd_steady(int argc, char **argv)
                 cJSON_AddNumberToObject(j, "factorisations", si.factorisations);
                 cJSON_AddNumberToObject(j, "step_residual", si.residual);
                 cJSON_AddBoolToObject(j, "fallback", si.fallback);
+                if (have_rx) cJSON_AddNumberToObject(j, "efold_rotations", rx.efold_rotations);
+                else cJSON_AddNullToObject(j, "efold_rotations");
                 cJSON_AddNumberToObject(j, "seconds", tb + ts);
                 cJSON_AddStringToObject(j, "out", o.out);
             }
@@ -217,6 +223,10 @@ int cmd_steady(int argc, char **argv)
                    gs_sim_ncells(s), tb + ts, tb, si.seconds, si.factorisations, idt,
                    o.error_estimate ? " (discretisation)" : "", si.residual, d.mass_rel_err,
                    o.out);
+            if (have_rx)
+                printf("granseg: time stepping approaches it with an e-folding time of %.3g "
+                       "rotations (the slowest mode of the linearised step map)\n",
+                       rx.efold_rotations);
             if (o.figures)
                 printf("granseg: drew %s/{map-steady.png,maps.pdf,profile.png} in %.2f s\n",
                        o.out, tf);

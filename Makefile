@@ -57,6 +57,7 @@ valgrind: build
 	OMP_NUM_THREADS=1 $(VG) $(BUILD)/tests/test_advection >/dev/null
 	OMP_NUM_THREADS=1 $(VG) $(BUILD)/granseg run --rotations 0.25 --raster 20 --quiet --out $(BUILD)/vg-run
 	OMP_NUM_THREADS=1 $(VG) $(BUILD)/granseg run --eps-low 0.05 --forcing-frequency 2 --rotations 0.25 --raster 20 --no-figures --quiet --out $(BUILD)/vg-mod
+	OMP_NUM_THREADS=1 $(VG) $(BUILD)/granseg steady --lambda 10 --pe 10 --cells 10 --columns 16 --steps-per-rotation 50 --raster 20 --no-figures --quiet --out $(BUILD)/vg-steady
 	OMP_NUM_THREADS=1 $(VG) $(BUILD)/granseg params --ds 1mm --dl 3mm --omega 0.4 --radius 140mm --delta0 21.98mm >/dev/null
 	@echo "valgrind: no errors, no leaks"
 

@@ -616,9 +616,10 @@ gs_status gs_steady_solve(const gs_grid *g, const gs_segdiff *sd, double *c,
         memcpy(x, c, (size_t)S.N * sizeof *x);
         st = forward_stages(&S, x, work);
     }
-    /* the pattern: count, allocate */
+    /* the pattern: count, allocate (KLU and UMFPACK take int indices) */
     if (st == GS_OK) {
         evaluate(&S, x, 1);
+        if (S.nz > 2000000000L) st = GS_ENOMEM;
         S.cap = S.nz;
         S.Ti = malloc((size_t)S.cap * sizeof(int));
         S.Tj = malloc((size_t)S.cap * sizeof(int));
@@ -733,6 +734,7 @@ gs_status gs_steady_slowest(const gs_grid *g, const gs_segdiff *sd, const double
     }
     if (st == GS_OK) {
         evaluate(&S, x, 1);
+        if (S.nz > 2000000000L) st = GS_ENOMEM;
         S.cap = S.nz;
         S.Ti = malloc((size_t)S.cap * sizeof(int));
         S.Tj = malloc((size_t)S.cap * sizeof(int));

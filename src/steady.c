@@ -590,6 +590,50 @@ static gs_status newton(sys *S, lin *L, double *x, double tol, int maxit, int *i
     }
 }
 
+/* The system for the steady state near c and Newton's linear algebra:
+ * x (the unknowns, from c with its sub-steps run forward), the triplets'
+ * and the columns' storage for the fixed pattern, the Woodbury work.  On
+ * failure the caller still frees with sys_free, lin_free, free(x). */
+static gs_status solver_setup(sys *S, lin *L, const gs_grid *g, const gs_segdiff *sd,
+                              const double *c, double **xo)
+{
+    memset(L, 0, sizeof *L);
+    klu_defaults(&L->kc);
+    *xo = NULL;
+    gs_status st = sys_build(S, g, sd, 0.5 * g->dt, c);
+    double *work = NULL;
+    if (st == GS_OK) {
+        size_t nv = (size_t)S->nvar;
+        *xo = malloc(nv * sizeof **xo);
+        L->xn = malloc(nv * sizeof *L->xn);
+        L->dx = malloc(nv * sizeof *L->dx);
+        work = malloc((size_t)(8 * sd->nmax + 8) * sizeof *work);
+        L->Z = malloc((size_t)(S->nrep + 1) * nv * sizeof *L->Z);
+        L->Mw = malloc((size_t)(2 * S->nrep + 1) * (size_t)(S->nrep + 1) * sizeof *L->Mw);
+        if (!*xo || !L->xn || !L->dx || !work || !L->Z || !L->Mw) st = GS_ENOMEM;
+    }
+    if (st == GS_OK) {
+        memcpy(*xo, c, (size_t)S->N * sizeof **xo);
+        st = forward_stages(S, *xo, work);
+    }
+    free(work);
+    /* the pattern: count, allocate (KLU and UMFPACK take int indices) */
+    if (st == GS_OK) {
+        evaluate(S, *xo, 1);
+        if (S->nz > 2000000000L) return GS_ENOMEM;
+        S->cap = S->nz;
+        S->Ti = malloc((size_t)S->cap * sizeof(int));
+        S->Tj = malloc((size_t)S->cap * sizeof(int));
+        S->Tx = malloc((size_t)S->cap * sizeof(double));
+        L->Ap = malloc((size_t)(S->nvar + 1) * sizeof(int));
+        L->Ai = malloc((size_t)S->cap * sizeof(int));
+        L->Ax = malloc((size_t)S->cap * sizeof(double));
+        L->Map = malloc((size_t)S->cap * sizeof(int));
+        if (!S->Ti || !S->Tj || !S->Tx || !L->Ap || !L->Ai || !L->Ax || !L->Map) st = GS_ENOMEM;
+    }
+    return st;
+}
+
 gs_status gs_steady_solve(const gs_grid *g, const gs_segdiff *sd, double *c,
                           int max_factors, gs_steady_info *info)
 {
@@ -597,39 +641,9 @@ gs_status gs_steady_solve(const gs_grid *g, const gs_segdiff *sd, double *c,
     memset(info, 0, sizeof *info);
     sys S;
     lin L;
-    memset(&L, 0, sizeof L);
-    klu_defaults(&L.kc);
-    double *x = NULL, *xs = NULL, *work = NULL;
-    gs_status st = sys_build(&S, g, sd, 0.5 * g->dt, c);
-    if (st == GS_OK) {
-        size_t nv = (size_t)S.nvar;
-        x = malloc(nv * sizeof *x);
-        xs = malloc(nv * sizeof *xs);
-        L.xn = malloc(nv * sizeof *L.xn);
-        L.dx = malloc(nv * sizeof *L.dx);
-        work = malloc((size_t)(8 * sd->nmax + 8) * sizeof *work);
-        L.Z = malloc((size_t)(S.nrep + 1) * nv * sizeof *L.Z);
-        L.Mw = malloc((size_t)(2 * S.nrep + 1) * (size_t)(S.nrep + 1) * sizeof *L.Mw);
-        if (!x || !xs || !L.xn || !L.dx || !work || !L.Z || !L.Mw) st = GS_ENOMEM;
-    }
-    if (st == GS_OK) {
-        memcpy(x, c, (size_t)S.N * sizeof *x);
-        st = forward_stages(&S, x, work);
-    }
-    /* the pattern: count, allocate (KLU and UMFPACK take int indices) */
-    if (st == GS_OK) {
-        evaluate(&S, x, 1);
-        if (S.nz > 2000000000L) st = GS_ENOMEM;
-        S.cap = S.nz;
-        S.Ti = malloc((size_t)S.cap * sizeof(int));
-        S.Tj = malloc((size_t)S.cap * sizeof(int));
-        S.Tx = malloc((size_t)S.cap * sizeof(double));
-        L.Ap = malloc((size_t)(S.nvar + 1) * sizeof(int));
-        L.Ai = malloc((size_t)S.cap * sizeof(int));
-        L.Ax = malloc((size_t)S.cap * sizeof(double));
-        L.Map = malloc((size_t)S.cap * sizeof(int));
-        if (!S.Ti || !S.Tj || !S.Tx || !L.Ap || !L.Ai || !L.Ax || !L.Map) st = GS_ENOMEM;
-    }
+    double *x = NULL, *xs = NULL;
+    gs_status st = solver_setup(&S, &L, g, sd, c, &x);
+    if (st == GS_OK && !(xs = malloc((size_t)S.nvar * sizeof *xs))) st = GS_ENOMEM;
     info->unknowns = S.nvar;
     int iters = 0;
     double res = INFINITY;
@@ -680,7 +694,6 @@ gs_status gs_steady_solve(const gs_grid *g, const gs_segdiff *sd, double *c,
     lin_free(&L);
     free(x);
     free(xs);
-    free(work);
     sys_free(&S);
     info->seconds = gs_wall_seconds() - t0;
     return st;
@@ -705,45 +718,19 @@ gs_status gs_steady_slowest(const gs_grid *g, const gs_segdiff *sd, const double
 {
     sys S;
     lin L;
-    memset(&L, 0, sizeof L);
-    klu_defaults(&L.kc);
-    double *x = NULL, *work = NULL, *V = NULL, *H = NULL;
+    double *x = NULL, *V = NULL, *H = NULL;
     gsl_matrix *A = NULL;
     gsl_vector_complex *ev = NULL;
     gsl_matrix_complex *evec = NULL;
     gsl_eigen_nonsymmv_workspace *ws = NULL;
-    gs_status st = sys_build(&S, g, sd, 0.5 * g->dt, c);
+    gs_status st = solver_setup(&S, &L, g, sd, c, &x);
     long N = S.N;
     if (m > N - 1) m = (int)(N - 1);
-    if (m < 2) st = GS_EINVAL;
+    if (st == GS_OK && m < 2) st = GS_EINVAL;
     if (st == GS_OK) {
-        size_t nv = (size_t)S.nvar;
-        x = malloc(nv * sizeof *x);
-        L.xn = malloc(nv * sizeof *L.xn);
-        L.dx = malloc(nv * sizeof *L.dx);
-        work = malloc((size_t)(8 * sd->nmax + 8) * sizeof *work);
-        L.Z = malloc((size_t)(S.nrep + 1) * nv * sizeof *L.Z);
-        L.Mw = malloc((size_t)(2 * S.nrep + 1) * (size_t)(S.nrep + 1) * sizeof *L.Mw);
         V = malloc((size_t)(m + 1) * (size_t)N * sizeof *V);
         H = calloc((size_t)(m + 1) * (size_t)m, sizeof *H);
-        if (!x || !L.xn || !L.dx || !work || !L.Z || !L.Mw || !V || !H) st = GS_ENOMEM;
-    }
-    if (st == GS_OK) {
-        memcpy(x, c, (size_t)N * sizeof *x);
-        st = forward_stages(&S, x, work);
-    }
-    if (st == GS_OK) {
-        evaluate(&S, x, 1);
-        if (S.nz > 2000000000L) st = GS_ENOMEM;
-        S.cap = S.nz;
-        S.Ti = malloc((size_t)S.cap * sizeof(int));
-        S.Tj = malloc((size_t)S.cap * sizeof(int));
-        S.Tx = malloc((size_t)S.cap * sizeof(double));
-        L.Ap = malloc((size_t)(S.nvar + 1) * sizeof(int));
-        L.Ai = malloc((size_t)S.cap * sizeof(int));
-        L.Ax = malloc((size_t)S.cap * sizeof(double));
-        L.Map = malloc((size_t)S.cap * sizeof(int));
-        if (!S.Ti || !S.Tj || !S.Tx || !L.Ap || !L.Ai || !L.Ax || !L.Map) st = GS_ENOMEM;
+        if (!V || !H) st = GS_ENOMEM;
     }
     if (st == GS_OK) {
         evaluate(&S, x, 1);
@@ -828,7 +815,6 @@ gs_status gs_steady_slowest(const gs_grid *g, const gs_segdiff *sd, const double
     free(V);
     free(H);
     free(x);
-    free(work);
     sys_free(&S);
     return st;
 }

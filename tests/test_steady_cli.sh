@@ -57,6 +57,27 @@ js=$("$bin" steady --cells 20 --columns 32 --steps-per-rotation 100 --no-figures
 [[ "$js" == "{"*'"Id":'*'"Id_err":'*'"factorisations":'*"}" ]] && ok "--json: $js" ||
   bad "--json: '$js'"
 
+# sweep --steady: the same Id_steady as granseg steady, t_steady empty, its
+# journal apart from the time-stepped sweep's
+res=(--cells 20 --columns 32 --steps-per-rotation 100)
+if "$bin" sweep --lambda 1,2 --pe 5 --steady --case-output "${res[@]}" --no-progress --quiet \
+     --out "$tmp/sw" 2>"$tmp/err"; then
+  r0=$(awk -F, '$1 == 0' "$tmp/sw/summary.csv")
+  idsw=$(echo "$r0" | cut -d, -f7) tst=$(echo "$r0" | cut -d, -f8) status=$(echo "$r0" | cut -d, -f15)
+  [ "$status" = ok ] && [ -z "$tst" ] && [ "$idsw" = "$stored" ] &&
+    ok "sweep --steady: case 0 ok, Id_steady $idsw = granseg steady's, t_steady empty" ||
+    bad "sweep --steady: '$r0' (steady: $stored)"
+  [[ "$(tail -1 "$tmp/sw/cases/000000/id.csv")" == -1,-1,* ]] &&
+    ok "sweep --steady --case-output: one row at rotation -1" || bad "case output: $(cat "$tmp/sw/cases/000000/id.csv")"
+  "$bin" sweep --lambda 1,2 --pe 5 "${res[@]}" --max-rotations 4 --no-progress --quiet \
+    --out "$tmp/sw" 2>"$tmp/err"
+  rc=$?
+  [ $rc -eq 2 ] && ok "the time-stepped sweep refuses the steady sweep's journal: $(head -1 "$tmp/err")" ||
+    bad "same --out without --steady: exit $rc"
+else
+  bad "sweep --steady: $(cat "$tmp/err")"
+fi
+
 expect_usage() { # name, expected text in message, args...
   local name=$1 want=$2; shift 2
   local o="$tmp/$name"

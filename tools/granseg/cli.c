@@ -221,3 +221,17 @@ int cli_progress_flag(const char *arg, int *mode)
     else return 0;
     return 1;
 }
+
+/* "0.2988 +- 0.0053": Id to the last digit its error bar leaves. */
+void cli_fmt_id(char *buf, size_t len, double id, double err)
+{
+    if (!(err == err) || err <= 0) {
+        snprintf(buf, len, "%.6f", id);
+        return;
+    }
+    int dec = (int)ceil(-log10(err)) + 1;
+    if (dec < 1) dec = 1;
+    if (dec > 9) dec = 9;
+    snprintf(buf, len, "%.*f \u00b1 %.2g", dec, id, err);
+}
+

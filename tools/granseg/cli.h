@@ -78,6 +78,9 @@ int cli_progress_flag(const char *arg, int *mode);
 /* json.c: print a cJSON object on stdout (one line); -1 when out of memory. */
 struct cJSON;
 int cli_json_print(const struct cJSON *j);
+/* "0.2988 +- 0.0053": Id to the last digit its error bar leaves (err NaN or
+ * <= 0: six decimals), as run and steady print it. */
+void cli_fmt_id(char *buf, size_t len, double id, double err);
 
 /* ---- output.c: files written whole or not at all ---- */
 /* A file written under a temporary name and renamed into place on close. */

@@ -72,19 +72,6 @@ static gs_status est_at(run_state *r)
     return st == GS_OK ? gs_errest_eval(r->est, r->d.id, &r->ie) : st;
 }
 
-/* "0.2988 +- 0.0053": Id to the last digit its error bar leaves. */
-static void fmt_id(char *buf, size_t len, double id, double err)
-{
-    if (!(err == err) || err <= 0) {
-        snprintf(buf, len, "%.6f", id);
-        return;
-    }
-    int dec = (int)ceil(-log10(err)) + 1;
-    if (dec < 1) dec = 1;
-    if (dec > 9) dec = 9;
-    snprintf(buf, len, "%.*f \u00b1 %.2g", dec, id, err);
-}
-
 /* --resume DIR (or --resume=DIR), alone: *resume, 0; -1 after a message. */
 static int find_resume(int argc, char **argv, const char **resume)
 {
@@ -331,7 +318,7 @@ static void run_report(const run_state *r)
         return;
     }
     char idt[64];
-    fmt_id(idt, sizeof idt, r->d.id, r->ie.err);
+    cli_fmt_id(idt, sizeof idt, r->d.id, r->ie.err);
     printf("granseg: %d-cell run of %.4g rotations in %.3f s (build %.3f s): "
            "Id = %s%s, mass error %.1e, c in [%.6f, %.6f]\n"
            "granseg: wrote %s/{id.csv,fields.h5,run.json}\n",

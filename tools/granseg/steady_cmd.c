@@ -49,19 +49,6 @@ static const char *steady_help =
 
 void steady_usage(FILE *fp) { fputs(steady_help, fp); }
 
-/* "0.2988 +- 0.0053": as `granseg run` prints it */
-static void fmt_id(char *buf, size_t len, double id, double err)
-{
-    if (!(err == err) || err <= 0) {
-        snprintf(buf, len, "%.6f", id);
-        return;
-    }
-    int dec = (int)ceil(-log10(err)) + 1;
-    if (dec < 1) dec = 1;
-    if (dec > 9) dec = 9;
-    snprintf(buf, len, "%.*f \u00b1 %.2g", dec, id, err);
-}
-
 /* The options of time that a steady state has none of. */
 static const char *time_opts[] = {"--rotations", "--snapshots", "--output-every",
                                   "--checkpoint-every", "--resume"};
@@ -194,7 +181,7 @@ int cmd_steady(int argc, char **argv)
     tf = cli_now() - tf;
     if (rc == 0 && !o.quiet) {
         char idt[64];
-        fmt_id(idt, sizeof idt, d.id, ie.err);
+        cli_fmt_id(idt, sizeof idt, d.id, ie.err);
         if (o.json) {
             cJSON *j = cJSON_CreateObject();
             if (j) {

@@ -198,8 +198,10 @@ static void error_estimate(const gs_sim *s, sw_result *r)
     else fail(r, "error estimate: %s", gs_strerror(st));
 }
 
-/* DIR/cases/NNNNNN/id.csv, as `granseg run` writes it. */
-static void case_output(const sw_opts *o, size_t k, const trace *tr, int m, sw_result *r)
+/* DIR/cases/NNNNNN/id.csv, as `granseg run` writes it: the rows of d[0..n)
+ * every `every`-th and the last (steady: the one row at rotation -1). */
+static void case_rows(const sw_opts *o, size_t k, const gs_diag *d, size_t n, size_t every,
+                      int steady, sw_result *r)
 {
     char dir[4200];
     snprintf(dir, sizeof dir, "%s/cases/%06zu", o->out, k);
@@ -209,14 +211,20 @@ static void case_output(const sw_opts *o, size_t k, const trace *tr, int m, sw_r
         return;
     }
     id_csv_header(af.fp, 0);
-    size_t every = (size_t)fmax(1, (double)lround(o->output_every * m));
-    for (size_t i = 0; i < tr->n; i++) {
-        if (i % every != 0 && i + 1 != tr->n) continue;
+    for (size_t i = 0; i < n; i++) {
+        if (i % every != 0 && i + 1 != n) continue;
         double row[ID_COLS];
-        id_row(&tr->d[i], 0, 0, 0, row);
+        id_row(&d[i], 0, 0, 0, row);
+        if (steady) row[0] = row[1] = -1;
         id_csv_row(af.fp, row, 0);
     }
     if (afile_commit(&af) != 0) fail(r, "cannot write %s/id.csv", dir);
+}
+
+static void case_output(const sw_opts *o, size_t k, const trace *tr, int m, sw_result *r)
+{
+    size_t every = (size_t)fmax(1, (double)lround(o->output_every * m));
+    case_rows(o, k, tr->d, tr->n, every, 0, r);
 }
 
 /* --steady: the steady state solved directly, Id_err from the steady states
@@ -251,21 +259,7 @@ static void steady_case(const sw_opts *o, size_t k, gs_sim *s, sw_result *r)
         }
         r->id_err = ie.err;
     }
-    if (!o->case_output) return;
-    char dir[4200];
-    snprintf(dir, sizeof dir, "%s/cases/%06zu", o->out, k);
-    atomic_file af;
-    if (ensure_dir(dir) != 0 || afile_open(&af, dir, "id.csv") != 0) {
-        fail(r, "cannot write %s/id.csv", dir);
-        return;
-    }
-    id_csv_header(af.fp, 0);
-    double row[ID_COLS];
-    d.t = -GS_TWO_PI;
-    id_row(&d, 0, 0, 0, row);
-    row[1] = -1;
-    id_csv_row(af.fp, row, 0);
-    if (afile_commit(&af) != 0) fail(r, "cannot write %s/id.csv", dir);
+    if (o->case_output) case_rows(o, k, &d, 1, 1, 1, r);
 }
 
 int sw_run_case(const sw_opts *o, size_t k, sw_plans *pc, sw_result *r)

@@ -7,8 +7,11 @@
  *
  * Every case starts mixed (c = 0.5) and runs on the library's default
  * resolution; cases run in parallel (OpenMP, one simulation per thread,
- * grids shared per eps through gs_plan).  --quick divides every run length
- * by 8 (a smoke test, not the paper's figures).
+ * grids shared per eps through gs_plan).  Figure 11 is the paper's grid of
+ * 42 steady states (Lambda Pe = 0.1 ... 100 x Pe = 1 ... 50), solved
+ * directly at the automatic resolution with error bars, one series per Pe.
+ * --quick divides every run length by 8 and solves figure 11 on 20 bands
+ * without error bars (a smoke test, not the paper's figures).
  */
 #include <math.h>
 #include <stdio.h>
@@ -35,10 +38,13 @@ typedef struct {
 } fcase;
 
 /* The figures' cases; [0..2] fig 3, [3..5] fig 7, [6..14] fig 9 (row Pe,
- * column Lambda Pe; the Pe = 10 row is fig 3), [15..] fig 11 extra points. */
-enum { F3 = 0, F7 = 3, F9 = 6, F11 = 15, NCASE = 25 };
+ * column Lambda Pe; the Pe = 10 row is fig 3).  Figure 11 is the paper's
+ * grid of steady states, solved directly (fig11_solve). */
+enum { F3 = 0, F7 = 3, F9 = 6, NCASE = 15 };
 static const double lp9[3] = {1, 5, 20}, pe9[3] = {2, 10, 50};
-static const double lp11[5] = {0.1, 0.3, 3, 10, 60}, pe11[2] = {2, 10};
+enum { NLP11 = 7, NPE11 = 6 };
+static const double lp11[NLP11] = {0.1, 0.3, 1, 3, 10, 30, 100};
+static const double pe11[NPE11] = {1, 2, 5, 10, 20, 50};
 
 static void set_case(fcase *c, double lambda, double pe, double eps, double rot)
 {
@@ -68,9 +74,6 @@ static void make_cases(fcase *c, double scale)
             if (r == 1) { *f = c[F3 + 2 - q]; continue; }
             set_case(f, lp9[q] / pe9[r], pe9[r], 0.1, (r == 0 ? 8 : 40) * scale);
         }
-    for (int k = 0; k < 10; k++)
-        set_case(&c[F11 + k], lp11[k % 5] / pe11[k / 5], pe11[k / 5], 0.1,
-                 (k < 5 ? 8 : 12) * scale);
 }
 
 /* Run one case on a shared plan, keeping snapshots and Id(t). */
@@ -370,26 +373,75 @@ static int fig10(const char *dir, const fcase *c)
     return rc;
 }
 
-/* summary.csv of the steady Id of every eps = 0.1 case, and figure 11. */
-static int fig11(const char *dir, const fcase *c)
+/* Figure 11: the steady states of the paper's grid (Lambda Pe x Pe, eps =
+ * 0.1) solved directly (gs_sim_steady, the automatic resolution as granseg
+ * steady and sweep --steady use), with their error bars. */
+typedef struct {
+    double id[NLP11][NPE11], err[NLP11][NPE11];
+    int failed;
+} f11_grid;
+
+static void fig11_solve(f11_grid *g, int quick)
+{
+    int bad = 0;
+#pragma omp parallel for schedule(dynamic, 1) reduction(| : bad)
+    for (int k = NLP11 * NPE11 - 1; k >= 0; k--) { /* large Lambda Pe (continuation) first */
+        int i = k / NPE11, j = k % NPE11;
+        gs_params p;
+        gs_params_default(&p);
+        p.pe = pe11[j];
+        p.lambda = lp11[i] / pe11[j];
+        p.threads = 1;
+        gs_sim *s = NULL;
+        gs_idest ie;
+        gs_diag d;
+        if (quick) { /* a smoke test: 20 bands, no error bars */
+            p.cells = 20;
+            p.columns = 32;
+            p.steps_per_rotation = 100;
+            p.max_substeps = 2;
+        }
+        int ok = (quick || gs_params_auto(&p, NULL, 0) == GS_OK) && gs_sim_new(&p, &s) == GS_OK &&
+                 gs_sim_steady(s, 200, NULL) == GS_OK;
+        if (ok && !quick) ok = gs_sim_steady_error(s, 200, &ie) == GS_OK;
+        else ie.err = NAN;
+        if (ok) gs_sim_diag(s, &d);
+        g->id[i][j] = ok ? d.id : NAN;
+        g->err[i][j] = ok ? ie.err : NAN;
+        bad |= !ok;
+        gs_sim_free(s);
+    }
+    g->failed = bad;
+}
+
+/* summary.csv of the steady Id of every eps = 0.1 case (fig 9's time-stepped
+ * ones and fig 11's steady states), and figure 11. */
+static int fig11(const char *dir, const fcase *c, const f11_grid *g)
 {
     char path[4200];
     path_in(path, sizeof path, dir, "summary.csv");
     FILE *fp = fopen(path, "w");
     if (!fp) { cli_msg("cannot write %s", path); return -1; }
-    fputs("lambda,pe,eps,LambdaPe,rotations,Id_steady,Id_one_rotation_earlier\n", fp);
-    double lp[NCASE], id[NCASE];
-    int n = 0;
+    fputs("lambda,pe,eps,LambdaPe,method,rotations,Id_steady,Id_err,Id_one_rotation_earlier\n", fp);
     for (int k = F9; k < NCASE; k++) {
         const fcase *f = &c[k];
-        fprintf(fp, "%g,%g,%g,%g,%g,%.8g,%.8g\n", f->lambda, f->pe, f->eps, f->lambda * f->pe,
-                f->rotations, f->id_end, f->id_prev);
-        lp[n] = f->lambda * f->pe;
-        id[n++] = f->id_end;
+        fprintf(fp, "%g,%g,%g,%g,time stepping,%g,%.8g,,%.8g\n", f->lambda, f->pe, f->eps,
+                f->lambda * f->pe, f->rotations, f->id_end, f->id_prev);
     }
+    double lp[NLP11 * NPE11], id[NLP11 * NPE11], pe[NLP11 * NPE11];
+    int n = 0;
+    for (int i = 0; i < NLP11; i++)
+        for (int j = 0; j < NPE11; j++) {
+            fprintf(fp, "%.15g,%g,0.1,%g,steady,,%.8g,%.3e,\n", lp11[i] / pe11[j], pe11[j],
+                    lp11[i], g->id[i][j], g->err[i][j]);
+            lp[n] = lp11[i];
+            pe[n] = pe11[j];
+            id[n++] = g->id[i][j];
+        }
     if (fclose(fp) != 0) { cli_msg("cannot write %s", path); return -1; }
     path_in(path, sizeof path, dir, "fig11.png");
-    return sweep_plot(lp, id, NULL, n, path, "Figure 11: steady Id, \u03b5 = 0.1, Pe = 2, 10, 50");
+    return sweep_plot(lp, id, pe, n, path,
+                      "Figure 11: steady Id (solved directly), \u03b5 = 0.1");
 }
 
 /* ---- index.html ----------------------------------------------------------- */
@@ -522,7 +574,7 @@ static void html_8(FILE *fp, const fcase *c)
             collapse_gap(&c[F7], &c[F7 + 1], 0.5), collapse_gap(&c[F7 + 2], &c[F7 + 1], 0.5));
 }
 
-static void html_9_11(FILE *fp, const fcase *c)
+static void html_9_11(FILE *fp, const fcase *c, const f11_grid *g)
 {
     html_fig(fp, "fig9.png", "<h2>Figure 9</h2><p><b>Paper:</b> for equal &Lambda;Pe (a column) the steady patterns and the x = 0 "
              "profiles are nearly the same whatever Pe.  (Values of the paper's grid are not legible in our copy; chosen here: "
@@ -532,16 +584,35 @@ static void html_9_11(FILE *fp, const fcase *c)
     fputs("</ul></div></div>\n", fp);
     html_fig(fp, "fig10.png", "<h2>Figure 10</h2><p><b>Paper:</b> I<sub>d</sub>(t) for equal &Lambda;Pe collapse when time is "
              "rescaled by Pe; the largest &Lambda;Pe segregates most.</p></div></div>\n");
-    double lo = c[F11].id_end, lo2 = c[F11 + 1].id_end;
+    double slope_lo = INFINITY, slope_hi = -INFINITY, spread_max = 0, lp_spread = 0;
+    for (int j = 0; j < NPE11; j++) {
+        double sl = log(g->id[1][j] / g->id[0][j]) / log(lp11[1] / lp11[0]);
+        slope_lo = fmin(slope_lo, sl);
+        slope_hi = fmax(slope_hi, sl);
+    }
+    for (int i = 0; i < NLP11; i++) {
+        double lo = INFINITY, hi = -INFINITY;
+        for (int j = 0; j < NPE11; j++) {
+            lo = fmin(lo, g->id[i][j]);
+            hi = fmax(hi, g->id[i][j]);
+        }
+        if ((hi - lo) / hi > spread_max) {
+            spread_max = (hi - lo) / hi;
+            lp_spread = lp11[i];
+        }
+    }
     fprintf(fp, "<div class=fig><img src=\"fig11.png\"><div class=claim><h2>Figure 11</h2><p><b>Paper:</b> steady I<sub>d</sub> "
             "depends only on &Lambda;Pe, grows as (&Lambda;Pe)<sup>2</sup> for &Lambda;Pe &lt; O(1) and tends to 1 for large "
-            "&Lambda;Pe.</p><p><b>Measured</b> (data in <a href=\"summary.csv\">summary.csv</a>): slope of log I<sub>d</sub> "
-            "between &Lambda;Pe = 0.1 and 0.3 at Pe = 2: %.2f; I<sub>d</sub> at &Lambda;Pe = 60: %.3f (Pe = 2), %.3f (Pe = 10).</p></div></div>\n",
-            log(lo2 / lo) / log(3.0), c[F11 + 4].id_end, c[F11 + 9].id_end);
+            "&Lambda;Pe.</p><p><b>Measured</b>: the 42 steady states of the paper's grid (&Lambda;Pe = 0.1 &hellip; 100, Pe = 1, 2, 5, "
+            "10, 20, 50) solved directly (<code>granseg steady</code>, automatic resolution; data and error bars in "
+            "<a href=\"summary.csv\">summary.csv</a>): slope of log I<sub>d</sub> between &Lambda;Pe = 0.1 and 0.3: %.2f to %.2f "
+            "over Pe; I<sub>d</sub> at &Lambda;Pe = 100: %.3f (Pe = 1) to %.3f (Pe = 50); the largest spread over Pe at one "
+            "&Lambda;Pe: %.0f%% at &Lambda;Pe = %g.</p></div></div>\n",
+            slope_lo, slope_hi, g->id[NLP11 - 1][0], g->id[NLP11 - 1][NPE11 - 1], 100 * spread_max, lp_spread);
 }
 
-static int write_index(const char *dir, const fcase *c, const mcase *m, double mrot,
-                       double seconds, int quick)
+static int write_index(const char *dir, const fcase *c, const f11_grid *g, const mcase *m,
+                       double mrot, double seconds, int quick)
 {
     char path[4200];
     path_in(path, sizeof path, dir, "index.html");
@@ -562,7 +633,7 @@ static int write_index(const char *dir, const fcase *c, const mcase *m, double m
     html_fig(fp, "fig7.png", "<h2>Figure 7</h2><p><b>Paper:</b> for the same &Lambda; and Pe the steady patterns for &epsilon; = 0.05, "
              "0.1, 0.2 are qualitatively alike. Runs end at the same &epsilon;t &asymp; 5.</p></div></div>\n");
     html_8(fp, c);
-    html_9_11(fp, c);
+    html_9_11(fp, c, g);
     html_12(fp, m, mrot);
     fprintf(fp, "<div class=fig><img src=\"movie.gif\"><div class=claim><h2>Supplementary movie</h2><p>&epsilon; = 0.1, "
             "&Lambda; = 1.5, Pe = 30, 1.5 rotations from mixed, 40 frames per rotation.</p></div></div>\n");
@@ -600,6 +671,12 @@ int cmd_figures(int argc, char **argv)
     static fcase c[NCASE];
     make_cases(c, quick ? 0.125 : 1);
     int rc = run_all(c);
+    static f11_grid g11;
+    fig11_solve(&g11, quick);
+    if (g11.failed) {
+        cli_msg("a figure 11 steady state failed");
+        rc = -1;
+    }
     cli_progress_tick(&pg, 1, 1);
     static mcase m[8];
     double mrot = quick ? 1 : 6;
@@ -622,18 +699,19 @@ int cmd_figures(int argc, char **argv)
     gs_params_default(&mp);
     mp.lambda = 1.5; mp.pe = 30; mp.eps = 0.1;
     if (rc == 0) rc = fig3(dir, c) | fig4(dir, c) | fig7(dir, c) | fig8(dir, c) | fig9(dir, c) |
-                      fig10(dir, c) | fig11(dir, c) | fig12(dir, m, mrot);
+                      fig10(dir, c) | fig11(dir, c, &g11) | fig12(dir, m, mrot);
     cli_progress_tick(&pg, 3, 1);
     if (rc == 0) rc = movie_write(&mp, quick ? 0.25 : 1.5, 40, CMAP_SEQ, path);
     pg.done = 4;
     if (rc == 0) cli_progress_end(&pg);
     double all = cli_now() - t0;
-    if (rc == 0) rc = write_index(dir, c, m, mrot, all, quick);
+    if (rc == 0) rc = write_index(dir, c, &g11, m, mrot, all, quick);
     free_all(c);
     for (int k = 0; k < 8; k++) gs_sim_free(m[k].s);
     if (rc != 0) return EXIT_RUNTIME;
     if (!quiet)
-        printf("granseg: %d cases solved in %.1f s, figures drawn; %.1f s in all; see %s/index.html\n",
-           NCASE - 3 + 8, ts, all, dir);
+        printf("granseg: %d cases time-stepped and %d steady states solved in %.1f s, figures "
+               "drawn; %.1f s in all; see %s/index.html\n",
+               NCASE - 3 + 8, NLP11 * NPE11, ts, all, dir);
     return 0;
 }

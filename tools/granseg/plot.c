@@ -754,21 +754,27 @@ static void set_dash(cairo_t *cr, int dash, double f)
 static void chart_series(cairo_t *cr, const chart_frame *fr, const plot_series *s)
 {
     cairo_set_source_rgb(cr, s->rgb[0], s->rgb[1], s->rgb[2]);
-    cairo_set_line_width(cr, fr->f / 8);
+    cairo_set_line_width(cr, fr->f / (s->marker == 2 ? 12 : 8));
     set_dash(cr, s->dash, fr->f);
-    int pen = 0;
-    for (int i = 0; i < s->n; i++) {
-        double px, py;
-        int ok = chart_dev(fr, s->x[i], s->y[i], &px, &py);
-        if (!ok) { pen = 0; continue; }
-        if (s->marker) {
+    if (s->marker != 1) { /* the line: marker 0, and 2 (circles on a line) */
+        int pen = 0;
+        for (int i = 0; i < s->n; i++) {
+            double px, py;
+            if (!chart_dev(fr, s->x[i], s->y[i], &px, &py)) { pen = 0; continue; }
+            if (!pen) { cairo_move_to(cr, px, py); pen = 1; }
+            else cairo_line_to(cr, px, py);
+        }
+        cairo_stroke(cr);
+    }
+    if (s->marker) {
+        for (int i = 0; i < s->n; i++) {
+            double px, py;
+            if (!chart_dev(fr, s->x[i], s->y[i], &px, &py)) continue;
             cairo_new_sub_path(cr);
             cairo_arc(cr, px, py, 0.28 * fr->f, 0, 2 * CLI_PI);
             cairo_fill(cr);
-        } else if (!pen) { cairo_move_to(cr, px, py); pen = 1; }
-        else cairo_line_to(cr, px, py);
+        }
     }
-    if (!s->marker) cairo_stroke(cr);
     cairo_set_dash(cr, NULL, 0, 0);
 }
 
@@ -830,7 +836,14 @@ static void chart_legend(cairo_t *cr, const chart_frame *fr, const plot_chart *c
         if (!s->label) continue;
         double yy = by + 0.85 * f + 1.2 * f * i++;
         cairo_set_source_rgb(cr, s->rgb[0], s->rgb[1], s->rgb[2]);
-        if (s->marker) {
+        if (s->marker == 2) { /* a circle on a line */
+            cairo_set_line_width(cr, f / 12);
+            cairo_move_to(cr, bx + 0.4 * f, yy);
+            cairo_line_to(cr, bx + 2.2 * f, yy);
+            cairo_stroke(cr);
+            cairo_arc(cr, bx + 1.3 * f, yy, 0.28 * f, 0, 2 * CLI_PI);
+            cairo_fill(cr);
+        } else if (s->marker) {
             cairo_arc(cr, bx + 1.3 * f, yy, 0.28 * f, 0, 2 * CLI_PI);
             cairo_fill(cr);
         } else {

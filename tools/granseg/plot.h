@@ -98,7 +98,7 @@ typedef struct {
     int n;
     double rgb[3];
     int dash;    /* 0 solid, 1 dashed, 2 dotted */
-    int marker;  /* 0 line, 1 circles only */
+    int marker;  /* 0 line, 1 circles only, 2 circles on a line */
     const char *label; /* legend text, NULL for none */
 } plot_series;
 

@@ -484,19 +484,68 @@ int cmd_plot(int argc, char **argv)
     return 0;
 }
 
+static int by_x(const void *a, const void *b)
+{
+    const double *x = a, *y = b;
+    return (x[0] > y[0]) - (x[0] < y[0]);
+}
+
 int sweep_plot(const double *lp, const double *id, const double *pe, int n,
                const char *path, const char *title)
 {
+    enum { MAXG = 8 };
+    /* one series per Pe (up to MAXG distinct values, else one for all),
+     * points joined in order of Lambda Pe, a colour and a legend entry each */
+    double pev[MAXG];
+    int ng = 0;
+    for (int i = 0; pe && i < n && ng <= MAXG; i++) {
+        int k = 0;
+        while (k < ng && pev[k] != pe[i]) k++;
+        if (k == ng) {
+            if (ng == MAXG) { ng = MAXG + 1; break; }
+            pev[ng++] = pe[i];
+        }
+    }
+    if (ng > MAXG || ng == 0) ng = 1, pe = NULL;
+    qsort(pev, (size_t)(pe ? ng : 0), sizeof *pev, by_x);
+    double *xy = malloc(2 * (size_t)(n > 0 ? n : 1) * sizeof(double));
+    if (!xy) return -1;
+    plot_series se[MAXG + 1];
+    char lab[MAXG][32];
+    static const double pal[MAXG][3] = {{0.00, 0.45, 0.70}, {0.90, 0.60, 0.00}, {0.00, 0.62, 0.45},
+                                        {0.80, 0.40, 0.00}, {0.35, 0.70, 0.90}, {0.80, 0.47, 0.65},
+                                        {0.20, 0.20, 0.20}, {0.94, 0.89, 0.26}};
+    int m = 0;
+    for (int gi = 0; gi < ng; gi++) {
+        double *p = xy + 2 * (size_t)m;
+        int cnt = 0;
+        for (int i = 0; i < n; i++)
+            if (!pe || pe[i] == pev[gi]) {
+                p[2 * cnt] = lp[i];
+                p[2 * cnt + 1] = id[i];
+                cnt++;
+            }
+        qsort(p, (size_t)cnt, 2 * sizeof *p, by_x);
+        /* x and y as separate arrays for the series: split in place */
+        double *tmp = malloc(2 * (size_t)(cnt > 0 ? cnt : 1) * sizeof *tmp);
+        if (!tmp) { free(xy); return -1; }
+        for (int i = 0; i < cnt; i++) {
+            tmp[i] = p[2 * i];
+            tmp[cnt + i] = p[2 * i + 1];
+        }
+        memcpy(p, tmp, 2 * (size_t)cnt * sizeof *p);
+        free(tmp);
+        if (pe) snprintf(lab[gi], sizeof lab[gi], "Pe = %g", pev[gi]);
+        se[gi] = (plot_series){p, p + cnt, cnt, {pal[gi][0], pal[gi][1], pal[gi][2]}, 0, pe ? 2 : 1,
+                               pe ? lab[gi] : "steady Id"};
+        m += cnt;
+    }
     /* the slope-2 line through the point of smallest Lambda Pe */
     int k0 = 0;
     for (int i = 1; i < n; i++) if (lp[i] < lp[k0]) k0 = i;
     double lx[2] = {1e-2, 1e3}, ly[2];
     for (int j = 0; j < 2; j++) ly[j] = id[k0] * (lx[j] / lp[k0]) * (lx[j] / lp[k0]);
-    plot_series se[2] = {
-        {lp, id, n, {0.1, 0.2, 0.6}, 0, 1, "steady Id"},
-        {lx, ly, 2, {0.5, 0.5, 0.5}, 1, 0, "\u221d (\u039bPe)\u00b2"},
-    };
-    (void)pe;
+    se[ng] = (plot_series){lx, ly, 2, {0.5, 0.5, 0.5}, 1, 0, "\u221d (\u039bPe)\u00b2"};
     plot_chart c;
     plot_chart_init(&c);
     c.title = title;
@@ -504,8 +553,8 @@ int sweep_plot(const double *lp, const double *id, const double *pe, int n,
     c.ylabel = "Id";
     c.logx = c.logy = 1;
     c.s = se;
-    c.ns = 2;
-    c.legend = 1;
+    c.ns = ng + 1;
+    c.legend = 3; /* bottom right: below the curves' plateau, right of their rise */
     c.font = 13;
     double xl = INFINITY, xh = -INFINITY, yl = INFINITY;
     for (int i = 0; i < n; i++) {
@@ -518,16 +567,20 @@ int sweep_plot(const double *lp, const double *id, const double *pe, int n,
     c.ymin = 0.5 * yl;
     c.ymax = 2;
     plot_page pg;
-    if (page_open(&pg, path, 600, 480) != 0) return -1;
-    plot_chart_draw(pg.cr, &c, 0, 0, 600, 480);
-    return page_close(&pg);
+    int rc = page_open(&pg, path, 600, 480);
+    if (rc == 0) {
+        plot_chart_draw(pg.cr, &c, 0, 0, 600, 480);
+        rc = page_close(&pg);
+    }
+    free(xy);
+    return rc;
 }
 
 /* summary.csv: lambda,pe,...,Id_steady (the sweep) or LambdaPe,Id; rows with
  * no Id (failed cases) or Lambda Pe <= 0 are left out. */
-static int sweep_read(const char *path, double **lp, double **id, int *n)
+static int sweep_read(const char *path, double **lp, double **id, double **pe_out, int *n)
 {
-    *n = 0; *lp = NULL; *id = NULL;
+    *n = 0; *lp = NULL; *id = NULL; *pe_out = NULL;
     csv_file f;
     if (csv_open(&f, path) != 0) return -1;
     int cl = csv_col(&f, "lambda"), cp = csv_col(&f, "pe"), cs = csv_col(&f, "Id_steady");
@@ -542,11 +595,13 @@ static int sweep_read(const char *path, double **lp, double **id, int *n)
     while (rc == 0 && (rc = csv_next(&f)) == 1) {
         double x = 0, y = 0, lam = 0, pe = 0;
         int got = pairs ? csv_real(&f, cx, &x) : csv_real(&f, cl, &lam);
-        int gp = pairs ? 1 : csv_real(&f, cp, &pe), gy = csv_real(&f, cy, &y);
+        /* pe, when the file has it: a series per Pe */
+        int gp = cp >= 0 ? csv_real(&f, cp, &pe) : 1, gy = csv_real(&f, cy, &y);
+        if (pairs && gp == 0) gp = 1, pe = NAN; /* LambdaPe given: pe is optional */
         if (got < 0 || gp < 0 || gy < 0) { rc = -1; break; }
         if (!pairs) x = lam * pe;
         if (!got || !gp || !gy || !(x > 0) || !(y >= 0)) { rc = 0; continue; }
-        rc = push3(lp, id, NULL, (*n)++, &cap, x, y, 0);
+        rc = push3(lp, id, cp >= 0 ? pe_out : NULL, (*n)++, &cap, x, y, pe);
         if (rc) cli_msg("%s: out of memory", path);
     }
     csv_close(&f);
@@ -560,16 +615,18 @@ int cmd_plot_sweep(int argc, char **argv)
         cli_msg("usage: granseg plot-sweep FILE.csv OUT.png|svg|pdf");
         return EXIT_USAGE;
     }
-    double *lp, *id;
+    double *lp, *id, *pe;
     int n;
-    if (sweep_read(argv[2], &lp, &id, &n) != 0) {
+    if (sweep_read(argv[2], &lp, &id, &pe, &n) != 0) {
         free(lp);
         free(id);
+        free(pe);
         return EXIT_USAGE;
     }
-    int rc = sweep_plot(lp, id, NULL, n, argv[3], "steady intensity of segregation");
+    int rc = sweep_plot(lp, id, pe, n, argv[3], "steady intensity of segregation");
     free(lp);
     free(id);
+    free(pe);
     return rc ? EXIT_RUNTIME : 0;
 }
 

@@ -43,11 +43,15 @@ find_package(GSL REQUIRED)
 find_library(UMFPACK_LIBRARY NAMES umfpack REQUIRED)
 find_library(KLU_LIBRARY NAMES klu REQUIRED)
 find_path(UMFPACK_INCLUDE_DIR suitesparse/umfpack.h REQUIRED)
+# ARPACK (Debian libarpack2-dev, its ISO C binding): the slowest modes of the
+# linearised step map (gs_sim_relaxation)
+find_library(ARPACK_LIBRARY NAMES arpack REQUIRED)
+find_path(ARPACK_INCLUDE_DIR arpack/arpack.h REQUIRED)
 include(GNUInstallDirs)
 set(GS_LIB_SOURCES src/flow.c src/grid.c src/segdiff.c src/sim.c src/params.c
                    src/accuracy.c src/physics.c src/remap.c src/lobes.c
                    src/schedule.c src/steady.c)
-set(GS_LIB_DEPS GSL::gsl ${KLU_LIBRARY} ${UMFPACK_LIBRARY} m)
+set(GS_LIB_DEPS GSL::gsl ${KLU_LIBRARY} ${UMFPACK_LIBRARY} ${ARPACK_LIBRARY} m)
 if(OpenMP_C_FOUND)
   list(APPEND GS_LIB_DEPS OpenMP::OpenMP_C)
 endif()
@@ -90,7 +94,7 @@ add_library(granseg::granseg_static ALIAS granseg_static)
 # In-tree consumers (tool, tests, bench) link `granseg`: the static library
 # plus what they used to inherit from it (GSL, libm, OpenMP compile flags).
 add_library(granseg INTERFACE)
-target_link_libraries(granseg INTERFACE granseg_static PkgConfig::GSL ${KLU_LIBRARY} ${UMFPACK_LIBRARY} m)
+target_link_libraries(granseg INTERFACE granseg_static PkgConfig::GSL ${KLU_LIBRARY} ${UMFPACK_LIBRARY} ${ARPACK_LIBRARY} m)
 if(OpenMP_C_FOUND)
   target_link_libraries(granseg INTERFACE OpenMP::OpenMP_C)
 endif()

@@ -337,9 +337,9 @@ gs_status gs_sim_steady_error(const gs_sim *s, double max_rotations, gs_idest *o
  * How fast the steady state is approached (s must hold one, from
  * gs_sim_steady; GS_EINVAL otherwise): the eigenvalue mu of the time-step
  * map linearised there with the largest modulus below 1 among
- * perturbations of zero mass (Arnoldi with 100 vectors on the shift-invert
- * operator (I - J_T)^{-1}, which finds the eigenvalues nearest 1; converged
- * Ritz values only, GS_ECONV when none is), as a
+ * perturbations of zero mass (ARPACK's implicitly restarted Arnoldi, 20
+ * eigenvalues of the shift-invert operator (I - J_T)^{-1}, which are those
+ * of J_T nearest 1; GS_ECONV when none converges), as a
  * factor per rotation |mu|^M and an e-folding time in rotations.  This is
  * the final approach, which governs how long time stepping takes to settle
  * to a given tolerance; it is not the 95% time t_steady of a sweep.
@@ -348,7 +348,7 @@ typedef struct {
     double mu_re, mu_im;       /* the eigenvalue per time step              */
     double per_rotation;       /* |mu|^M                                    */
     double efold_rotations;    /* -1 / (M ln |mu|)                          */
-    double ritz_residual;      /* relative residual of the Ritz value       */
+    double ritz_residual;      /* ARPACK's relative tolerance on it (1e-10) */
 } gs_relax;
 gs_status gs_sim_relaxation(const gs_sim *s, gs_relax *out);
 

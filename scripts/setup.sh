@@ -5,11 +5,11 @@ set -euo pipefail
 # libopenmpi-dev/openmpi-bin: granseg sweep under mpirun; bc: sweep-bench;
 # clang/libclang-rt: make fuzz; valgrind: make valgrind; hdf5-tools: tests;
 # cairo, giflib, fonts: pictures; libgsl-dev: granseg dem fits; libsuitesparse-dev:
-# the steady solver (KLU, UMFPACK); liggghts: DEM
+# the steady solver (KLU, UMFPACK); libarpack2-dev: its slowest modes; liggghts: DEM
 # runs (make validate, the smoke test)
 pkgs=(gcc make cmake pkg-config libhdf5-dev hdf5-tools libcjson-dev libopenmpi-dev openmpi-bin bc
       clang libclang-rt-14-dev valgrind libcairo2-dev libgif-dev fonts-dejavu-core
-      libgsl-dev libsuitesparse-dev liggghts)
+      libgsl-dev libsuitesparse-dev libarpack2-dev liggghts)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")

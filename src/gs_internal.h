@@ -191,9 +191,10 @@ gs_status gs_column_substep(int n, const double *h, const double *gp,
 gs_status gs_steady_solve(const gs_grid *g, const gs_segdiff *sd, double *c,
                           int max_factors, gs_steady_info *info);
 /* The slowest eigenvalue mu of the step map linearised at the steady state
- * c (Arnoldi, m steps, on (I - J_T)^{-1}); GS_EINVAL when c is not steady. */
-gs_status gs_steady_slowest(const gs_grid *g, const gs_segdiff *sd, const double *c, int m,
-                            double *mu_re, double *mu_im, double *ritz);
+ * c (ARPACK, nev eigenvalues of (I - J_T)^{-1}); *tol: ARPACK's relative
+ * tolerance; GS_EINVAL when c is not steady. */
+gs_status gs_steady_slowest(const gs_grid *g, const gs_segdiff *sd, const double *c, int nev,
+                            double *mu_re, double *mu_im, double *tol);
 
 /* ---- util ---- */
 gs_status gs_range_msg(char *msg, size_t len, const char *name, double v, const char *range);

@@ -428,7 +428,7 @@ gs_status gs_sim_relaxation(const gs_sim *s, gs_relax *out)
 {
     if (!s || !out || s->nph) return GS_EINVAL;
     memset(out, 0, sizeof *out);
-    gs_status st = gs_steady_slowest(s->g, &s->sd, s->c, 100, &out->mu_re, &out->mu_im,
+    gs_status st = gs_steady_slowest(s->g, &s->sd, s->c, 20, &out->mu_re, &out->mu_im,
                                      &out->ritz_residual);
     if (st != GS_OK) return st;
     double mod = hypot(out->mu_re, out->mu_im);

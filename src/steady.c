@@ -35,8 +35,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <gsl/gsl_complex_math.h>
-#include <gsl/gsl_eigen.h>
+#include <arpack/arpack.h>
 #include <suitesparse/klu.h>
 #include <suitesparse/umfpack.h>
 
@@ -700,37 +699,43 @@ gs_status gs_steady_solve(const gs_grid *g, const gs_segdiff *sd, double *c,
 }
 
 /*
- * The slowest modes of the step map linearised at a steady state c: Arnoldi
- * (m steps, modified Gram-Schmidt) on the shift-invert operator (I - J_T)^{-1}
+ * The slowest modes of the step map linearised at a steady state c: ARPACK
+ * (implicitly restarted Arnoldi, dnaupd/dneupd, nev eigenvalues of largest
+ * modulus with ncv vectors) on the shift-invert operator (I - J_T)^{-1}
  * restricted to perturbations of zero mass in every component, applied by
  * one solve with the Newton Jacobian at c (the c rows of the Newton system
  * are c - T(c) once the sub-steps are eliminated, so its Schur complement is
  * I - J_T).  Its largest eigenvalues theta are those of J_T nearest 1:
- * mu = 1 - 1/theta.  Returns, among the Ritz values whose relative residual
- * is below 1e-6, the mu of largest modulus below 1, and that residual.  The
- * slow modes come in families mu ~ e^{i k phi} (perturbations carried round
- * by the bed's rotation) with |1 - mu| ~ k phi, so they are the largest theta
- * but clustered: 30 vectors found them on a 20-band grid, 100 on the
- * automatic one at Lambda Pe = 100 (30 and 60 did not).
+ * mu = 1 - 1/theta.  Returns, among the converged ones, the mu of largest
+ * modulus below 1.  The slow modes come in families mu ~ e^{i k phi}
+ * (perturbations carried round by the bed's rotation) with |1 - mu| ~ k phi;
+ * the slowest, k = 1, is the largest theta.
  */
-gs_status gs_steady_slowest(const gs_grid *g, const gs_segdiff *sd, const double *c, int m,
-                            double *mu_re, double *mu_im, double *ritz)
+gs_status gs_steady_slowest(const gs_grid *g, const gs_segdiff *sd, const double *c, int nev,
+                            double *mu_re, double *mu_im, double *tol_out)
 {
     sys S;
     lin L;
-    double *x = NULL, *V = NULL, *H = NULL;
-    gsl_matrix *A = NULL;
-    gsl_vector_complex *ev = NULL;
-    gsl_matrix_complex *evec = NULL;
-    gsl_eigen_nonsymmv_workspace *ws = NULL;
+    double *x = NULL, *V = NULL, *resid = NULL, *workd = NULL, *workl = NULL;
+    double *dr = NULL, *di = NULL, *workev = NULL;
+    int *select = NULL;
     gs_status st = solver_setup(&S, &L, g, sd, c, &x);
     long N = S.N;
-    if (m > N - 1) m = (int)(N - 1);
-    if (st == GS_OK && m < 2) st = GS_EINVAL;
+    int ncv = 3 * nev;
+    if (ncv > N - 1) ncv = (int)(N - 1);
+    if (nev > ncv - 2) nev = ncv - 2;
+    if (st == GS_OK && (nev < 1 || N > 2000000000L)) st = GS_EINVAL;
+    int lworkl = 3 * ncv * ncv + 6 * ncv;
     if (st == GS_OK) {
-        V = malloc((size_t)(m + 1) * (size_t)N * sizeof *V);
-        H = calloc((size_t)(m + 1) * (size_t)m, sizeof *H);
-        if (!V || !H) st = GS_ENOMEM;
+        V = malloc((size_t)ncv * (size_t)N * sizeof *V);
+        resid = malloc((size_t)N * sizeof *resid);
+        workd = malloc(3 * (size_t)N * sizeof *workd);
+        workl = malloc((size_t)lworkl * sizeof *workl);
+        dr = malloc((size_t)(nev + 1) * sizeof *dr);
+        di = malloc((size_t)(nev + 1) * sizeof *di);
+        workev = malloc(3 * (size_t)ncv * sizeof *workev);
+        select = calloc((size_t)ncv, sizeof *select);
+        if (!V || !resid || !workd || !workl || !dr || !di || !workev || !select) st = GS_ENOMEM;
     }
     if (st == GS_OK) {
         evaluate(&S, x, 1);
@@ -738,82 +743,72 @@ gs_status gs_steady_slowest(const gs_grid *g, const gs_segdiff *sd, const double
         if (!(norm_inf(S.G, S.nvar) < 1e-8)) st = GS_EINVAL;
     }
     if (st == GS_OK) st = lin_factor(&S, &L);
-    /* zero-mass projection: per component with columns; 0 elsewhere */
-    double *cm = S.cmass; /* reused as the per-component sum */
-    int k = 0;
-    for (long j = 0; st == GS_OK && j < N; j++) V[j] = sin(1.0 + 0.37 * (double)j);
-    for (k = 0; st == GS_OK && k <= m; k++) {
-        double *v = V + (size_t)k * (size_t)N;
-        if (k > 0) {
-            /* w = Op v_{k-1}: the Newton system with right-hand side v on
-             * the fixed-point rows (0 on the mass rows and stage rows) */
-            const double *u = V + (size_t)(k - 1) * (size_t)N;
-            memset(S.G, 0, (size_t)S.nvar * sizeof *S.G);
-            for (long j = 0; j < N; j++)
-                if (S.hascol[S.rep[j]] && !S.isrep[j]) S.G[j] = -u[j];
-            st = lin_solve(&S, &L);
-            if (st != GS_OK) break;
-            memcpy(v, L.dx, (size_t)N * sizeof *v);
-        }
-        for (long j = 0; j < N; j++) cm[j] = 0;
-        for (long j = 0; j < N; j++) cm[S.rep[j]] += g->area[j] * v[j];
+    /* the projection onto zero mass per component with columns (0 on the
+     * others), applied to the start vector and to every result */
+    double *cm = S.cmass; /* reused for the sums per component */
+#define PROJECT(v)                                                                  \
+    do {                                                                            \
+        for (long j_ = 0; j_ < N; j_++) cm[j_] = 0;                                 \
+        for (long j_ = 0; j_ < N; j_++) cm[S.rep[j_]] += g->area[j_] * (v)[j_];     \
+        for (long j_ = 0; j_ < N; j_++)                                             \
+            (v)[j_] = S.hascol[S.rep[j_]] ? (v)[j_] - cm[S.rep[j_]] / S.carea[S.rep[j_]] \
+                                          : 0;                                      \
+    } while (0)
+    const double tol = 1e-10;
+    int iparam[11] = {0}, ipntr[14] = {0}, ido = 0, info = 1;
+    iparam[0] = 1;   /* exact shifts */
+    iparam[2] = 500; /* restarts at most */
+    iparam[6] = 1;   /* mode 1: the operator is ours (shift-invert done by the solve) */
+    if (st == GS_OK) {
+        for (long j = 0; j < N; j++) resid[j] = sin(1.0 + 0.37 * (double)j);
+        PROJECT(resid);
+    }
+    while (st == GS_OK) {
+        dnaupd_c(&ido, "I", (int)N, "LM", nev, tol, resid, ncv, V, (int)N, iparam, ipntr, workd,
+                 workl, lworkl, &info);
+        if (ido != 1 && ido != -1) break;
+        double *u = workd + ipntr[0] - 1, *w = workd + ipntr[1] - 1;
+        /* w = Op u: the Newton system with right-hand side u on the
+         * fixed-point rows (0 on the mass rows and stage rows) */
+        memset(S.G, 0, (size_t)S.nvar * sizeof *S.G);
         for (long j = 0; j < N; j++)
-            v[j] = S.hascol[S.rep[j]] ? v[j] - cm[S.rep[j]] / S.carea[S.rep[j]] : 0;
-        /* modified Gram-Schmidt against v_0 .. v_{k-1} */
-        for (int i = 0; i < k; i++) {
-            const double *q = V + (size_t)i * (size_t)N;
-            double h = 0;
-            for (long j = 0; j < N; j++) h += q[j] * v[j];
-            for (long j = 0; j < N; j++) v[j] -= h * q[j];
-            H[(size_t)i * (size_t)m + (size_t)(k - 1)] = h;
-        }
-        double nrm = 0;
-        for (long j = 0; j < N; j++) nrm += v[j] * v[j];
-        nrm = sqrt(nrm);
-        if (k > 0) H[(size_t)k * (size_t)m + (size_t)(k - 1)] = nrm;
-        if (!(nrm > 1e-300)) { st = GS_ENUMERIC; break; }
-        for (long j = 0; j < N; j++) v[j] /= nrm;
+            if (S.hascol[S.rep[j]] && !S.isrep[j]) S.G[j] = -u[j];
+        st = lin_solve(&S, &L);
+        if (st != GS_OK) break;
+        memcpy(w, L.dx, (size_t)N * sizeof *w);
+        PROJECT(w);
+    }
+#undef PROJECT
+    if (st == GS_OK && info < 0) st = GS_ECONV;
+    if (st == GS_OK) {
+        dneupd_c(0, "A", select, dr, di, V, (int)N, 0, 0, workev, "I", (int)N, "LM", nev, tol,
+                 resid, ncv, V, (int)N, iparam, ipntr, workd, workl, lworkl, &info);
+        if (info != 0) st = GS_ECONV;
     }
     if (st == GS_OK) {
-        A = gsl_matrix_alloc((size_t)m, (size_t)m);
-        ev = gsl_vector_complex_alloc((size_t)m);
-        evec = gsl_matrix_complex_alloc((size_t)m, (size_t)m);
-        ws = gsl_eigen_nonsymmv_alloc((size_t)m);
-        if (!A || !ev || !evec || !ws) st = GS_ENOMEM;
-    }
-    if (st == GS_OK) {
-        for (int i = 0; i < m; i++)
-            for (int j = 0; j < m; j++) gsl_matrix_set(A, (size_t)i, (size_t)j, H[(size_t)i * (size_t)m + (size_t)j]);
-        if (gsl_eigen_nonsymmv(A, ev, evec, ws) != 0) st = GS_ECONV;
-    }
-    if (st == GS_OK) {
-        double best = -1, hm = H[(size_t)m * (size_t)m + (size_t)(m - 1)];
-        for (int i = 0; i < m; i++) {
-            gsl_complex th = gsl_vector_complex_get(ev, (size_t)i);
-            double tr = GSL_REAL(th), ti = GSL_IMAG(th), t2 = tr * tr + ti * ti;
+        double best = -1;
+        for (int i = 0; i < iparam[4] && i < nev; i++) { /* the converged Ritz values */
+            double t2 = dr[i] * dr[i] + di[i] * di[i];
             if (!(t2 > 0)) continue;
-            /* mu = 1 - 1/theta */
-            double mr = 1 - tr / t2, mi = ti / t2, mod = hypot(mr, mi);
-            gsl_complex yl0 = gsl_matrix_complex_get(evec, (size_t)(m - 1), (size_t)i);
-            double rz = fabs(hm) * gsl_complex_abs(yl0) / sqrt(t2);
-            /* converged Ritz values only (relative residual 1e-6) */
-            if (rz < 1e-6 && mod < 1 && mod > best) {
+            double mr = 1 - dr[i] / t2, mi = di[i] / t2, mod = hypot(mr, mi);
+            if (mod < 1 && mod > best) {
                 best = mod;
                 *mu_re = mr;
                 *mu_im = mi;
-                gsl_complex yl = gsl_matrix_complex_get(evec, (size_t)(m - 1), (size_t)i);
-                *ritz = fabs(hm) * gsl_complex_abs(yl) / sqrt(t2);
             }
         }
         if (best < 0) st = GS_ECONV;
+        *tol_out = tol;
     }
-    gsl_eigen_nonsymmv_free(ws);
-    gsl_matrix_complex_free(evec);
-    gsl_vector_complex_free(ev);
-    gsl_matrix_free(A);
-    lin_free(&L);
     free(V);
-    free(H);
+    free(resid);
+    free(workd);
+    free(workl);
+    free(dr);
+    free(di);
+    free(workev);
+    free(select);
+    lin_free(&L);
     free(x);
     sys_free(&S);
     return st;

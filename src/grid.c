@@ -636,3 +636,208 @@ int gs_grid_ring(const gs_grid *g, int b, double X, double *bounds, long *cells)
     }
     return nq;
 }
+
+/* ---- cell polygons -------------------------------------------------------
+ * A band cell is the region X0 <= X <= X1, lo(X) <= v <= hi(X) of its band
+ * in the coordinates (X, v) where v is the layer phase phi (x = -X cos phi,
+ * or -L cos phi on end streamlines) of a layer cell and the time sb since
+ * leaving the layer of a bed cell.  lo and hi are continuous, clamped so
+ * that hi = lo where the cell does not reach X; they have kinks only at the
+ * X where a column edge meets the layer bottom (X = |xe|) or a bed cell edge
+ * meets the exit (T_bed(X) = j db), and the bed time T_bed has its minimum
+ * (xstar).  The boundary is walked hi(X) up from the first X the cell
+ * reaches, down the arc X = X1, lo(X) back and up the arc X = Xa, each piece
+ * between breakpoints cut into nseg chords, and mapped to (x, z) by the
+ * flow's own point functions. */
+
+/* the phase of abscissa x on the layer part of streamline X, clamped */
+static double phase_of_x(const gs_flow *f, double X, double x)
+{
+    double Xr = X > f->L ? f->L : X;
+    if (x <= -Xr) return 0;
+    if (x >= Xr) return M_PI;
+    return acos(-x / Xr);
+}
+
+static void cell_range(const gs_grid *g, int kind, double X, double *lo, double *hi)
+{
+    if (kind >= 0) {
+        *lo = phase_of_x(&g->flow, X, g->xe[kind]);
+        *hi = phase_of_x(&g->flow, X, g->xe[kind + 1]);
+        return;
+    }
+    int j = -(1 + kind);
+    double tb = gs_flow_tbed(&g->flow, X), a = j * g->db, b = (j + 1) * g->db;
+    *lo = a < tb ? a : tb;
+    *hi = b < tb ? b : tb;
+}
+
+static void cell_point(const gs_grid *g, int kind, double X, double v, double *x, double *z)
+{
+    if (kind >= 0) gs_flow_layer_point(&g->flow, X, v, x, z);
+    else gs_flow_bed_point(&g->flow, X, v, x, z);
+}
+
+/* Chords on an arc X = const: nseg on a bed arc (an arc of a circle, of
+ * angle db or less); on a layer arc (an affine image of a circle, phase
+ * span up to pi, strongly curved where it turns at the layer bottom) nseg
+ * per pi/32 of phase, so no chord spans more than pi / (32 nseg). */
+static int arc_chords(int kind, int nseg, double span)
+{
+    if (kind < 0) return nseg;
+    int q = (int)ceil(span / (M_PI / 32) - 1e-12);
+    return nseg * (q < 1 ? 1 : q > 32 ? 32 : q);
+}
+
+/* X at fraction t of [a, b], uniform in asin(X / L) for X <= L: the layer
+ * bottom z = -delta(X) has a square-root end at the wall, which a uniform
+ * X would sample badly in the outermost band. */
+static double x_along(const gs_flow *f, double a, double b, double t)
+{
+    if (t <= 0) return a;
+    if (t >= 1 || b > f->L) return t >= 1 ? b : a + (b - a) * t;
+    double ta = asin(a / f->L), tb = asin(b / f->L);
+    return f->L * sin(ta + (tb - ta) * t);
+}
+
+typedef struct { double *x, *z; int n; } polybuf;
+
+static void poly_add(polybuf *pb, double x, double z)
+{
+    if (pb->n > 0 && fabs(x - pb->x[pb->n - 1]) + fabs(z - pb->z[pb->n - 1]) < 1e-14) return;
+    pb->x[pb->n] = x;
+    pb->z[pb->n++] = z;
+}
+
+/* Drop repeated closing points and vertices on a straight run (the chords
+ * of a straight column edge), orient counter-clockwise. */
+static int poly_finish(polybuf *pb)
+{
+    double *x = pb->x, *z = pb->z;
+    int n = pb->n;
+    while (n > 1 && fabs(x[0] - x[n - 1]) + fabs(z[0] - z[n - 1]) < 1e-14) n--;
+    int m = 0;
+    for (int i = 0; i < n; i++) {
+        int ip = m > 0 ? m - 1 : n - 1, in = (i + 1) % n;
+        double ax = x[i] - x[ip], az = z[i] - z[ip];
+        double bx = x[in] - x[i], bz = z[in] - z[i];
+        double cr = ax * bz - az * bx, dot = ax * bx + az * bz;
+        double la = hypot(ax, az), lb = hypot(bx, bz);
+        if (n > 3 && dot > 0 && fabs(cr) <= 1e-11 * la * lb) continue;
+        x[m] = x[i];
+        z[m++] = z[i];
+    }
+    n = m;
+    double a2 = 0;
+    for (int i = 0; i < n; i++) {
+        int k = (i + 1) % n;
+        a2 += x[i] * z[k] - x[k] * z[i];
+    }
+    if (a2 < 0)
+        for (int i = 0, k = n - 1; i < k; i++, k--) {
+            double t = x[i]; x[i] = x[k]; x[k] = t;
+            t = z[i]; z[i] = z[k]; z[k] = t;
+        }
+    return n;
+}
+
+int gs_grid_cell_polygon(const gs_grid *g, long cell, int nseg, double *x, double *z)
+{
+    const gs_flow *f = &g->flow;
+    polybuf pb = {x, z, 0};
+    int b = g->band[cell], kind = g->kind[cell];
+    if (cell >= g->ring_start) { /* annular sector about the centre (0, d) */
+        int r = b - g->nb, j = -(1 + kind);
+        double r0 = g->re[r], r1 = g->re[r + 1], al = 2 * M_PI / g->nrc;
+        double th0 = 0.5 * M_PI - j * al, th1 = th0 - al;
+        for (int k = 0; k <= nseg; k++) {
+            double th = th0 + (th1 - th0) * k / nseg;
+            poly_add(&pb, r1 * cos(th), f->d + r1 * sin(th));
+        }
+        if (r0 > 0)
+            for (int k = 0; k <= nseg; k++) {
+                double th = th1 + (th0 - th1) * k / nseg;
+                poly_add(&pb, r0 * cos(th), f->d + r0 * sin(th));
+            }
+        else
+            poly_add(&pb, 0, f->d);
+        return poly_finish(&pb);
+    }
+    double X0 = g->Xe[b], X1 = g->Xe[b + 1];
+    double bp[8];
+    int nbp = 0;
+    bp[nbp++] = X0;
+    if (kind >= 0) {
+        if (X0 < f->L) { /* end bands (X > L) have fixed phase bounds */
+            double e[2] = {fabs(g->xe[kind]), fabs(g->xe[kind + 1])};
+            for (int q = 0; q < 2; q++)
+                if (e[q] > X0 && e[q] < X1) bp[nbp++] = e[q];
+        }
+    } else {
+        int j = -(1 + kind);
+        double mid = f->xstar > X0 && f->xstar < X1 ? f->xstar : X1;
+        if (mid < X1) bp[nbp++] = mid;
+        for (int q = 0; q < 2; q++) {
+            double tau = (j + q) * g->db, Xt;
+            if (f->half) {
+                Xt = gs_flow_X_of_tbed(f, tau);
+                if (Xt > X0 && Xt < X1) bp[nbp++] = Xt;
+                continue;
+            }
+            Xt = gs_flow_X_of_tbed_in(f, tau, X0, mid);
+            if (Xt > X0 && Xt < X1) bp[nbp++] = Xt;
+            if (mid < X1) {
+                Xt = gs_flow_X_of_tbed_in(f, tau, mid, X1);
+                if (Xt > X0 && Xt < X1) bp[nbp++] = Xt;
+            }
+        }
+    }
+    bp[nbp++] = X1;
+    qsort(bp, (size_t)nbp, sizeof *bp, cmp_double);
+    /* the pieces the cell reaches (hi > lo inside them) */
+    int first = -1, last = -1;
+    for (int q = 0; q + 1 < nbp; q++) {
+        double lo, hi;
+        if (bp[q + 1] <= bp[q]) continue;
+        cell_range(g, kind, 0.5 * (bp[q] + bp[q + 1]), &lo, &hi);
+        if (hi > lo) {
+            if (first < 0) first = q;
+            last = q;
+        }
+    }
+    if (first < 0) return 0;
+    double px, pz, lo, hi;
+    /* hi side, X up */
+    for (int q = first; q <= last; q++)
+        for (int k = 0; k < nseg; k++) {
+            double X = x_along(f, bp[q], bp[q + 1], (double)k / nseg);
+            cell_range(g, kind, X, &lo, &hi);
+            cell_point(g, kind, X, hi, &px, &pz);
+            poly_add(&pb, px, pz);
+        }
+    /* the arc X = Xb, hi to lo */
+    double Xb = bp[last + 1], Xa = bp[first];
+    cell_range(g, kind, Xb, &lo, &hi);
+    int m = arc_chords(kind, nseg, hi - lo);
+    for (int k = 0; k <= m; k++) {
+        cell_point(g, kind, Xb, hi + (lo - hi) * k / m, &px, &pz);
+        poly_add(&pb, px, pz);
+    }
+    /* lo side, X down */
+    for (int q = last; q >= first; q--)
+        for (int k = nseg - 1; k >= 0; k--) {
+            double X = x_along(f, bp[q], bp[q + 1], (k + 1.0) / nseg);
+            if (k == nseg - 1 && q == last) continue; /* already there */
+            cell_range(g, kind, X, &lo, &hi);
+            cell_point(g, kind, X, lo, &px, &pz);
+            poly_add(&pb, px, pz);
+        }
+    /* the arc X = Xa, lo to hi */
+    cell_range(g, kind, Xa, &lo, &hi);
+    m = arc_chords(kind, nseg, hi - lo);
+    for (int k = 0; k < m; k++) {
+        cell_point(g, kind, Xa, lo + (hi - lo) * k / m, &px, &pz);
+        poly_add(&pb, px, pz);
+    }
+    return poly_finish(&pb);
+}

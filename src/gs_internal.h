@@ -123,6 +123,10 @@ void gs_grid_free(gs_grid *g);
 long gs_grid_locate(const gs_grid *g, double x, double z);
 void gs_grid_apply(const gs_grid *g, const double *c, double *out);
 int gs_grid_ring(const gs_grid *g, int b, double X, double *bounds, long *cells);
+/* The boundary of cell `cell` (counter-clockwise, curved edges cut into nseg
+ * chords between kinks) into x, z of GS_CELL_POLYGON_MAX(nseg) entries;
+ * returns the vertex count. */
+int gs_grid_cell_polygon(const gs_grid *g, long cell, int nseg, double *x, double *z);
 
 /* ---- remap.c: conservative transfer of a field between two grids ---- */
 typedef struct {

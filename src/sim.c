@@ -561,3 +561,26 @@ gs_status gs_errest_eval(const gs_errest *e, double id, gs_idest *out)
     out->extrapolated = 2 * id - e->id[0]; /* Richardson with order 1 */
     return st;
 }
+
+gs_status gs_sim_cell_polygon(const gs_sim *s, size_t cell, int nseg, double *x,
+                              double *z, size_t nmax, size_t *nv)
+{
+    if (nv) *nv = 0;
+    if (!s || !nv || nseg < 1 || nseg > 64) return GS_EINVAL;
+    const gs_grid *g = base_grid(s);
+    if (cell >= (size_t)g->ncells) return GS_EINVAL;
+    size_t cap = GS_CELL_POLYGON_MAX(nseg);
+    double *buf = malloc(2 * cap * sizeof *buf);
+    if (!buf) return GS_ENOMEM;
+    int n = gs_grid_cell_polygon(g, (long)cell, nseg, buf, buf + cap);
+    *nv = (size_t)n;
+    gs_status st = GS_OK;
+    if ((size_t)n > nmax || (n > 0 && (!x || !z))) {
+        st = GS_EINVAL;
+    } else {
+        memcpy(x, buf, (size_t)n * sizeof *x);
+        memcpy(z, buf + cap, (size_t)n * sizeof *z);
+    }
+    free(buf);
+    return st;
+}

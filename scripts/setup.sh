@@ -5,10 +5,20 @@ set -euo pipefail
 # libopenmpi-dev/openmpi-bin: granseg sweep under mpirun; bc: sweep-bench;
 # clang/libclang-rt: make fuzz; valgrind: make valgrind; hdf5-tools: tests;
 # cairo, giflib, fonts: pictures; libgsl-dev: granseg dem fits; liggghts: DEM
-# runs (make validate, the smoke test)
+# runs (make validate, the smoke test); python3-numpy/-pytest/-matplotlib/
+# -setuptools/-h5py: the Python package (python/) and its tests, for Debian's
+# /usr/bin/python3; jupyter-nbconvert, python3-ipykernel: the notebook check.
+# --with-paraview also installs paraview (pvpython: the fields.xmf test).
 pkgs=(gcc make cmake pkg-config libhdf5-dev hdf5-tools libcjson-dev libopenmpi-dev openmpi-bin bc
       clang libclang-rt-14-dev valgrind libcairo2-dev libgif-dev fonts-dejavu-core
-      libgsl-dev liggghts)
+      libgsl-dev liggghts python3-numpy python3-pytest python3-matplotlib python3-setuptools
+      python3-h5py jupyter-nbconvert python3-ipykernel)
+for a in "$@"; do
+  case $a in
+    --with-paraview) pkgs+=(paraview) ;;
+    *) echo "setup.sh: unknown option '$a' (accepted: --with-paraview)" >&2; exit 2 ;;
+  esac
+done
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")

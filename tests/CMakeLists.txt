@@ -72,6 +72,20 @@ add_test(NAME test_dem_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_dem_cli
 add_test(NAME test_dem_liggghts
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_dem_liggghts.sh $<TARGET_FILE:granseg_cli>)
 set_tests_properties(test_dem_liggghts PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# the Python package (python/, ctypes over libgranseg.so) and its pytest suite,
+# with Debian's interpreter (the one python3-numpy/-pytest serve), not a pyenv
+# python3 first on PATH.  Not in the sanitizer build: a Python process cannot
+# load an ASan-instrumented library without preloading the runtime.
+find_program(GS_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT GS_PYTHON)
+  find_program(GS_PYTHON NAMES python3)
+endif()
+if(GS_PYTHON AND NOT GS_SANITIZE)
+  add_test(NAME test_python
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_python.sh ${GS_PYTHON}
+                   $<TARGET_FILE:granseg_shared> $<TARGET_FILE:granseg_cli>)
+  set_tests_properties(test_python PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+endif()
 if(GS_SANITIZE)
   get_property(gs_all_tests DIRECTORY PROPERTY TESTS)
   set_tests_properties(${gs_all_tests} PROPERTIES ENVIRONMENT

@@ -1,0 +1,133 @@
+"""ctypes binding of libgranseg (include/granseg.h): the structures and the
+functions the package uses, and where the shared library is found.
+
+The library is looked up, in order:
+  1. the path in the environment variable GRANSEG_LIB (a file);
+  2. libgranseg.so* next to this package (a copy placed there by hand);
+  3. build/libgranseg.so of the source tree this package sits in
+     (python/granseg -> ../../build), the layout of a fresh checkout;
+  4. the system's library path (ctypes.util.find_library("granseg")), where
+     `cmake --install` puts it.
+"""
+import ctypes
+import ctypes.util
+import glob
+import os
+
+c_double, c_int, c_size_t, c_long = ctypes.c_double, ctypes.c_int, ctypes.c_size_t, ctypes.c_long
+P = ctypes.POINTER
+
+
+class Params(ctypes.Structure):
+    _fields_ = [("lambda_", c_double), ("pe", c_double), ("eps", c_double),
+                ("mean", c_double), ("fill", c_double),
+                ("cells", c_int), ("columns", c_int), ("steps_per_rotation", c_int),
+                ("bed_cells_per_step", c_int), ("quad_nodes", c_int),
+                ("max_substeps", c_int), ("threads", c_int), ("focus_cells", c_int),
+                ("focus_x", c_double), ("focus_width", c_double)]
+
+
+class Diag(ctypes.Structure):
+    _fields_ = [("t", c_double), ("id", c_double), ("mass_rel_err", c_double),
+                ("c_min", c_double), ("c_max", c_double)]
+
+
+class Stats(ctypes.Structure):
+    _fields_ = [("ncells", c_size_t), ("nlayer", c_size_t), ("nnz", c_size_t),
+                ("build_seconds", c_double), ("area_rel_err", c_double), ("dt", c_double)]
+
+
+class IdEst(ctypes.Structure):
+    _fields_ = [("id", c_double), ("id_half", c_double), ("id_quarter", c_double),
+                ("err", c_double), ("order", c_double), ("extrapolated", c_double)]
+
+
+class Physical(ctypes.Structure):
+    _fields_ = [("ds", c_double), ("dl", c_double), ("radius", c_double),
+                ("omega", c_double), ("delta0", c_double), ("diffusivity", c_double),
+                ("diffusion_constant", c_double), ("percolation_length", c_double),
+                ("mean", c_double), ("gravity", c_double), ("fill", c_double)]
+
+
+class Derived(ctypes.Structure):
+    _fields_ = [("S", c_double), ("S_from_closure", c_int), ("gamma_dot", c_double),
+                ("dbar", c_double), ("D", c_double), ("D_from_closure", c_int),
+                ("eps", c_double), ("lambda_", c_double), ("pe", c_double),
+                ("lambda_pe", c_double), ("froude", c_double), ("layer_time", c_double),
+                ("surface_speed", c_double), ("rotation_period", c_double),
+                ("warnings", ctypes.c_uint)]
+
+
+# the signatures: (name, restype, argtypes)
+_SIGS = [
+    ("gs_strerror", ctypes.c_char_p, [c_int]),
+    ("gs_version", ctypes.c_char_p, []),
+    ("gs_params_default", None, [P(Params)]),
+    ("gs_params_check", c_int, [P(Params), ctypes.c_char_p, c_size_t]),
+    ("gs_params_auto", c_int, [P(Params), ctypes.c_char_p, c_size_t]),
+    ("gs_sim_new", c_int, [P(Params), P(ctypes.c_void_p)]),
+    ("gs_sim_free", None, [ctypes.c_void_p]),
+    ("gs_sim_step", c_int, [ctypes.c_void_p]),
+    ("gs_sim_run_to", c_int, [ctypes.c_void_p, c_double]),
+    ("gs_sim_time", c_double, [ctypes.c_void_p]),
+    ("gs_sim_steps", c_long, [ctypes.c_void_p]),
+    ("gs_sim_params", P(Params), [ctypes.c_void_p]),
+    ("gs_sim_ncells", c_size_t, [ctypes.c_void_p]),
+    ("gs_sim_conc", P(c_double), [ctypes.c_void_p]),
+    ("gs_sim_area", P(c_double), [ctypes.c_void_p]),
+    ("gs_sim_xc", P(c_double), [ctypes.c_void_p]),
+    ("gs_sim_zc", P(c_double), [ctypes.c_void_p]),
+    ("gs_sim_layer", P(ctypes.c_ubyte), [ctypes.c_void_p]),
+    ("gs_sim_band", P(c_int), [ctypes.c_void_p]),
+    ("gs_sim_set_conc", c_int, [ctypes.c_void_p, P(c_double)]),
+    ("gs_sim_mass0", c_double, [ctypes.c_void_p]),
+    ("gs_sim_diag", None, [ctypes.c_void_p, P(Diag)]),
+    ("gs_sim_stats", None, [ctypes.c_void_p, P(Stats)]),
+    ("gs_sim_locate", c_long, [ctypes.c_void_p, c_double, c_double]),
+    ("gs_sim_cell_polygon", c_int, [ctypes.c_void_p, c_size_t, c_int, P(c_double),
+                                    P(c_double), c_size_t, P(c_size_t)]),
+    ("gs_errest_new", c_int, [ctypes.c_void_p, P(ctypes.c_void_p)]),
+    ("gs_errest_run_to", c_int, [ctypes.c_void_p, c_double]),
+    ("gs_errest_eval", c_int, [ctypes.c_void_p, c_double, P(IdEst)]),
+    ("gs_errest_free", None, [ctypes.c_void_p]),
+    ("gs_physical_default", None, [P(Physical)]),
+    ("gs_physical_derive", c_int, [P(Physical), P(Derived), ctypes.c_char_p, c_size_t]),
+    ("gs_warning_text", ctypes.c_char_p, [ctypes.c_uint]),
+]
+
+
+def _candidates():
+    env = os.environ.get("GRANSEG_LIB")
+    if env:
+        return [env]
+    here = os.path.dirname(os.path.abspath(__file__))
+    out = sorted(glob.glob(os.path.join(here, "libgranseg.so*")))
+    out += [os.path.join(here, "..", "..", "build", "libgranseg.so")]
+    found = ctypes.util.find_library("granseg")
+    if found:
+        out.append(found)
+    return out
+
+
+def _load():
+    tried = []
+    for path in _candidates():
+        if os.path.sep in path and not os.path.exists(path):
+            tried.append(path + " (no such file)")
+            continue
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError as e:
+            tried.append("%s (%s)" % (path, e))
+            continue
+        for name, res, args in _SIGS:
+            fn = getattr(lib, name)
+            fn.restype = res
+            fn.argtypes = args
+        lib.path = path
+        return lib
+    raise ImportError("granseg: libgranseg not found; build it (cmake --build build) or "
+                      "set GRANSEG_LIB to its path.  Tried: " + "; ".join(tried))
+
+
+lib = _load()

@@ -1,0 +1,522 @@
+"""Simulation, Grid, params(): the library's API in Python."""
+import ctypes
+import dataclasses
+import math
+import re
+import weakref
+
+import numpy as np
+
+from ._lib import lib, Params, Diag, Stats, IdEst, Physical, Derived as _DerivedC
+
+TWO_PI = 2 * math.pi
+
+# ---- errors -----------------------------------------------------------------
+
+
+class Error(Exception):
+    """An error reported by libgranseg; .status is the gs_status code and the
+    message is the library's (gs_params_check's, or gs_strerror's)."""
+    status = None
+
+    def __init__(self, message, status=None):
+        super().__init__(message)
+        if status is not None:
+            self.status = status
+
+
+class ParameterError(Error, ValueError):
+    """GS_EINVAL: a parameter or argument is out of range."""
+    status = 1
+
+
+class OutOfMemory(Error, MemoryError):
+    """GS_ENOMEM."""
+    status = 2
+
+
+class FileError(Error, OSError):
+    """GS_EIO, or a file of a run that cannot be read."""
+    status = 3
+
+
+class NumericError(Error, ArithmeticError):
+    """GS_ENUMERIC: NaN/Inf or a concentration outside [0, 1]."""
+    status = 4
+
+
+class ConvergenceError(Error, ArithmeticError):
+    """GS_ECONV: the column solve did not converge."""
+    status = 5
+
+
+_BY_STATUS = {1: ParameterError, 2: OutOfMemory, 3: FileError, 4: NumericError,
+              5: ConvergenceError}
+
+
+def _check(st, what=None):
+    if st == 0:
+        return
+    text = lib.gs_strerror(st).decode()
+    cls = _BY_STATUS.get(st, Error)
+    raise cls("%s: %s" % (what, text) if what else text, st)
+
+
+# ---- parameters ---------------------------------------------------------------
+
+PHYSICS = ("lambda_", "pe", "eps", "mean", "fill")
+RESOLUTION = ("cells", "columns", "steps_per_rotation", "bed_cells_per_step",
+              "quad_nodes", "max_substeps", "threads", "focus_cells", "focus_x",
+              "focus_width")
+_INTS = {"cells", "columns", "steps_per_rotation", "bed_cells_per_step", "quad_nodes",
+         "max_substeps", "threads", "focus_cells"}
+# what gs_params_auto chooses (cli_auto_resolution: the flags given win)
+_AUTO = ("cells", "columns", "steps_per_rotation", "max_substeps")
+
+
+def _real(name, v):
+    if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
+        raise TypeError("%s = %r is not a number" % (name, v))
+    return float(v)
+
+
+def _int(name, v):
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+        if isinstance(v, (float, np.floating)) and float(v).is_integer():
+            v = int(v)
+        else:
+            raise TypeError("%s = %r is not an integer" % (name, v))
+    v = int(v)
+    if not -2**31 <= v < 2**31:  # ctypes would wrap it silently
+        raise ParameterError("%s = %d is out of range: not a C int" % (name, v))
+    return v
+
+
+def make_params(lambda_=1.0, pe=5.0, eps=0.1, mean=0.5, fill=0.5, auto=True, **res):
+    """A checked gs_params.  The resolution not given in **res is chosen from
+    the case as `granseg run` does (gs_params_auto) when auto is true, else
+    the library's defaults.  Raises ParameterError with the library's message."""
+    for k in res:
+        if k not in RESOLUTION:
+            raise TypeError("unknown parameter %r (accepted: %s)"
+                            % (k, ", ".join(PHYSICS + RESOLUTION)))
+    p = Params()
+    lib.gs_params_default(ctypes.byref(p))
+    for k, v in zip(PHYSICS, (lambda_, pe, eps, mean, fill)):
+        setattr(p, k, _real(k.rstrip("_"), v))
+    for k, v in res.items():
+        setattr(p, k, _int(k, v) if k in _INTS else _real(k, v))
+    msg = ctypes.create_string_buffer(512)
+    if lib.gs_params_check(ctypes.byref(p), msg, 512) != 0:
+        raise ParameterError(msg.value.decode(), 1)
+    if auto:
+        a = Params.from_buffer_copy(p)
+        if lib.gs_params_auto(ctypes.byref(a), msg, 512) != 0:
+            raise ParameterError(msg.value.decode(), 1)
+        for k in _AUTO:
+            if k not in res:
+                setattr(p, k, getattr(a, k))
+        if "focus_cells" not in res:
+            p.focus_cells, p.focus_x, p.focus_width = a.focus_cells, a.focus_x, a.focus_width
+        elif p.focus_cells > 0:
+            k = p.lambda_ * p.pe
+            p.focus_x = a.focus_x
+            p.focus_width = a.focus_width if a.focus_cells > 0 else (2 / k if k > 2 else 1)
+        if lib.gs_params_check(ctypes.byref(p), msg, 512) != 0:
+            raise ParameterError(msg.value.decode(), 1)
+    return p
+
+
+def params_dict(p):
+    """A gs_params as a dict with the CLI's names (lambda, not lambda_)."""
+    return {("lambda" if k == "lambda_" else k): getattr(p, k) for k, _ in Params._fields_}
+
+
+# ---- diagnostics ----------------------------------------------------------------
+
+
+@dataclasses.dataclass
+class Diagnostics:
+    t: float
+    id: float
+    mass_rel_err: float
+    c_min: float
+    c_max: float
+
+    @property
+    def rotation(self):
+        return self.t / TWO_PI
+
+
+@dataclasses.dataclass
+class IdError:
+    """gs_idest: the error bar of Id from the companion runs."""
+    id: float
+    id_half: float
+    id_quarter: float
+    err: float
+    order: float
+    extrapolated: float
+
+
+# ---- the simulation ---------------------------------------------------------------
+
+
+class Simulation:
+    """One run of the model (gs_sim).
+
+        sim = granseg.Simulation(lambda_=1, pe=5)   # resolution as granseg run
+        sim.run_to(8 * 2 * math.pi)                 # 8 rotations
+        sim.id, sim.c, sim.grid.plot(ax, sim.c)
+
+    Resolution keywords (cells, columns, steps_per_rotation, ...) override the
+    automatic choice; auto=False starts from the library's defaults instead.
+    The handle is freed when the object is garbage collected (or by close()).
+    """
+
+    def __init__(self, lambda_=1.0, pe=5.0, eps=0.1, mean=0.5, fill=0.5, auto=True, **res):
+        self._p = make_params(lambda_, pe, eps, mean, fill, auto, **res)
+        h = ctypes.c_void_p()
+        _check(lib.gs_sim_new(ctypes.byref(self._p), ctypes.byref(h)), "gs_sim_new")
+        self._h = h
+        self._fin = weakref.finalize(self, lib.gs_sim_free, h)
+        self._n = lib.gs_sim_ncells(h)
+        self._grid = None
+
+    def close(self):
+        """Free the library's handle now (the object is unusable afterwards)."""
+        self._fin()
+        self._h = None
+
+    def _handle(self):
+        if self._h is None:
+            raise Error("the simulation was closed")
+        return self._h
+
+    # state
+    @property
+    def ncells(self):
+        return self._n
+
+    @property
+    def params(self):
+        """The parameters in use, as a dict (CLI names)."""
+        return params_dict(lib.gs_sim_params(self._handle()).contents)
+
+    @property
+    def t(self):
+        return lib.gs_sim_time(self._handle())
+
+    @property
+    def rotation(self):
+        return self.t / TWO_PI
+
+    @property
+    def steps(self):
+        return lib.gs_sim_steps(self._handle())
+
+    @property
+    def c(self):
+        """The small-particle concentration per cell (a copy, float64)."""
+        ptr = lib.gs_sim_conc(self._handle())
+        if not ptr:
+            raise OutOfMemory("gs_sim_conc: out of memory", 2)
+        return np.ctypeslib.as_array(ptr, shape=(self._n,)).copy()
+
+    @c.setter
+    def c(self, value):
+        self.set_c(value)
+
+    def set_c(self, c):
+        """Replace the field (ncells values in [0, 1]); resets t and the mass."""
+        a = np.ascontiguousarray(c, dtype=np.float64)
+        if a.shape != (self._n,):
+            raise ParameterError("c has shape %s: accepted (%d,) (one value per cell)"
+                                 % (a.shape, self._n), 1)
+        bad = ~((a >= 0) & (a <= 1))
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise ParameterError("c[%d] = %r is out of range: accepted 0 .. 1" % (i, a[i]), 1)
+        _check(lib.gs_sim_set_conc(self._handle(), a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))),
+               "gs_sim_set_conc")
+
+    # stepping
+    def step(self, n=1):
+        n = _int("n", n)
+        for _ in range(n):
+            _check(lib.gs_sim_step(self._handle()), "gs_sim_step")
+
+    def run_to(self, t):
+        """Step to the time step nearest t (dimensionless, one rotation 2 pi)."""
+        t = _real("t", t)
+        if not (math.isfinite(t) and t >= 0):
+            raise ParameterError("t = %r is out of range: accepted a finite t >= 0" % t, 1)
+        dt = self.stats().dt
+        if t / dt > 2**53:
+            raise ParameterError("t = %r is out of range: more than 2^53 steps" % t, 1)
+        _check(lib.gs_sim_run_to(self._handle(), t), "gs_sim_run_to")
+
+    def run_rotations(self, r):
+        self.run_to(_real("rotations", r) * TWO_PI)
+
+    # diagnostics
+    def diag(self):
+        d = Diag()
+        lib.gs_sim_diag(self._handle(), ctypes.byref(d))
+        return Diagnostics(d.t, d.id, d.mass_rel_err, d.c_min, d.c_max)
+
+    @property
+    def id(self):
+        """Intensity of segregation (eq. 5.1)."""
+        return self.diag().id
+
+    @property
+    def mass_rel_err(self):
+        return self.diag().mass_rel_err
+
+    def stats(self):
+        s = Stats()
+        lib.gs_sim_stats(self._handle(), ctypes.byref(s))
+        return s
+
+    def id_error(self):
+        """The error bar of the current Id from companion runs at 1/2 and 1/4
+        of the resolution (gs_errest, as granseg run's Id_err)."""
+        e = ctypes.c_void_p()
+        _check(lib.gs_errest_new(self._handle(), ctypes.byref(e)), "gs_errest_new")
+        try:
+            out = IdEst()
+            _check(lib.gs_errest_run_to(e, self.t), "gs_errest_run_to")
+            _check(lib.gs_errest_eval(e, self.id, ctypes.byref(out)), "gs_errest_eval")
+        finally:
+            lib.gs_errest_free(e)
+        return IdError(out.id, out.id_half, out.id_quarter, out.err, out.order, out.extrapolated)
+
+    def locate(self, x, z):
+        """Index of the cell holding (x, z), or -1 outside the filled region."""
+        return lib.gs_sim_locate(self._handle(), _real("x", x), _real("z", z))
+
+    @property
+    def grid(self):
+        if self._grid is None:
+            self._grid = Grid._from_sim(self)
+        return self._grid
+
+    def __repr__(self):
+        p = self.params
+        return ("Simulation(lambda_=%g, pe=%g, eps=%g, mean=%g, fill=%g; %d cells, t=%g)"
+                % (p["lambda"], p["pe"], p["eps"], p["mean"], p["fill"], self._n,
+                   self.t if self._h is not None else float("nan")))
+
+
+def run(lambda_=1.0, pe=5.0, eps=0.1, rotations=8, fill=0.5, mean=0.5, auto=True, **res):
+    """Run a case from the mixed state for `rotations` and return the Simulation."""
+    s = Simulation(lambda_, pe, eps, mean, fill, auto, **res)
+    s.run_rotations(rotations)
+    return s
+
+
+# ---- the grid -------------------------------------------------------------------
+
+
+class Grid:
+    """The streamline grid: centroids x, z (units of R0), area (R0^2), layer,
+    band per cell, and the cells' polygons.
+
+    polygons(nseg) -> (vertices, offsets): cell i is vertices[offsets[i]:
+    offsets[i + 1]], an (n, 2) array of (x, z), counter-clockwise."""
+
+    def __init__(self, x, z, area, layer, band, vertices=None, offsets=None, sim=None):
+        self.x, self.z, self.area = np.asarray(x), np.asarray(z), np.asarray(area)
+        self.layer, self.band = np.asarray(layer), np.asarray(band)
+        self._poly = {}
+        if vertices is not None:
+            self._poly[None] = (np.asarray(vertices), np.asarray(offsets))
+        self._sim = sim
+
+    @classmethod
+    def _from_sim(cls, sim):
+        h, n = sim._handle(), sim.ncells
+
+        def arr(f, ct):
+            return np.ctypeslib.as_array(f(h), shape=(n,)).copy()
+        return cls(arr(lib.gs_sim_xc, ctypes.c_double), arr(lib.gs_sim_zc, ctypes.c_double),
+                   arr(lib.gs_sim_area, ctypes.c_double), arr(lib.gs_sim_layer, ctypes.c_ubyte),
+                   arr(lib.gs_sim_band, ctypes.c_int), sim=sim)
+
+    @property
+    def ncells(self):
+        return len(self.area)
+
+    def polygons(self, nseg=8):
+        """(vertices, offsets) of every cell; nseg chords per curved edge
+        (gs_sim_cell_polygon).  A grid loaded from fields.h5 has the file's
+        polygons (nseg=None or any nseg returns them)."""
+        if None in self._poly and self._sim is None:
+            return self._poly[None]
+        if nseg is None:
+            nseg = 8
+        nseg = _int("nseg", nseg)
+        if nseg in self._poly:
+            return self._poly[nseg]
+        if self._sim is None:
+            raise Error("this grid has no polygons (a fields.h5 without /grid/polygon)")
+        h = self._sim._handle()
+        cap = 80 * nseg + 4
+        bx, bz = (ctypes.c_double * cap)(), (ctypes.c_double * cap)()
+        nv = ctypes.c_size_t()
+        chunks, off = [], [0]
+        for i in range(self.ncells):
+            _check(lib.gs_sim_cell_polygon(h, i, nseg, bx, bz, cap, ctypes.byref(nv)),
+                   "gs_sim_cell_polygon(nseg = %d)" % nseg)
+            k = nv.value
+            chunks.append(np.column_stack((np.frombuffer(bx, count=k), np.frombuffer(bz, count=k))))
+            off.append(off[-1] + k)
+        out = (np.concatenate(chunks), np.asarray(off, dtype=np.int64))
+        self._poly[nseg] = out
+        return out
+
+    def polygon(self, i, nseg=8):
+        v, off = self.polygons(nseg)
+        return v[off[i]:off[i + 1]]
+
+    def polygon_areas(self, nseg=8):
+        """Shoelace areas of the polygons."""
+        v, off = self.polygons(nseg)
+        x, z = v[:, 0], v[:, 1]
+        out = np.empty(self.ncells)
+        for i in range(self.ncells):
+            a, b = off[i], off[i + 1]
+            xi, zi = x[a:b], z[a:b]
+            out[i] = 0.5 * np.sum(xi * np.roll(zi, -1) - np.roll(xi, -1) * zi)
+        return out
+
+    def plot(self, ax, c, nseg=8, cmap="viridis", vmin=0.0, vmax=1.0, colorbar=True, **kw):
+        """Draw the field c (one value per cell) on the exact cells into the
+        matplotlib Axes ax; returns the PolyCollection."""
+        from matplotlib.collections import PolyCollection
+        c = np.asarray(c, dtype=float)
+        if c.shape != (self.ncells,):
+            raise ParameterError("c has shape %s: accepted (%d,)" % (c.shape, self.ncells), 1)
+        v, off = self.polygons(nseg)
+        polys = [v[off[i]:off[i + 1]] for i in range(self.ncells)]
+        kw.setdefault("edgecolors", "face")
+        kw.setdefault("linewidths", 0.2)
+        pc = PolyCollection(polys, array=c, cmap=cmap, **kw)
+        pc.set_clim(vmin, vmax)
+        ax.add_collection(pc)
+        ax.set_xlim(v[:, 0].min(), v[:, 0].max())
+        ax.set_ylim(v[:, 1].min(), max(v[:, 1].max(), 0.0))
+        ax.set_aspect("equal")
+        ax.set_xlabel("x / R0")
+        ax.set_ylabel("z / R0")
+        if colorbar:
+            ax.figure.colorbar(pc, ax=ax, label="small-particle concentration c")
+        return pc
+
+
+# ---- physical parameters ----------------------------------------------------------
+
+_LEN = {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6, "µm": 1e-6}
+_RATE = {"rad/s": 1.0, "rpm": TWO_PI / 60, "rev/s": TWO_PI}
+_DIFF = {"m2/s": 1.0, "cm2/s": 1e-4, "mm2/s": 1e-6, "m^2/s": 1.0, "cm^2/s": 1e-4,
+         "mm^2/s": 1e-6}
+
+
+def _quantity(name, v, units):
+    """A number in SI, or a string "21.98mm" / "0.4 rad/s" with one of units."""
+    if isinstance(v, str):
+        m = re.fullmatch(r"\s*([-+0-9.eE]+)\s*([^\s]*)\s*", v)
+        if not m:
+            raise ParameterError("%s = %r is not a number with a unit (accepted units: %s)"
+                                 % (name, v, ", ".join(units)), 1)
+        try:
+            x = float(m.group(1))
+        except ValueError:
+            raise ParameterError("%s = %r is not a number" % (name, v), 1) from None
+        u = m.group(2)
+        if u == "":
+            return x
+        if u not in units:
+            raise ParameterError("%s = %r: unknown unit %r (accepted: %s)"
+                                 % (name, v, u, ", ".join(units)), 1)
+        return x * units[u]
+    return _real(name, v)
+
+
+@dataclasses.dataclass
+class Derived:
+    """The model's parameters from physical inputs (gs_physical_derive), SI."""
+    S: float
+    S_from_closure: bool
+    gamma_dot: float
+    dbar: float
+    D: float
+    D_from_closure: bool
+    eps: float
+    lambda_: float
+    pe: float
+    lambda_pe: float
+    froude: float
+    layer_time: float
+    surface_speed: float
+    rotation_period: float
+    warnings: list
+    inputs: dict
+
+    # the usual symbols
+    @property
+    def Lambda(self):
+        return self.lambda_
+
+    @property
+    def Pe(self):
+        return self.pe
+
+    @property
+    def Fr(self):
+        return self.froude
+
+    def simulation(self, **res):
+        """A Simulation of this case (fill and mean from the inputs)."""
+        return Simulation(self.lambda_, self.pe, self.eps, self.inputs["mean"],
+                          self.inputs["fill"], **res)
+
+
+def params(ds, dl, omega, radius, delta0, diffusivity=None, diffusion_constant=None,
+           percolation_length=None, mean=None, gravity=None, fill=None):
+    """Physical inputs -> dimensionless parameters (S, gamma_dot, D, eps,
+    Lambda, Pe, Fr and the warnings).  Lengths in m or strings with a unit
+    ("1mm"), omega in rad/s or "4 rpm", diffusivity in m^2/s or "0.1 mm2/s".
+    Raises ParameterError with the library's message."""
+    ph = Physical()
+    lib.gs_physical_default(ctypes.byref(ph))
+    ph.ds = _quantity("ds", ds, _LEN)
+    ph.dl = _quantity("dl", dl, _LEN)
+    ph.radius = _quantity("radius", radius, _LEN)
+    ph.delta0 = _quantity("delta0", delta0, _LEN)
+    ph.omega = _quantity("omega", omega, _RATE)
+    if diffusivity is not None:
+        ph.diffusivity = _quantity("diffusivity", diffusivity, _DIFF)
+    if diffusion_constant is not None:
+        ph.diffusion_constant = _real("diffusion_constant", diffusion_constant)
+    if percolation_length is not None:
+        ph.percolation_length = _quantity("percolation_length", percolation_length, _LEN)
+    if mean is not None:
+        ph.mean = _real("mean", mean)
+    if gravity is not None:
+        ph.gravity = _real("gravity", gravity)
+    if fill is not None:
+        ph.fill = _real("fill", fill)
+    out = _DerivedC()
+    msg = ctypes.create_string_buffer(512)
+    if lib.gs_physical_derive(ctypes.byref(ph), ctypes.byref(out), msg, 512) != 0:
+        raise ParameterError(msg.value.decode(), 1)
+    warn = [lib.gs_warning_text(1 << b).decode() for b in range(32)
+            if out.warnings & (1 << b) and lib.gs_warning_text(1 << b)]
+    inputs = {k: getattr(ph, k) for k, _ in Physical._fields_}
+    d = Derived(out.S, bool(out.S_from_closure), out.gamma_dot, out.dbar, out.D,
+                bool(out.D_from_closure), out.eps, out.lambda_, out.pe, out.lambda_pe,
+                out.froude, out.layer_time, out.surface_speed, out.rotation_period, warn,
+                inputs)
+    return d

@@ -1,0 +1,125 @@
+"""sweep(cases, processes=N): `granseg sweep` in Python (tools/granseg/sweep.c,
+the same steady-state rule and columns as summary.csv)."""
+import math
+import multiprocessing
+import time
+
+import numpy as np
+
+from .core import Error, ParameterError, Simulation, TWO_PI, params as physical_params
+
+SUMMARY_COLUMNS = ("index", "lambda", "pe", "eps", "mean", "LambdaPe", "Id_steady",
+                   "t_steady", "rot_steady", "rotations", "mass_rel_err", "c_min", "c_max",
+                   "wall_s", "status", "reason", "ds", "dl", "radius", "omega", "delta0",
+                   "diffusivity", "t_steady_s", "Id_err")
+_DTYPE = [(n, "U256" if n in ("status", "reason") else "f8") for n in SUMMARY_COLUMNS]
+_PHYS = ("ds", "dl", "radius", "omega", "delta0")
+
+
+def _case(c):
+    """A case (dict, or a (lambda, pe[, eps[, mean]]) tuple) -> model inputs."""
+    if not isinstance(c, dict):
+        c = dict(zip(("lambda", "pe", "eps", "mean"), c))
+    c = dict(c)
+    if "lambda_" in c:
+        c["lambda"] = c.pop("lambda_")
+    if all(k in c for k in _PHYS):
+        kw = {k: c[k] for k in _PHYS + ("diffusivity", "diffusion_constant", "mean") if k in c}
+        d = physical_params(**kw)
+        return dict(lambda_=d.lambda_, pe=d.pe, eps=d.eps, mean=d.inputs["mean"],
+                    physical={k: d.inputs[k] for k in _PHYS + ("diffusivity",)})
+    if "LambdaPe" in c and "lambda" not in c:
+        c["lambda"] = c["LambdaPe"] / c["pe"]
+    if "lambda" not in c or "pe" not in c:
+        raise ParameterError("a case needs lambda (or LambdaPe) and pe, or ds, dl, radius, "
+                             "omega, delta0: got %r" % (c,), 1)
+    return dict(lambda_=c["lambda"], pe=c["pe"], eps=c.get("eps", 0.1),
+                mean=c.get("mean", 0.5), physical=None)
+
+
+def _run_case(job):
+    k, case, o = job
+    t0 = time.monotonic()
+    r = dict.fromkeys(SUMMARY_COLUMNS, math.nan)
+    r.update(index=k, lambda_=None, status="failed", reason="")
+    r.pop("lambda_")
+    r.update({"lambda": case["lambda_"], "pe": case["pe"], "eps": case["eps"],
+              "mean": case["mean"], "LambdaPe": case["lambda_"] * case["pe"]})
+    try:
+        s = Simulation(case["lambda_"], case["pe"], case["eps"], case["mean"], threads=1,
+                       **o["res"])
+        m = s.params["steps_per_rotation"]
+        trace = [s.diag()]
+        prev, calm, steady, rot = trace[0].id, 0, False, 0
+        while rot < o["max_rotations"] and not steady:
+            rot += 1
+            for _ in range(m):
+                s.step()
+                trace.append(s.diag())
+            d = trace[-1]
+            calm = calm + 1 if abs(d.id - prev) <= o["tol"] * abs(d.id) + 1e-12 else 0
+            prev = d.id
+            steady = calm >= o["window"] and rot >= o["min_rotations"]
+        r["rotations"] = rot
+        r["status"] = "ok" if steady else "not_steady"
+        if not steady:
+            r["reason"] = "Id not steady after %d rotations" % o["max_rotations"]
+        last = trace[-1]
+        r["Id_steady"], r["mass_rel_err"] = last.id, last.mass_rel_err
+        r["c_min"] = min(1.0, min(d.c_min for d in trace))
+        r["c_max"] = max(0.0, max(d.c_max for d in trace))
+        target, ts = 0.95 * last.id, 0.0
+        for a, b in zip(trace, trace[1:]):
+            if target <= 0:
+                break
+            if b.id < target:
+                continue
+            f = (target - a.id) / (b.id - a.id) if b.id > a.id else 1.0
+            ts = a.t + max(0.0, min(1.0, f)) * (b.t - a.t)
+            break
+        r["t_steady"], r["rot_steady"] = ts, ts / TWO_PI
+        if o["error_estimate"]:
+            r["Id_err"] = s.id_error().err
+        ph = case["physical"]
+        if ph:
+            for n in _PHYS:
+                r[n] = ph[n]
+            r["diffusivity"] = ph["diffusivity"] if ph["diffusivity"] > 0 else math.nan
+            r["t_steady_s"] = ts / ph["omega"]
+        s.close()
+    except Error as e:
+        r["status"], r["reason"] = "failed", str(e).replace(",", ";")
+        for n in ("Id_steady", "t_steady", "rot_steady", "mass_rel_err", "c_min", "c_max"):
+            r[n] = math.nan
+    r["wall_s"] = time.monotonic() - t0
+    return tuple(r[n] for n in SUMMARY_COLUMNS)
+
+
+def sweep(cases, processes=1, tol=2e-4, window=2, min_rotations=4, max_rotations=60,
+          error_estimate=True, **res):
+    """Run every case from the mixed state until Id is steady, as `granseg
+    sweep` does, in `processes` worker processes.  cases: dicts with lambda
+    (or LambdaPe), pe, eps [0.1], mean [0.5] -- or physical ds, dl, radius,
+    omega, delta0 (SI) -- or (lambda, pe[, eps[, mean]]) tuples.  Returns a
+    numpy structured array with the columns of summary.csv (SUMMARY_COLUMNS)."""
+    if not (0 < tol < 1):
+        raise ParameterError("tol = %r is out of range: accepted 0 < tol < 1" % (tol,), 1)
+    if not (isinstance(window, int) and 1 <= window <= 1000):
+        raise ParameterError("window = %r is out of range: accepted 1 to 1000" % (window,), 1)
+    if not (isinstance(max_rotations, int) and 1 <= max_rotations <= 100000):
+        raise ParameterError("max_rotations = %r is out of range: accepted 1 to 100000"
+                             % (max_rotations,), 1)
+    if not (isinstance(min_rotations, int) and 1 <= min_rotations <= max_rotations):
+        raise ParameterError("min_rotations = %r is out of range: accepted 1 to max_rotations "
+                             "= %d" % (min_rotations, max_rotations), 1)
+    o = dict(tol=tol, window=window, min_rotations=min_rotations,
+             max_rotations=max_rotations, error_estimate=error_estimate, res=res)
+    jobs = [(k, _case(c), o) for k, c in enumerate(cases)]
+    if processes is None or processes <= 0:
+        processes = multiprocessing.cpu_count()
+    if processes == 1 or len(jobs) <= 1:
+        rows = [_run_case(j) for j in jobs]
+    else:
+        with multiprocessing.get_context("fork").Pool(processes) as pool:
+            rows = pool.map(_run_case, jobs, chunksize=1)
+    return np.array(rows, dtype=_DTYPE)

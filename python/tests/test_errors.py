@@ -1,0 +1,72 @@
+"""Bad input raises granseg.Error subclasses with the library's message and
+never crashes Python (the wrapper's argument checking fuzzed)."""
+import math
+import random
+
+import numpy as np
+import pytest
+
+import granseg
+
+
+def test_bad_parameter_raises_with_library_message():
+    with pytest.raises(granseg.ParameterError) as e:
+        granseg.Simulation(pe=-1)
+    # gs_params_check's message: the field, the value, the accepted range
+    assert str(e.value) == "pe = -1 is out of range: accepted 1e-6 <= pe <= 1e6"
+    assert e.value.status == 1 and isinstance(e.value, ValueError)
+    with pytest.raises(granseg.ParameterError, match=r"eps = 0.7 is out of range"):
+        granseg.run(eps=0.7)
+    with pytest.raises(granseg.ParameterError, match="cells"):
+        granseg.Simulation(cells=0)
+    with pytest.raises(granseg.ParameterError, match="ds"):
+        granseg.params(ds="-1mm", dl="3mm", omega=0.4, radius="140mm", delta0="21.98mm")
+    with pytest.raises(granseg.ParameterError, match="unknown unit"):
+        granseg.params(ds="1furlong", dl="3mm", omega=0.4, radius="140mm", delta0="21.98mm")
+    with pytest.raises(TypeError, match="unknown parameter"):
+        granseg.Simulation(cels=10)
+
+
+def test_bad_field_and_time():
+    s = granseg.Simulation(cells=10, columns=16, steps_per_rotation=40)
+    with pytest.raises(granseg.ParameterError, match=r"c\[3\] = nan"):
+        c = np.full(s.ncells, 0.5)
+        c[3] = math.nan
+        s.set_c(c)
+    with pytest.raises(granseg.ParameterError, match="shape"):
+        s.set_c(np.zeros(s.ncells + 1))
+    for t in (-1, math.nan, math.inf, 1e300):
+        with pytest.raises(granseg.ParameterError):
+            s.run_to(t)
+    with pytest.raises(granseg.ParameterError):
+        s.grid.polygons(0)
+    with pytest.raises(granseg.ParameterError):
+        s.grid.polygons(65)
+
+
+JUNK = [0, -1, 1, 0.5, 2**31, -2**31 - 1, 2**63, 1e308, -1e-300, math.nan, math.inf,
+        -math.inf, 1e-7, 3, 1000, "1", None, [], True, 1.5]
+
+
+def test_fuzz_arguments():
+    """Random values for every parameter: an Error or a TypeError, or a
+    simulation that runs; never a crash."""
+    rng = random.Random(13)
+    names = ["lambda_", "pe", "eps", "mean", "fill", "cells", "columns",
+             "steps_per_rotation", "bed_cells_per_step", "quad_nodes", "max_substeps",
+             "threads", "focus_cells", "focus_x", "focus_width"]
+    ran = 0
+    for _ in range(300):
+        kw = {"cells": 8, "columns": 8, "steps_per_rotation": 20}
+        for n in rng.sample(names, rng.randint(1, 3)):
+            kw[n] = rng.choice(JUNK)
+        try:
+            s = granseg.Simulation(**kw)
+        except (granseg.Error, TypeError):
+            continue
+        if s.ncells > 20000:          # a legal but large grid: enough
+            continue
+        s.step()
+        assert math.isfinite(s.id)
+        ran += 1
+    assert ran > 0

@@ -86,6 +86,10 @@ if(GS_PYTHON AND NOT GS_SANITIZE)
                    $<TARGET_FILE:granseg_shared> $<TARGET_FILE:granseg_cli>)
   set_tests_properties(test_python PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 endif()
+# fields.xmf opened by ParaView's reader (skipped without pvpython)
+add_test(NAME test_paraview COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_paraview.sh
+                                    $<TARGET_FILE:granseg_cli>)
+set_tests_properties(test_paraview PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400)
 if(GS_SANITIZE)
   get_property(gs_all_tests DIRECTORY PROPERTY TESTS)
   set_tests_properties(${gs_all_tests} PROPERTIES ENVIRONMENT

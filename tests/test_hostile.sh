@@ -116,6 +116,7 @@ nomatch="cells do not match this granseg and no /raster" damaged="fields.h5: dam
 for spec in "0|attr / steps_per_rotation 1000000|$nomatch" "0|attr / columns 4000|$nomatch" \
             "20|attr / steps_per_rotation 2000000|steps_per_rotation = 2000000 is out of range" \
             "20|attr / cells 2.5|'cells' = 2.5 is not an integer" \
+            "20|attr / format_version 99|format version 99: this granseg reads versions 1 to 2" \
             "20|shape /snapshots/c 1 100|$damaged" "20|shape /snapshots/c 3 $nc|$damaged" \
             "20|shape /snapshots/rotation 5|$damaged" "20|shape /snapshots/rotation 1000000000000|$damaged"; do
   IFS='|' read -r r change pat <<<"$spec"

@@ -31,3 +31,41 @@ def test_load_round_trips(default_run):
 def test_load_refuses_non_run(tmp_path):
     with pytest.raises(granseg.FileError, match="run.json"):
         granseg.load(str(tmp_path))
+
+
+def test_fields_h5_describes_itself(default_run):
+    h5py = pytest.importorskip("h5py")
+    with h5py.File(default_run + "/fields.h5", "r") as f:
+        assert f.attrs["format_version"] == 2 and "description" in f.attrs
+        names = []
+        f.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) else None)
+        assert {"grid/polygon/x", "grid/polygon/offsets", "snapshots/t"} <= set(names)
+        for n in names:
+            a = f[n].attrs
+            assert "units" in a and "description" in a and len(a["description"]) > 5, n
+        t, rot = f["snapshots/t"][:], f["snapshots/rotation"][:]
+        assert np.allclose(t, rot * granseg.TWO_PI, rtol=1e-15)
+    r = granseg.load(default_run)
+    sim = r.simulation()
+    v, off = r.grid.polygons()          # the file's
+    v8, off8 = sim.grid.polygons(8)     # the library's, nseg = 8 as written
+    assert np.array_equal(off, off8) and np.array_equal(v, v8)
+
+
+def test_old_fields_h5_still_reads(default_run, tmp_path, cli):
+    """A version-1 fields.h5 (no polygons, units, /snapshots/t or
+    format_version) is drawn by `granseg plot` and loaded, with the grid
+    rebuilt from the parameters."""
+    h5py = pytest.importorskip("h5py")
+    import shutil
+    d = tmp_path / "old"
+    shutil.copytree(default_run, d)
+    with h5py.File(d / "fields.h5", "a") as f:
+        del f["grid/polygon"], f["snapshots/t"]
+        del f.attrs["format_version"], f.attrs["description"]
+        f.visititems(lambda n, o: [o.attrs.__delitem__(k) for k in list(o.attrs)])
+    cli("plot", d, "--quiet")
+    assert (d / "map-r8.png").exists()
+    r = granseg.load(str(d))
+    assert r.grid.ncells == 4308 and r.grid._sim is not None   # rebuilt
+    assert abs(r.grid.polygon_areas().sum() - math.pi / 2) < 1e-5

@@ -88,6 +88,16 @@ int h5_attr_write_str(hid_t loc, const char *name, const char *v)
     return bad;
 }
 
+int h5_describe(hid_t loc, const char *name, const char *units, const char *description)
+{
+    hid_t o = H5Oopen(loc, name, H5P_DEFAULT);
+    if (o < 0) return -1;
+    int bad = (units && h5_attr_write_str(o, "units", units) != 0) ||
+              (description && h5_attr_write_str(o, "description", description) != 0);
+    H5Oclose(o);
+    return bad ? -1 : 0;
+}
+
 hid_t h5_open_read(const char *path)
 {
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);

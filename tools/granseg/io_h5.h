@@ -14,6 +14,13 @@
 
 #define H5_MAX_RANK 3
 
+/* fields.h5's format version (root attribute format_version; files without
+ * it are version 1: no polygons, no units, no /snapshots/t), which readers
+ * accept up to this one, and the chords per curved cell edge of its
+ * /grid/polygon (docs/formats.md) */
+#define FIELDS_FORMAT_VERSION 2
+#define FIELDS_POLYGON_NSEG 8
+
 /* An HDF5 file in memory (core driver, no backing store), and its image
  * written atomically as dir/name (closes the file; bad != 0 abandons it,
  * with a message).  A full disk is then reported like any other write
@@ -26,6 +33,10 @@ int h5_write(hid_t loc, const char *name, hid_t type, int rank, const hsize_t *d
              const void *data);
 int h5_attr_write(hid_t loc, const char *name, hid_t type, const void *v);
 int h5_attr_write_str(hid_t loc, const char *name, const char *v);
+
+/* The string attributes `units` and `description` of the dataset or group
+ * `name` of loc (either may be NULL: not written). */
+int h5_describe(hid_t loc, const char *name, const char *units, const char *description);
 
 /* Open a file to read, with HDF5's own error printing off; < 0 on failure. */
 hid_t h5_open_read(const char *path);

@@ -45,36 +45,146 @@ void snap_free(snapshots *sn)
     memset(sn, 0, sizeof *sn);
 }
 
-int write_fields_h5(const char *dir, const gs_sim *s, const snapshots *sn,
-                    const char *extra_json)
+/* The cells' polygons (gs_sim_cell_polygon, FIELDS_POLYGON_NSEG): vertex
+ * coordinates x, z (nvert), offsets (ncells + 1: cell i is vertices
+ * off[i] .. off[i+1]) and the XDMF mixed topology (per cell: 3 = polygon,
+ * its vertex count, its vertex indices).  0, or -1 out of memory. */
+typedef struct {
+    double *x, *z;
+    long long *off;
+    int *topo;
+    size_t nvert, ntopo;
+} polys;
+
+static void polys_free(polys *pg)
 {
+    free(pg->x);
+    free(pg->z);
+    free(pg->off);
+    free(pg->topo);
+}
+
+static int polys_build(const gs_sim *s, polys *pg)
+{
+    memset(pg, 0, sizeof *pg);
+    size_t n = gs_sim_ncells(s), cap = 32 * n + 64, one = GS_CELL_POLYGON_MAX(FIELDS_POLYGON_NSEG);
+    pg->x = malloc(cap * sizeof(double));
+    pg->z = malloc(cap * sizeof(double));
+    pg->off = malloc((n + 1) * sizeof(long long));
+    if (!pg->x || !pg->z || !pg->off) return -1;
+    pg->off[0] = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (pg->nvert + one > cap) {
+            cap = 2 * cap + one;
+            double *a = realloc(pg->x, cap * sizeof(double)), *b;
+            if (!a) return -1;
+            pg->x = a;
+            if (!(b = realloc(pg->z, cap * sizeof(double)))) return -1;
+            pg->z = b;
+        }
+        size_t nv = 0;
+        if (gs_sim_cell_polygon(s, i, FIELDS_POLYGON_NSEG, pg->x + pg->nvert,
+                                pg->z + pg->nvert, one, &nv) != GS_OK)
+            return -1;
+        pg->nvert += nv;
+        pg->off[i + 1] = (long long)pg->nvert;
+    }
+    if (pg->nvert > 0x7fffffff) return -1; /* int indices in the topology */
+    pg->ntopo = 2 * n + pg->nvert;
+    pg->topo = malloc(pg->ntopo * sizeof(int));
+    if (!pg->topo) return -1;
+    size_t k = 0;
+    for (size_t i = 0; i < n; i++) {
+        pg->topo[k++] = 3; /* XDMF polygon */
+        pg->topo[k++] = (int)(pg->off[i + 1] - pg->off[i]);
+        for (long long v = pg->off[i]; v < pg->off[i + 1]; v++) pg->topo[k++] = (int)v;
+    }
+    return 0;
+}
+
+/* A dataset with its units and description attributes. */
+static int put(hid_t loc, const char *name, hid_t type, int rank, const hsize_t *dims,
+               const void *data, const char *units, const char *description)
+{
+    if (h5_write(loc, name, type, rank, dims, data) != 0) return 1;
+    return h5_describe(loc, name, units, description) != 0;
+}
+
+int write_fields_h5(const char *dir, const gs_sim *s, const snapshots *sn,
+                    const char *extra_json, size_t *nvert, size_t *ntopo)
+{
+    polys pg;
+    if (polys_build(s, &pg) != 0) {
+        polys_free(&pg);
+        cli_msg("cannot build the cell polygons for %s/fields.h5: out of memory", dir);
+        return -1;
+    }
     hid_t f = h5mem_create();
     if (f < 0) {
+        polys_free(&pg);
         cli_msg("cannot create an HDF5 file in memory");
         return -1;
     }
     const gs_params *p = gs_sim_params(s);
     hsize_t n = gs_sim_ncells(s);
-    int bad = 0;
+    int bad = 0, version = FIELDS_FORMAT_VERSION, nseg = FIELDS_POLYGON_NSEG;
     bad |= h5_attr_write_str(f, "granseg_version", gs_version());
+    bad |= h5_attr_write(f, "format_version", H5T_NATIVE_INT, &version);
+    bad |= h5_attr_write_str(f, "description",
+                             "granseg run: small-particle concentration c on the cells of the "
+                             "streamline grid (docs/formats.md); lengths in units of the drum "
+                             "radius R0, x downhill along the free surface, z up, origin at "
+                             "the drum centre");
     bad |= params_to_h5(f, p);
     if (extra_json) bad |= h5_attr_write_str(f, "run_json", extra_json);
     hid_t g = H5Gcreate2(f, "grid", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
     bad |= g < 0;
     if (g >= 0) {
-        bad |= h5_write(g, "x", H5T_NATIVE_DOUBLE, 1, &n, gs_sim_xc(s));
-        bad |= h5_write(g, "z", H5T_NATIVE_DOUBLE, 1, &n, gs_sim_zc(s));
-        bad |= h5_write(g, "area", H5T_NATIVE_DOUBLE, 1, &n, gs_sim_area(s));
-        bad |= h5_write(g, "layer", H5T_NATIVE_UCHAR, 1, &n, gs_sim_layer(s));
-        bad |= h5_write(g, "band", H5T_NATIVE_INT, 1, &n, gs_sim_band(s));
+        bad |= put(g, "x", H5T_NATIVE_DOUBLE, 1, &n, gs_sim_xc(s), "R0",
+                   "cell centroid x (downhill along the free surface)");
+        bad |= put(g, "z", H5T_NATIVE_DOUBLE, 1, &n, gs_sim_zc(s), "R0",
+                   "cell centroid z (up; the free surface is z = 0 at fill 0.5)");
+        bad |= put(g, "area", H5T_NATIVE_DOUBLE, 1, &n, gs_sim_area(s), "R0^2",
+                   "cell area (the areas sum to pi fill)");
+        bad |= put(g, "layer", H5T_NATIVE_UCHAR, 1, &n, gs_sim_layer(s), "1",
+                   "1 for cells in the flowing layer, 0 in the bed");
+        bad |= put(g, "band", H5T_NATIVE_INT, 1, &n, gs_sim_band(s), "1",
+                   "streamline band of the cell, 0 innermost (docs/method.md)");
+        hid_t pgp = H5Gcreate2(g, "polygon", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+        bad |= pgp < 0;
+        if (pgp >= 0) {
+            hsize_t nv = pg.nvert, no = n + 1, nt = pg.ntopo;
+            bad |= h5_attr_write(pgp, "nseg", H5T_NATIVE_INT, &nseg);
+            bad |= h5_describe(g, "polygon", NULL,
+                               "the exact cell shapes: cell i is the polygon of vertices "
+                               "offsets[i] .. offsets[i+1]-1 of (x, z), counter-clockwise, "
+                               "curved edges cut into nseg chords (gs_sim_cell_polygon)") != 0;
+            bad |= put(pgp, "x", H5T_NATIVE_DOUBLE, 1, &nv, pg.x, "R0", "polygon vertex x");
+            bad |= put(pgp, "z", H5T_NATIVE_DOUBLE, 1, &nv, pg.z, "R0", "polygon vertex z");
+            bad |= put(pgp, "offsets", H5T_NATIVE_LLONG, 1, &no, pg.off, "1",
+                       "first vertex of each cell, and the vertex count last (ncells + 1)");
+            bad |= put(pgp, "topology", H5T_NATIVE_INT, 1, &nt, pg.topo, "1",
+                       "XDMF mixed topology: per cell 3 (polygon), its vertex count, "
+                       "its vertex indices");
+            H5Gclose(pgp);
+        }
         H5Gclose(g);
     }
     hid_t sg = H5Gcreate2(f, "snapshots", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
     bad |= sg < 0;
     if (sg >= 0) {
         hsize_t k = (hsize_t)sn->nsnap, d2[2] = {k, n};
-        bad |= h5_write(sg, "rotation", H5T_NATIVE_DOUBLE, 1, &k, sn->rotation);
-        bad |= h5_write(sg, "c", H5T_NATIVE_DOUBLE, 2, d2, sn->c);
+        double *t = malloc((k ? k : 1) * sizeof(double));
+        bad |= !t;
+        for (hsize_t i = 0; t && i < k; i++) t[i] = sn->rotation[i] * TWO_PI;
+        bad |= put(sg, "rotation", H5T_NATIVE_DOUBLE, 1, &k, sn->rotation, "rotations",
+                   "time of each snapshot in drum rotations (t / 2 pi)");
+        if (t) bad |= put(sg, "t", H5T_NATIVE_DOUBLE, 1, &k, t, "1/omega",
+                          "dimensionless time of each snapshot (time x omega)");
+        free(t);
+        bad |= put(sg, "c", H5T_NATIVE_DOUBLE, 2, d2, sn->c, "1",
+                   "small-particle concentration per cell (volume fraction), one row "
+                   "per snapshot");
         H5Gclose(sg);
     }
     if (sn->rx > 0 && sn->rz > 0) {
@@ -88,16 +198,79 @@ int write_fields_h5(const char *dir, const gs_sim *s, const snapshots *sn,
             else {
                 for (hsize_t q = 0; q < nx; q++) xs[q] = -1 + 2 * ((double)q + 0.5) / (double)nx;
                 for (hsize_t r = 0; r < nz; r++) zs[r] = -((double)r + 0.5) / (double)nz;
-                bad |= h5_write(rg, "x", H5T_NATIVE_DOUBLE, 1, &nx, xs);
-                bad |= h5_write(rg, "z", H5T_NATIVE_DOUBLE, 1, &nz, zs);
-                bad |= h5_write(rg, "c", H5T_NATIVE_DOUBLE, 3, d3, sn->raster);
+                bad |= put(rg, "x", H5T_NATIVE_DOUBLE, 1, &nx, xs, "R0", "pixel centre x");
+                bad |= put(rg, "z", H5T_NATIVE_DOUBLE, 1, &nz, zs, "R0",
+                           "pixel centre z (row 0 at the free surface)");
+                bad |= put(rg, "c", H5T_NATIVE_DOUBLE, 3, d3, sn->raster, "1",
+                           "the concentration sampled at the pixel centres (NaN outside the "
+                           "drum), [snapshot][z][x]");
             }
             free(xs);
             free(zs);
             H5Gclose(rg);
         }
     }
+    *nvert = pg.nvert;
+    *ntopo = pg.ntopo;
+    polys_free(&pg);
     return h5mem_commit(f, dir, "fields.h5", bad);
+}
+
+/* ---- fields.xmf ---- */
+
+static void xmf_item(FILE *fp, const char *ind, const char *dims, const char *type,
+                     int prec, const char *path)
+{
+    fprintf(fp, "%s<DataItem Dimensions=\"%s\" NumberType=\"%s\" Precision=\"%d\" "
+                "Format=\"HDF\">fields.h5:%s</DataItem>\n", ind, dims, type, prec, path);
+}
+
+int write_fields_xmf(const char *dir, const gs_sim *s, const snapshots *sn, size_t nvert,
+                     size_t ntopo)
+{
+    atomic_file af;
+    if (afile_open(&af, dir, "fields.xmf") != 0) return -1;
+    FILE *fp = af.fp;
+    size_t n = gs_sim_ncells(s);
+    char dn[32], dv[32], dt[32], dc[64];
+    snprintf(dn, sizeof dn, "%zu", n);
+    snprintf(dv, sizeof dv, "%zu", nvert);
+    snprintf(dt, sizeof dt, "%zu", ntopo);
+    snprintf(dc, sizeof dc, "%d %zu", sn->nsnap, n);
+    fprintf(fp, "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+                "<!-- granseg %s: the cells of fields.h5 as polygons (x, z in units of R0),\n"
+                "     c per cell, one grid per snapshot, time in rotations (docs/formats.md) -->\n"
+                "<Xdmf Version=\"2.0\">\n <Domain>\n"
+                "  <Grid Name=\"granseg\" GridType=\"Collection\" CollectionType=\"Temporal\">\n",
+            gs_version());
+    for (int k = 0; k < sn->nsnap; k++) {
+        fprintf(fp, "   <Grid Name=\"rotation %.10g\" GridType=\"Uniform\">\n"
+                    "    <Time Value=\"%.10g\"/>\n"
+                    "    <Topology TopologyType=\"Mixed\" NumberOfElements=\"%zu\">\n",
+                sn->rotation[k], sn->rotation[k], n);
+        xmf_item(fp, "     ", dt, "Int", 4, "/grid/polygon/topology");
+        fprintf(fp, "    </Topology>\n    <Geometry GeometryType=\"X_Y\">\n");
+        xmf_item(fp, "     ", dv, "Float", 8, "/grid/polygon/x");
+        xmf_item(fp, "     ", dv, "Float", 8, "/grid/polygon/z");
+        fprintf(fp, "    </Geometry>\n"
+                    "    <Attribute Name=\"c\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
+                    "     <DataItem ItemType=\"HyperSlab\" Dimensions=\"1 %zu\" Type=\"HyperSlab\">\n"
+                    "      <DataItem Dimensions=\"3 2\" Format=\"XML\">%d 0 1 1 1 %zu</DataItem>\n",
+                n, k, n);
+        xmf_item(fp, "      ", dc, "Float", 8, "/snapshots/c");
+        fprintf(fp, "     </DataItem>\n    </Attribute>\n"
+                    "    <Attribute Name=\"area\" AttributeType=\"Scalar\" Center=\"Cell\">\n");
+        xmf_item(fp, "     ", dn, "Float", 8, "/grid/area");
+        fprintf(fp, "    </Attribute>\n"
+                    "    <Attribute Name=\"layer\" AttributeType=\"Scalar\" Center=\"Cell\">\n");
+        xmf_item(fp, "     ", dn, "UChar", 1, "/grid/layer");
+        fprintf(fp, "    </Attribute>\n"
+                    "    <Attribute Name=\"band\" AttributeType=\"Scalar\" Center=\"Cell\">\n");
+        xmf_item(fp, "     ", dn, "Int", 4, "/grid/band");
+        fprintf(fp, "    </Attribute>\n   </Grid>\n");
+    }
+    fprintf(fp, "  </Grid>\n </Domain>\n</Xdmf>\n");
+    return afile_commit(&af);
 }
 
 int write_run_json(const char *dir, const char *json)

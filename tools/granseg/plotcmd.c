@@ -150,6 +150,15 @@ static int fields_read(const char *path, fields *F)
         cli_msg("cannot read %s (not an HDF5 file written by granseg run?)", path);
         return -1;
     }
+    int version = 1;
+    if (H5Aexists(f, "format_version") > 0 &&
+        (h5_attr_read(f, "format_version", H5T_NATIVE_INT, &version) != 0 || version < 1 ||
+         version > FIELDS_FORMAT_VERSION)) {
+        cli_msg("%s: format version %d: this granseg reads versions 1 to %d (a newer "
+                "granseg wrote it?)", path, version, FIELDS_FORMAT_VERSION);
+        H5Fclose(f);
+        return -1;
+    }
     if (fields_params(f, &F->p, path) != 0) {
         H5Fclose(f);
         return -1;

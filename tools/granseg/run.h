@@ -74,8 +74,13 @@ int write_id_csv(const char *dir, const rowbuf *rb);
 char *run_json(const run_opts *o, const gs_sim *s, const gs_diag *d, const gs_idest *ie,
                double tb, double ts, double to, int complete, const char *error);
 int write_fields_h5(const char *dir, const gs_sim *s, const snapshots *sn,
-                    const char *extra_json);
+                    const char *extra_json, size_t *nvert, size_t *ntopo);
 int write_run_json(const char *dir, const char *json);
+/* fields.xmf: XDMF over fields.h5 (ParaView, VisIt): the cell polygons as a
+ * mixed topology, c per cell, one grid per snapshot in a temporal
+ * collection; nvert = the polygons' vertex count, ntopo the topology's. */
+int write_fields_xmf(const char *dir, const gs_sim *s, const snapshots *sn, size_t nvert,
+                     size_t ntopo);
 
 /* ---- checkpoint.c ---- */
 typedef struct {

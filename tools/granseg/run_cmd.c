@@ -278,8 +278,10 @@ static int run_write(run_state *r, int rc, const char *why)
     int complete = !rc;
     const gs_idest *ie = r->est ? &r->ie : NULL;
     char *pre = run_json(o, r->s, &r->d, ie, r->tb, r->ts, 0, complete, why);
-    int wrote = write_fields_h5(o->out, r->s, &r->sn, pre) == 0;
+    size_t nvert = 0, ntopo = 0;
+    int wrote = write_fields_h5(o->out, r->s, &r->sn, pre, &nvert, &ntopo) == 0;
     free(pre);
+    if (wrote) wrote = write_fields_xmf(o->out, r->s, &r->sn, nvert, ntopo) == 0;
     wrote &= write_id_csv(o->out, &r->rb) == 0;
     r->to = cli_now() - t2;
     char *js_txt = run_json(o, r->s, &r->d, ie, r->tb, r->ts, r->to, complete && wrote, why);
@@ -334,7 +336,7 @@ static void run_report(const run_state *r)
     fmt_id(idt, sizeof idt, r->d.id, r->ie.err);
     printf("granseg: %d-cell run of %.4g rotations in %.3f s (build %.3f s): "
            "Id = %s%s, mass error %.1e, c in [%.6f, %.6f]\n"
-           "granseg: wrote %s/{id.csv,fields.h5,run.json}\n",
+           "granseg: wrote %s/{id.csv,fields.h5,fields.xmf,run.json}\n",
            (int)r->gst.ncells, r->d.t / TWO_PI, r->tb + r->ts, r->tb, idt,
            r->est ? " (discretisation)" : "", r->d.mass_rel_err, r->d.c_min, r->d.c_max, o->out);
     if (o->figures)

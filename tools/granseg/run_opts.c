@@ -21,10 +21,10 @@ static const char *usage_text =
     "\n"
     "Size segregation of a 1:1 (or any) bidisperse mixture in a half-full\n"
     "rotating drum (Schlick et al., J. Fluid Mech. 2015).  Starts mixed\n"
-    "(c = mean everywhere) and writes id.csv, fields.h5 and run.json to DIR,\n"
-    "and the figures: a concentration map per snapshot (map-r<R>.png and\n"
-    "maps.pdf), id.png and profile.png (docs/formats.md).  `granseg plot DIR`\n"
-    "redraws them from the files.\n"
+    "(c = mean everywhere) and writes id.csv, fields.h5, fields.xmf (XDMF for\n"
+    "ParaView) and run.json to DIR, and the figures: a concentration map per\n"
+    "snapshot (map-r<R>.png and maps.pdf), id.png and profile.png\n"
+    "(docs/formats.md).  `granseg plot DIR` redraws them from the files.\n"
     "\n"
     ;
 static const char *usage_text2 =

@@ -85,6 +85,10 @@ if(GS_PYTHON AND NOT GS_SANITIZE)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_python.sh ${GS_PYTHON}
                    $<TARGET_FILE:granseg_shared> $<TARGET_FILE:granseg_cli>)
   set_tests_properties(test_python PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+  # examples/quickstart.ipynb, executed by jupyter nbconvert
+  add_test(NAME test_notebook COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_notebook.sh
+                                      $<TARGET_FILE:granseg_shared>)
+  set_tests_properties(test_notebook PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 endif()
 # fields.xmf opened by ParaView's reader (skipped without pvpython)
 add_test(NAME test_paraview COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_paraview.sh

@@ -46,8 +46,9 @@ def _run_case(job):
     r.update({"lambda": case["lambda_"], "pe": case["pe"], "eps": case["eps"],
               "mean": case["mean"], "LambdaPe": case["lambda_"] * case["pe"]})
     try:
-        s = Simulation(case["lambda_"], case["pe"], case["eps"], case["mean"], threads=1,
-                       **o["res"])
+        res = dict(o["res"])
+        res.setdefault("threads", 1)  # one case per process, as granseg sweep
+        s = Simulation(case["lambda_"], case["pe"], case["eps"], case["mean"], **res)
         m = s.params["steps_per_rotation"]
         trace = [s.diag()]
         prev, calm, steady, rot = trace[0].id, 0, False, 0

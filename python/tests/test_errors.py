@@ -70,3 +70,27 @@ def test_fuzz_arguments():
         assert math.isfinite(s.id)
         ran += 1
     assert ran > 0
+
+
+def test_fuzz_methods():
+    """Junk for every method's arguments: an Error or TypeError, never a crash."""
+    s = granseg.Simulation(cells=8, columns=8, steps_per_rotation=20)
+    n = s.ncells
+    fields = [np.full(n, 0.5), np.full(n, -0.1), np.full(n + 1, 0.5), np.zeros((n, 2)),
+              np.array([]), "c", None, [0.5] * n, np.full(n, math.inf), np.full(n, 1 + 1e-16)]
+    for c in fields:
+        try:
+            s.set_c(c)
+        except (granseg.Error, TypeError, ValueError):
+            pass
+    # (a legal large time or step count would just run for long: left out)
+    small = [v for v in JUNK if not (isinstance(v, (int, float)) and not isinstance(v, bool)
+                                     and 50 < v < 1e17)]
+    for v in small:
+        for call in (lambda: s.run_to(v), lambda: s.step(v), lambda: s.locate(v, v),
+                     lambda: s.grid.polygons(v), lambda: s.grid.polygon(0, v)):
+            try:
+                call()
+            except (granseg.Error, TypeError, ValueError):
+                pass
+    assert 0 <= s.id < 1

@@ -247,12 +247,12 @@ const int *gs_sim_band(const gs_sim *s);     /* streamline band, 0 = inner   */
  * the layer bottom, bed circles and the curves of constant bed time) are
  * cut into nseg chords (1 .. 64) between their kinks (layer arcs: nseg per
  * pi/32 of phase), so the polygon's area approaches gs_sim_area()[cell] as
- * nseg^-2: at nseg = 8 the areas sum to the filled area to 3e-6 and a cell
- * is off by at most 0.6 / nseg^2 of its own (the small wedges whose one
- * curved edge is their whole extent; tests/test_polygon.c).  Writes at most nmax vertices to
- * x and z; *nv gets the vertex count (at most GS_CELL_POLYGON_MAX(nseg)).
- * GS_EINVAL (and *nv the count needed) when nmax is too small, or for a bad
- * cell or nseg (*nv = 0).
+ * nseg^-2: at nseg = 8 the areas sum to the filled area to 3e-6, and a
+ * cell is off by at most 0.6 / nseg^2 of its own area (the small wedges
+ * whose one curved edge is their whole extent; tests/test_polygon.c).
+ * Writes at most nmax vertices to x and z; *nv gets the vertex count (at
+ * most GS_CELL_POLYGON_MAX(nseg)).  GS_EINVAL (and *nv the count needed)
+ * when nmax is too small, or for a bad cell or nseg (*nv = 0).
  */
 #define GS_CELL_POLYGON_MAX(nseg) (80 * (size_t)(nseg) + 4)
 gs_status gs_sim_cell_polygon(const gs_sim *s, size_t cell, int nseg, double *x,

@@ -7,6 +7,9 @@
 #   lib/pkgconfig/granseg.pc                pkg-config (relocatable: ${pcfiledir})
 #   lib/cmake/granseg/                      find_package(granseg): granseg::granseg
 #                                           (shared), granseg::granseg_static
+#   lib/python3/dist-packages/granseg/      the Python package (python/granseg), on
+#                                           Debian's sys.path for the prefix /usr/local;
+#                                           it finds ../../../libgranseg.so.0 itself
 include(CMakePackageConfigHelpers)
 set(GS_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/granseg)
 
@@ -18,6 +21,8 @@ install(TARGETS granseg_static EXPORT granseg-static-targets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES include/granseg.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS granseg_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY python/granseg DESTINATION ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages
+        PATTERN __pycache__ EXCLUDE)
 
 # two export sets: the shared library needs nothing from its callers, the
 # static one needs GSL and OpenMP targets, which the config file finds first

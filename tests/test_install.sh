@@ -9,7 +9,8 @@
 # Each must exit 0 with 0 < Id < 1 and a tiny mass error, all four the same Id;
 # the shared library's SONAME is libgranseg.so.0, it exports exactly the
 # functions granseg.h declares, and its callers are not made to link GSL or
-# OpenMP.  Skipped (77) in sanitizer
+# OpenMP; the Python package installed beside it imports and runs with
+# /usr/bin/python3 (when it has numpy).  Skipped (77) in sanitizer
 # builds: their library needs the sanitizer runtime in every caller.
 here=$(cd "$(dirname "$0")" && pwd)
 . "$here/lib.sh"
@@ -61,6 +62,23 @@ leak=$(for f in $hidden; do grep -qw "$f" "$prefix/include/granseg.h" && echo "$
   bad "named in granseg.h but not exported: $leak"
 "$prefix/bin/granseg" --version > "$tmp/v.txt" 2>&1 && ok "installed granseg --version: $(head -1 "$tmp/v.txt")" ||
   bad "installed granseg --version failed"
+
+# the Python package beside the library, finding it without GRANSEG_LIB
+pydir=$libdir/python3/dist-packages
+if [ ! -f "$pydir/granseg/__init__.py" ]; then
+  bad "not installed: ${pydir#$prefix/}/granseg"
+elif /usr/bin/python3 -c "import numpy" 2>/dev/null; then
+  out=$(cd "$tmp" && env -u GRANSEG_LIB PYTHONPATH="$pydir" /usr/bin/python3 -c "
+import granseg
+s = granseg.run(rotations=1, cells=10, columns=16, steps_per_rotation=40)
+print(granseg.library_path, s.id)" 2>&1)
+  case "$out" in
+    "$pydir/granseg/../../../libgranseg.so.0 0."*) ok "installed Python package: imports, finds its library, runs (Id ${out##* })" ;;
+    *) bad "installed Python package: $out" ;;
+  esac
+else
+  ok "installed Python package (not run: /usr/bin/python3 has no numpy)"
+fi
 
 # --- checks on one run of the example ---------------------------------------
 ids=""

@@ -4,10 +4,11 @@ functions the package uses, and where the shared library is found.
 The library is looked up, in order:
   1. the path in the environment variable GRANSEG_LIB (a file);
   2. libgranseg.so* next to this package (a copy placed there by hand);
-  3. build/libgranseg.so of the source tree this package sits in
+  3. installed by `cmake --install` (PREFIX/LIBDIR/python3/dist-packages/
+     granseg): PREFIX/LIBDIR/libgranseg.so.0 beside it;
+  4. build/libgranseg.so of the source tree this package sits in
      (python/granseg -> ../../build), the layout of a fresh checkout;
-  4. the system's library path (ctypes.util.find_library("granseg")), where
-     `cmake --install` puts it.
+  5. the system's library path (ctypes.util.find_library("granseg")).
 """
 import ctypes
 import ctypes.util
@@ -102,6 +103,10 @@ def _candidates():
         return [env]
     here = os.path.dirname(os.path.abspath(__file__))
     out = sorted(glob.glob(os.path.join(here, "libgranseg.so*")))
+    parts = here.split(os.sep)
+    if len(parts) > 3 and parts[-3] == "python3" and parts[-2] in ("dist-packages",
+                                                                   "site-packages"):
+        out.append(os.path.join(here, "..", "..", "..", "libgranseg.so.0"))
     out += [os.path.join(here, "..", "..", "build", "libgranseg.so")]
     found = ctypes.util.find_library("granseg")
     if found:

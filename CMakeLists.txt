@@ -130,6 +130,13 @@ add_executable(granseg_cli tools/granseg/main.c)
 set_target_properties(granseg_cli PROPERTIES OUTPUT_NAME granseg)
 target_link_libraries(granseg_cli PRIVATE granseg_cli_lib)
 
+# Debian's Python (the one python3-numpy serves; a pyenv python3 first on
+# PATH has none): the Python package's tests and its install directory
+find_program(GS_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT GS_PYTHON)
+  find_program(GS_PYTHON NAMES python3)
+endif()
+
 enable_testing()
 add_subdirectory(tests)
 add_subdirectory(bench)

@@ -7,8 +7,9 @@
 #   lib/pkgconfig/granseg.pc                pkg-config (relocatable: ${pcfiledir})
 #   lib/cmake/granseg/                      find_package(granseg): granseg::granseg
 #                                           (shared), granseg::granseg_static
-#   lib/python3/dist-packages/granseg/      the Python package (python/granseg), on
-#                                           Debian's sys.path for the prefix /usr/local;
+#   lib/python3.X/dist-packages/granseg/    the Python package (python/granseg), X of
+#                                           GS_PYTHON: on Debian's sys.path for the
+#                                           prefix /usr/local (GS_PYTHON_DIR overrides);
 #                                           it finds ../../../libgranseg.so.0 itself
 include(CMakePackageConfigHelpers)
 set(GS_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/granseg)
@@ -21,8 +22,17 @@ install(TARGETS granseg_static EXPORT granseg-static-targets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES include/granseg.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS granseg_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY python/granseg DESTINATION ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages
-        PATTERN __pycache__ EXCLUDE)
+set(GS_PY_VER python3)
+if(GS_PYTHON)
+  execute_process(COMMAND ${GS_PYTHON} -c "import sys; print('python%d.%d' % sys.version_info[:2])"
+                  OUTPUT_VARIABLE GS_PY_VER OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(NOT GS_PY_VER)
+    set(GS_PY_VER python3)
+  endif()
+endif()
+set(GS_PYTHON_DIR ${CMAKE_INSTALL_LIBDIR}/${GS_PY_VER}/dist-packages CACHE STRING
+    "where cmake --install puts the Python package granseg (relative: under the prefix)")
+install(DIRECTORY python/granseg DESTINATION ${GS_PYTHON_DIR} PATTERN __pycache__ EXCLUDE)
 
 # two export sets: the shared library needs nothing from its callers, the
 # static one needs GSL and OpenMP targets, which the config file finds first

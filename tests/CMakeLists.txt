@@ -76,10 +76,7 @@ set_tests_properties(test_dem_liggghts PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 30
 # with Debian's interpreter (the one python3-numpy/-pytest serve), not a pyenv
 # python3 first on PATH.  Not in the sanitizer build: a Python process cannot
 # load an ASan-instrumented library without preloading the runtime.
-find_program(GS_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
-if(NOT GS_PYTHON)
-  find_program(GS_PYTHON NAMES python3)
-endif()
+# (GS_PYTHON: found in the top-level CMakeLists.txt)
 if(GS_PYTHON AND NOT GS_SANITIZE)
   add_test(NAME test_python
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_python.sh ${GS_PYTHON}

@@ -64,9 +64,10 @@ leak=$(for f in $hidden; do grep -qw "$f" "$prefix/include/granseg.h" && echo "$
   bad "installed granseg --version failed"
 
 # the Python package beside the library, finding it without GRANSEG_LIB
-pydir=$libdir/python3/dist-packages
+pydir=$(dirname "$(find "$prefix" -path '*/dist-packages/granseg/__init__.py' | head -1)")
+pydir=$(dirname "$pydir")
 if [ ! -f "$pydir/granseg/__init__.py" ]; then
-  bad "not installed: ${pydir#$prefix/}/granseg"
+  bad "not installed: LIBDIR/python3.X/dist-packages/granseg"
 elif /usr/bin/python3 -c "import numpy" 2>/dev/null; then
   out=$(cd "$tmp" && env -u GRANSEG_LIB PYTHONPATH="$pydir" /usr/bin/python3 -c "
 import granseg

@@ -4,7 +4,7 @@ functions the package uses, and where the shared library is found.
 The library is looked up, in order:
   1. the path in the environment variable GRANSEG_LIB (a file);
   2. libgranseg.so* next to this package (a copy placed there by hand);
-  3. installed by `cmake --install` (PREFIX/LIBDIR/python3/dist-packages/
+  3. installed by `cmake --install` (PREFIX/LIBDIR/python3.X/dist-packages/
      granseg): PREFIX/LIBDIR/libgranseg.so.0 beside it;
   4. build/libgranseg.so of the source tree this package sits in
      (python/granseg -> ../../build), the layout of a fresh checkout;
@@ -104,8 +104,8 @@ def _candidates():
     here = os.path.dirname(os.path.abspath(__file__))
     out = sorted(glob.glob(os.path.join(here, "libgranseg.so*")))
     parts = here.split(os.sep)
-    if len(parts) > 3 and parts[-3] == "python3" and parts[-2] in ("dist-packages",
-                                                                   "site-packages"):
+    if len(parts) > 3 and parts[-3].startswith("python3") and parts[-2] in (
+            "dist-packages", "site-packages"):
         out.append(os.path.join(here, "..", "..", "..", "libgranseg.so.0"))
     out += [os.path.join(here, "..", "..", "build", "libgranseg.so")]
     found = ctypes.util.find_library("granseg")

@@ -1,7 +1,7 @@
 # Tests: plain C programs run by ctest; each prints its checks and exits
 # non-zero on any failure.
 set(GS_TESTS test_column test_flow test_advection test_sim test_paper test_errbar
-             test_physics test_modulated test_fill test_schedule test_steady)
+             test_physics test_modulated test_fill test_schedule test_steady test_polygon)
 foreach(t ${GS_TESTS})
   add_executable(${t} ${t}.c)
   target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/src)
@@ -74,6 +74,25 @@ add_test(NAME test_dem_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_dem_cli
 add_test(NAME test_dem_liggghts
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_dem_liggghts.sh $<TARGET_FILE:granseg_cli>)
 set_tests_properties(test_dem_liggghts PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# the Python package (python/, ctypes over libgranseg.so) and its pytest suite,
+# with Debian's interpreter (the one python3-numpy/-pytest serve), not a pyenv
+# python3 first on PATH.  Not in the sanitizer build: a Python process cannot
+# load an ASan-instrumented library without preloading the runtime.
+# (GS_PYTHON: found in the top-level CMakeLists.txt)
+if(GS_PYTHON AND NOT GS_SANITIZE)
+  add_test(NAME test_python
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_python.sh ${GS_PYTHON}
+                   $<TARGET_FILE:granseg_shared> $<TARGET_FILE:granseg_cli>)
+  set_tests_properties(test_python PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+  # examples/quickstart.ipynb, executed by jupyter nbconvert
+  add_test(NAME test_notebook COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_notebook.sh
+                                      $<TARGET_FILE:granseg_shared>)
+  set_tests_properties(test_notebook PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+endif()
+# fields.xmf opened by ParaView's reader (skipped without pvpython)
+add_test(NAME test_paraview COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_paraview.sh
+                                    $<TARGET_FILE:granseg_cli>)
+set_tests_properties(test_paraview PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400)
 if(GS_SANITIZE)
   get_property(gs_all_tests DIRECTORY PROPERTY TESTS)
   set_tests_properties(${gs_all_tests} PROPERTIES ENVIRONMENT

@@ -14,7 +14,7 @@ if "$bin" steady --lambda 1 --pe 5 --cells 20 --columns 32 --steps-per-rotation 
 else
   bad "steady: exit $?: $(cat "$tmp/log")"
 fi
-for f in fields.h5 id.csv run.json map-steady.png maps.pdf profile.png; do
+for f in fields.h5 fields.xmf id.csv run.json map-steady.png maps.pdf profile.png; do
   [ -s "$out/$f" ] && ok "steady wrote $f" || bad "steady did not write $f"
 done
 [ ! -e "$out/id.png" ] && ok "no id.png (no history)" || bad "id.png drawn for a steady state"

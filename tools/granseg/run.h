@@ -81,8 +81,13 @@ char *run_json(const run_opts *o, const gs_sim *s, const gs_diag *d, const gs_id
                const gs_steady_info *si, const gs_relax *rx, double tb, double ts, double to,
                int complete, const char *error);
 int write_fields_h5(const char *dir, const gs_sim *s, const snapshots *sn,
-                    const char *extra_json);
+                    const char *extra_json, size_t *nvert, size_t *ntopo);
 int write_run_json(const char *dir, const char *json);
+/* fields.xmf: XDMF over fields.h5 (ParaView, VisIt): the cell polygons as a
+ * mixed topology, c per cell, one grid per snapshot in a temporal
+ * collection; nvert = the polygons' vertex count, ntopo the topology's. */
+int write_fields_xmf(const char *dir, const gs_sim *s, const snapshots *sn, size_t nvert,
+                     size_t ntopo);
 
 /* ---- checkpoint.c ---- */
 typedef struct {

@@ -35,7 +35,7 @@ static const char *steady_help =
     "  --max-rotations R   where Newton fails: time-step and retry Newton every\n"
     "                      5 rotations, up to R rotations (0: no fallback)   [200]\n"
     "\n"
-    "Writes DIR/{fields.h5,id.csv,run.json} as `granseg run` does, with one\n"
+    "Writes DIR/{fields.h5,fields.xmf,id.csv,run.json} as `granseg run` does, with one\n"
     "snapshot and one id.csv row at rotation -1 (the steady state), run.json\n"
     "\"steady\" (method, factorisations, residuals, and slowest_mode: the e-folding\n"
     "time in rotations with which time stepping approaches this state) and \"final\"\n"
@@ -164,8 +164,10 @@ int cmd_steady(int argc, char **argv)
     double t2 = cli_now();
     const gs_idest *iep = o.error_estimate && rc == 0 ? &ie : NULL;
     char *pre = run_json(&o, s, &d, iep, &si, have_rx ? &rx : NULL, tb, ts, 0, rc == 0, err);
-    wrote = wrote && pre && write_fields_h5(o.out, s, &sn, pre) == 0;
+    size_t nvert = 0, ntopo = 0;
+    wrote = wrote && pre && write_fields_h5(o.out, s, &sn, pre, &nvert, &ntopo) == 0;
     free(pre);
+    wrote = wrote && write_fields_xmf(o.out, s, &sn, nvert, ntopo) == 0;
     wrote = wrote && write_id_csv(o.out, &rb) == 0;
     double to = cli_now() - t2;
     char *js = run_json(&o, s, &d, iep, &si, have_rx ? &rx : NULL, tb, ts, to, rc == 0 && wrote, err);
@@ -206,7 +208,7 @@ int cmd_steady(int argc, char **argv)
             printf("granseg: steady state of %zu cells in %.3f s (build %.3f s, Newton %.3f s, "
                    "%d factorisations): Id = %s%s, one time step moves it by %.1e, mass "
                    "error %.1e\n"
-                   "granseg: wrote %s/{id.csv,fields.h5,run.json}\n",
+                   "granseg: wrote %s/{id.csv,fields.h5,fields.xmf,run.json}\n",
                    gs_sim_ncells(s), tb + ts, tb, si.seconds, si.factorisations, idt,
                    o.error_estimate ? " (discretisation)" : "", si.residual, d.mass_rel_err,
                    o.out);

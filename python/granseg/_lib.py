@@ -43,6 +43,18 @@ class IdEst(ctypes.Structure):
                 ("err", c_double), ("order", c_double), ("extrapolated", c_double)]
 
 
+class SteadyInfo(ctypes.Structure):
+    _fields_ = [("iterations", c_int), ("factorisations", c_int), ("stages", c_int),
+                ("unknowns", c_long), ("nnz", c_long), ("newton_residual", c_double),
+                ("residual", c_double), ("seconds", c_double), ("fallback", c_int),
+                ("fallback_rotations", c_double)]
+
+
+class Relax(ctypes.Structure):
+    _fields_ = [("mu_re", c_double), ("mu_im", c_double), ("per_rotation", c_double),
+                ("efold_rotations", c_double), ("ritz_residual", c_double)]
+
+
 class Physical(ctypes.Structure):
     _fields_ = [("ds", c_double), ("dl", c_double), ("radius", c_double),
                 ("omega", c_double), ("delta0", c_double), ("diffusivity", c_double),
@@ -87,6 +99,9 @@ _SIGS = [
     ("gs_sim_locate", c_long, [ctypes.c_void_p, c_double, c_double]),
     ("gs_sim_cell_polygon", c_int, [ctypes.c_void_p, c_size_t, c_int, P(c_double),
                                     P(c_double), c_size_t, P(c_size_t)]),
+    ("gs_sim_steady", c_int, [ctypes.c_void_p, c_double, P(SteadyInfo)]),
+    ("gs_sim_steady_error", c_int, [ctypes.c_void_p, c_double, P(IdEst)]),
+    ("gs_sim_relaxation", c_int, [ctypes.c_void_p, P(Relax)]),
     ("gs_errest_new", c_int, [ctypes.c_void_p, P(ctypes.c_void_p)]),
     ("gs_errest_run_to", c_int, [ctypes.c_void_p, c_double]),
     ("gs_errest_eval", c_int, [ctypes.c_void_p, c_double, P(IdEst)]),

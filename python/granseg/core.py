@@ -7,7 +7,7 @@ import weakref
 
 import numpy as np
 
-from ._lib import lib, Params, Diag, Stats, IdEst, Physical, Derived as _DerivedC
+from ._lib import lib, Params, Diag, Stats, IdEst, Physical, SteadyInfo, Relax, Derived as _DerivedC
 
 TWO_PI = 2 * math.pi
 
@@ -291,6 +291,36 @@ class Simulation:
         finally:
             lib.gs_errest_free(e)
         return IdError(out.id, out.id_half, out.id_quarter, out.err, out.order, out.extrapolated)
+
+    def steady(self, max_rotations=200):
+        """Replace the field by the steady state, solved directly (gs_sim_steady:
+        the fixed point of the time stepping, by Newton with a sparse LU; the
+        current field is the initial guess and its mass is kept).  Returns a
+        dict with the solver's account: factorisations, iterations, stages,
+        unknowns, residual (max |T(c) - c| for one time step), seconds,
+        fallback (True when Newton needed time stepping first)."""
+        info = SteadyInfo()
+        _check(lib.gs_sim_steady(self._handle(), _real("max_rotations", max_rotations),
+                                 ctypes.byref(info)), "gs_sim_steady")
+        return {f: getattr(info, f) if f != "fallback" else bool(info.fallback)
+                for f, _ in SteadyInfo._fields_}
+
+    def steady_error(self, max_rotations=200):
+        """The error bar of the steady Id (after steady()): the steady states at
+        1/2 and 1/4 of the resolution (gs_sim_steady_error)."""
+        out = IdEst()
+        _check(lib.gs_sim_steady_error(self._handle(), _real("max_rotations", max_rotations),
+                                       ctypes.byref(out)), "gs_sim_steady_error")
+        return IdError(out.id, out.id_half, out.id_quarter, out.err, out.order, out.extrapolated)
+
+    def relaxation(self):
+        """How fast time stepping approaches the steady state (after steady()):
+        the slowest mode of the linearised step map (gs_sim_relaxation) as a dict
+        with efold_rotations, per_rotation, mu (complex, per time step)."""
+        r = Relax()
+        _check(lib.gs_sim_relaxation(self._handle(), ctypes.byref(r)), "gs_sim_relaxation")
+        return {"efold_rotations": r.efold_rotations, "per_rotation": r.per_rotation,
+                "mu": complex(r.mu_re, r.mu_im), "tolerance": r.ritz_residual}
 
     def locate(self, x, z):
         """Index of the cell holding (x, z), or -1 outside the filled region."""

@@ -188,6 +188,15 @@ static void path_in(char *buf, size_t len, const char *dir, const char *name)
     snprintf(buf, len, "%s/%s", dir, name);
 }
 
+/* The format the figures are being drawn in (--format draws them once per
+ * format): "png", "pdf" or "svg". */
+static const char *fig_ext = "png";
+
+static void fig_path(char *buf, size_t len, const char *dir, const char *stem)
+{
+    snprintf(buf, len, "%s/%s.%s", dir, stem, fig_ext);
+}
+
 static void page_title(cairo_t *cr, double w, const char *s)
 {
     cairo_set_source_rgb(cr, 0, 0, 0);
@@ -197,7 +206,7 @@ static void page_title(cairo_t *cr, double w, const char *s)
 static int fig3(const char *dir, const fcase *c)
 {
     char path[4200];
-    path_in(path, sizeof path, dir, "fig3.png");
+    fig_path(path, sizeof path, dir, "fig3");
     double pw = 330, ph = 190, w = 3 * pw, h = 40 + 5 * ph + 70;
     plot_page pg;
     if (page_open(&pg, path, w, h) != 0) return -1;
@@ -215,7 +224,7 @@ static int fig3(const char *dir, const fcase *c)
 static int fig4(const char *dir, const fcase *c)
 {
     char path[4200];
-    path_in(path, sizeof path, dir, "fig4.png");
+    fig_path(path, sizeof path, dir, "fig4");
     field_ref fr = {c[F3].s, c[F3].snapc};
     plot_map m;
     plot_map_init(&m);
@@ -233,7 +242,7 @@ static int fig4(const char *dir, const fcase *c)
 static int fig7(const char *dir, const fcase *c)
 {
     char path[4200];
-    path_in(path, sizeof path, dir, "fig7.png");
+    fig_path(path, sizeof path, dir, "fig7");
     double pw = 400, ph = 230, w = 3 * pw, h = 40 + ph + 60;
     plot_page pg;
     if (page_open(&pg, path, w, h) != 0) return -1;
@@ -275,7 +284,7 @@ static void profiles(cairo_t *cr, const fcase *const *cs, int n, const char *con
 static int fig8(const char *dir, const fcase *c)
 {
     char path[4200];
-    path_in(path, sizeof path, dir, "fig8.png");
+    fig_path(path, sizeof path, dir, "fig8");
     plot_page pg;
     if (page_open(&pg, path, 1100, 520) != 0) return -1;
     const fcase *cs[3] = {&c[F7], &c[F7 + 1], &c[F7 + 2]};
@@ -316,7 +325,7 @@ static int fig8(const char *dir, const fcase *c)
 static int fig9(const char *dir, const fcase *c)
 {
     char path[4200];
-    path_in(path, sizeof path, dir, "fig9.png");
+    fig_path(path, sizeof path, dir, "fig9");
     double pw = 360, ph = 205, w = 3 * pw, h = 40 + 3 * ph + 60 + 380;
     plot_page pg;
     if (page_open(&pg, path, w, h) != 0) return -1;
@@ -342,7 +351,7 @@ static int fig9(const char *dir, const fcase *c)
 static int fig10(const char *dir, const fcase *c)
 {
     char path[4200];
-    path_in(path, sizeof path, dir, "fig10.png");
+    fig_path(path, sizeof path, dir, "fig10");
     plot_series se[9];
     double *x[9];
     char lab[9][48];
@@ -439,7 +448,7 @@ static int fig11(const char *dir, const fcase *c, const f11_grid *g)
             id[n++] = g->id[i][j];
         }
     if (fclose(fp) != 0) { cli_msg("cannot write %s", path); return -1; }
-    path_in(path, sizeof path, dir, "fig11.png");
+    fig_path(path, sizeof path, dir, "fig11");
     return sweep_plot(lp, id, pe, n, path,
                       "Figure 11: steady Id (solved directly), \u03b5 = 0.1");
 }
@@ -482,7 +491,7 @@ static int run_mod(mcase *m, double rot)
 static int fig12(const char *dir, mcase *m, double rot)
 {
     char path[4200];
-    path_in(path, sizeof path, dir, "fig12.png");
+    fig_path(path, sizeof path, dir, "fig12");
     double pw = 330, ph = 200, w = 4 * pw, h = 40 + 2 * ph + 70;
     plot_page pg;
     if (page_open(&pg, path, w, h) != 0) return -1;
@@ -490,8 +499,14 @@ static int fig12(const char *dir, mcase *m, double rot)
     for (int k = 0; k < 8; k++) {
         field_ref fr = {m[k].s, gs_sim_conc(m[k].s)};
         char lab[128];
-        snprintf(lab, sizeof lab, "fE = %d: mode %d (%.0f%%), t = %g rot.", m[k].fe,
-                 m[k].lb.dominant_mode, 100 * m[k].lb.strength, rot);
+        /* the dominant mode and its own share; "no mode stands out" names the
+         * strongest beside its share instead */
+        if (m[k].lb.dominant_mode > 0)
+            snprintf(lab, sizeof lab, "fE = %d: mode %d (%.0f%% of the power), t = %g rot.",
+                     m[k].fe, m[k].lb.dominant_mode, 100 * m[k].lb.strength, rot);
+        else
+            snprintf(lab, sizeof lab, "fE = %d: no dominant mode (mode %d has %.0f%%), t = %g rot.",
+                     m[k].fe, m[k].lb.peak_mode, 100 * m[k].lb.strength, rot);
         plot_map mp;
         plot_map_init(&mp);
         mp.sample = field_sample;
@@ -640,14 +655,42 @@ static int write_index(const char *dir, const fcase *c, const f11_grid *g, const
     return fclose(fp) == 0 ? 0 : -1;
 }
 
+/* --format png,pdf,svg: each at most once; -1 after a message. */
+static int parse_formats(const char *v, const char **out, int *n)
+{
+    static const char *known[3] = {"png", "pdf", "svg"};
+    int seen[3] = {0}, k = 0;
+    for (const char *p = v;;) {
+        const char *e = strchr(p, ',');
+        size_t len = e ? (size_t)(e - p) : strlen(p);
+        int f = -1;
+        for (int j = 0; j < 3; j++)
+            if (len == 3 && strncmp(p, known[j], 3) == 0) f = j;
+        if (f < 0 || seen[f]) {
+            cli_msg("--format: '%.*s' is %s: accepted png, pdf, svg, each once (e.g. png,pdf)",
+                    (int)len, p, f < 0 ? "not a format" : "given twice");
+            return -1;
+        }
+        seen[f] = 1;
+        out[k++] = known[f];
+        if (!e) break;
+        p = e + 1;
+    }
+    *n = k;
+    return 0;
+}
+
 void figures_usage(FILE *fp)
 {
-    fputs("usage: granseg figures OUTDIR [--quick] [--quiet] [--progress|--no-progress]\n"
+    fputs("usage: granseg figures OUTDIR [--quick] [--format LIST] [--quiet]\n"
+          "                      [--progress|--no-progress]\n"
           "\n"
           "Runs the cases of the paper's figures and draws them in OUTDIR, with an\n"
           "index.html that sets each beside the paper's claim (docs/gallery.md).\n"
           "  --quick             every run 8 times shorter: a check of the pipeline,\n"
           "                      not the figures\n"
+          "  --format LIST       figure formats, comma-separated: png, pdf, svg (vector);\n"
+          "                      the PNGs are always drawn (index.html shows them) [png]\n"
           "  --quiet             print nothing on success\n"
           CLI_PROGRESS_HELP, fp);
 }
@@ -655,9 +698,14 @@ void figures_usage(FILE *fp)
 int cmd_figures(int argc, char **argv)
 {
     const char *dir = NULL;
-    int quick = 0, quiet = 0, progress = PROGRESS_AUTO;
+    int quick = 0, quiet = 0, progress = PROGRESS_AUTO, nfmt = 1;
+    const char *fmts[3] = {"png"};
     for (int i = 2; i < argc; i++) {
+        const char *v;
         if (strcmp(argv[i], "--quick") == 0) quick = 1;
+        else if ((v = cli_opt_value(argc, argv, &i, "--format"))) {
+            if (cli_missing(v) || parse_formats(v, fmts, &nfmt) != 0) return EXIT_USAGE;
+        }
         else if (strcmp(argv[i], "--quiet") == 0) quiet = 1;
         else if (cli_progress_flag(argv[i], &progress)) continue;
         else if (strncmp(argv[i], "--", 2) != 0 && !dir) dir = argv[i];
@@ -698,8 +746,14 @@ int cmd_figures(int argc, char **argv)
     gs_params mp;
     gs_params_default(&mp);
     mp.lambda = 1.5; mp.pe = 30; mp.eps = 0.1;
-    if (rc == 0) rc = fig3(dir, c) | fig4(dir, c) | fig7(dir, c) | fig8(dir, c) | fig9(dir, c) |
-                      fig10(dir, c) | fig11(dir, c, &g11) | fig12(dir, m, mrot);
+    /* the PNGs always (index.html shows them), then the other formats */
+    for (int f = -1; f < nfmt && rc == 0; f++) {
+        if (f >= 0 && strcmp(fmts[f], "png") == 0) continue;
+        fig_ext = f < 0 ? "png" : fmts[f];
+        rc = fig3(dir, c) | fig4(dir, c) | fig7(dir, c) | fig8(dir, c) | fig9(dir, c) |
+             fig10(dir, c) | fig11(dir, c, &g11) | fig12(dir, m, mrot);
+    }
+    fig_ext = "png";
     cli_progress_tick(&pg, 3, 1);
     if (rc == 0) rc = movie_write(&mp, quick ? 0.25 : 1.5, 40, CMAP_SEQ, path);
     pg.done = 4;

@@ -260,14 +260,14 @@ static int fig7(const char *dir, const fcase *c)
 static void profiles(cairo_t *cr, const fcase *const *cs, int n, const char *const *labels,
                      const char *title, double x, double y, double w, double h)
 {
-    enum { NZ = 400 };
-    double z[NZ], cv[3][NZ];
+    enum { NZ = 2000 };
+    static double z[3][NZ], cv[3][NZ];
     plot_series se[3];
     plot_mark mk[3];
     for (int k = 0; k < n; k++) {
         field_ref fr = {cs[k]->s, cs[k]->snapc + (size_t)(cs[k]->nsnap - 1) * gs_sim_ncells(cs[k]->s)};
-        field_profile(&fr, NZ, z, cv[k]);
-        se[k] = (plot_series){cv[k], z, NZ, {curve_rgb[k][0], curve_rgb[k][1], curve_rgb[k][2]}, 0, 0, labels[k]};
+        int m = field_profile(&fr, NZ, z[k], cv[k]);
+        se[k] = (plot_series){cv[k], z[k], m, {curve_rgb[k][0], curve_rgb[k][1], curve_rgb[k][2]}, 0, 0, labels[k]};
         mk[k] = (plot_mark){-cs[k]->eps, 0, {curve_rgb[k][0], curve_rgb[k][1], curve_rgb[k][2]}};
     }
     plot_chart ch;

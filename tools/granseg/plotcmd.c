@@ -31,12 +31,24 @@ double field_sample(const void *ctx, double x, double z)
     return i < 0 ? NAN : f->c[i];
 }
 
-void field_profile(const field_ref *f, int n, double *z, double *c)
+int field_profile(const field_ref *f, int n, double *z, double *c)
 {
-    for (int i = 0; i < n; i++) {
-        z[i] = -(i + 0.5) / n;
-        c[i] = field_sample(f, 0, z[i]);
+    /* probe z_i = -(i + 0.5)/n; each run of probes in one cell becomes one
+     * point, at the middle of the run, with the cell's value */
+    int m = 0;
+    long prev = -2;
+    int first = 0;
+    for (int i = 0; i <= n; i++) {
+        long cell = i < n ? gs_sim_locate(f->s, 0, -(i + 0.5) / n) : -3;
+        if (cell == prev) continue;
+        if (i > 0 && prev >= 0) {
+            z[m] = -0.5 * ((first + 0.5) + (i - 0.5)) / n;
+            c[m++] = f->c[prev];
+        }
+        prev = cell;
+        first = i;
     }
+    return m;
 }
 
 /* Nearest pixel of a saved raster (the fallback when cells do not match). */

@@ -20,8 +20,11 @@ typedef struct {
 
 /* plot_sample_fn for a field_ref; NaN outside the particles. */
 double field_sample(const void *ctx, double x, double z);
-/* c along the radial slice x = 0 at z_i = -(i + 0.5)/n, i = 0..n-1. */
-void field_profile(const field_ref *f, int n, double *z, double *c);
+/* c along the radial slice x = 0, one point per cell it crosses (at the
+ * middle of the crossing, found with n probes over -1 < z < 0), for a line
+ * through the cells' values instead of their staircase; returns the number
+ * of points (at most n). */
+int field_profile(const field_ref *f, int n, double *z, double *c);
 
 /* Columns rotation, t, Id of an id.csv. */
 typedef struct {

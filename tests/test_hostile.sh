@@ -146,4 +146,17 @@ done
 [ $rc -eq 0 ] && [ "$(wc -l <"$tmp/oe/id.csv")" -eq 22 ] && ok "--output-every one step with the error estimate: 21 rows" \
   || bad "--output-every one step: exit $rc $(head -1 "$tmp/err")"
 
+# item 9: two runs drawing into one --out do not share temporary picture
+# files (their names carry the PID): both finish, no .tmp left behind
+"$bin" run --rotations 0.25 --cells 10 --columns 16 --steps-per-rotation 50 --quiet --out "$tmp/two" 2>"$tmp/e1" &
+p1=$!
+"$bin" run --rotations 0.25 --cells 10 --columns 16 --steps-per-rotation 50 --quiet --out "$tmp/two" 2>"$tmp/e2" &
+p2=$!
+wait $p1; r1=$?
+wait $p2; r2=$?
+left=$(ls -a "$tmp/two" | grep -c '\.tmp' || true)
+[ $r1 -eq 0 ] && [ $r2 -eq 0 ] && [ "$left" -eq 0 ] && [ -s "$tmp/two/maps.pdf" ] &&
+  ok "two runs into one --out: both exit 0, no temporary files left" ||
+  bad "two runs into one --out: exits $r1 $r2, $left temporary files: $(cat "$tmp/e1" "$tmp/e2" | head -2)"
+
 finish

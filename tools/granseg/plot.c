@@ -177,7 +177,9 @@ static void tmp_name(const plot_page *pg, char *tmp, size_t len)
 {
     const char *slash = strrchr(pg->path, '/');
     size_t d = slash ? (size_t)(slash - pg->path) + 1 : 0;
-    snprintf(tmp, len, "%.*s.%s.tmp", (int)d, pg->path, pg->path + d);
+    /* the PID in the name: two processes drawing into one directory do not
+     * write the same temporary file (issue 19 item 9) */
+    snprintf(tmp, len, "%.*s.%s.tmp.%ld", (int)d, pg->path, pg->path + d, (long)getpid());
 }
 
 int page_open(plot_page *pg, const char *path, double w, double h)
@@ -972,7 +974,7 @@ plot_gif *gif_open(const char *path, int w, int h, int delay_cs, plot_cmap m)
     int err = 0, fd = -1;
     const char *slash = strrchr(path, '/');
     size_t d = slash ? (size_t)(slash - path) + 1 : 0;
-    snprintf(g->tmp, sizeof g->tmp, "%.*s.%s.tmp", (int)d, path, path + d);
+    snprintf(g->tmp, sizeof g->tmp, "%.*s.%s.tmp.%ld", (int)d, path, path + d, (long)getpid());
     if (g->lut && g->line) fd = open(g->tmp, O_WRONLY | O_CREAT | O_TRUNC, 0666);
     if (fd >= 0) g->gf = EGifOpenFileHandle(fd, &err);
     if (!g->gf) {

@@ -159,4 +159,14 @@ left=$(ls -a "$tmp/two" | grep -c '\.tmp' || true)
   ok "two runs into one --out: both exit 0, no temporary files left" ||
   bad "two runs into one --out: exits $r1 $r2, $left temporary files: $(cat "$tmp/e1" "$tmp/e2" | head -2)"
 
+# item 9: a failure while drawing (maps.pdf cannot be replaced: a directory
+# of that name) exits 1 and leaves run.json marked incomplete
+mkdir -p "$tmp/nodraw/maps.pdf"
+"$bin" run --rotations 0.25 --cells 10 --columns 16 --steps-per-rotation 50 --quiet --out "$tmp/nodraw" 2>"$tmp/err"
+rc=$?
+[ $rc -eq 1 ] && grep -q '"complete":[[:space:]]*false' "$tmp/nodraw/run.json" &&
+  grep -q 'cannot draw the figures' "$tmp/nodraw/run.json" &&
+  ok "drawing fails: exit 1, run.json complete false ('cannot draw the figures')" ||
+  bad "drawing fails: exit $rc, $(grep -o '"complete":[^,]*' "$tmp/nodraw/run.json" 2>/dev/null)"
+
 finish

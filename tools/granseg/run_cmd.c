@@ -271,7 +271,19 @@ static int run_write(run_state *r, int rc, const char *why)
     if (wrote) wrote = write_fields_xmf(o->out, r->s, &r->sn, nvert, ntopo) == 0;
     wrote &= write_id_csv(o->out, &r->rb) == 0;
     r->to = cli_now() - t2;
-    char *js_txt = run_json(o, r->s, &r->d, ie, NULL, NULL, r->tb, r->ts, r->to, complete && wrote, why);
+    /* the figures before run.json, so that a failure while drawing (a full
+     * disk, an unwritable maps.pdf) leaves the run marked incomplete */
+    double tf = cli_now();
+    int drawn = 1;
+    if (!rc && wrote && o->figures) {
+        plot_opts po;
+        plot_opts_default(&po);
+        drawn = plot_run_dir(o->out, &po) == 0;
+        if (!drawn) why = "cannot draw the figures";
+    }
+    r->tf = cli_now() - tf;
+    char *js_txt = run_json(o, r->s, &r->d, ie, NULL, NULL, r->tb, r->ts, r->to,
+                            complete && wrote && drawn, why);
     wrote &= write_run_json(o->out, js_txt) == 0;
     free(js_txt);
     if (!wrote && !rc) rc = EXIT_RUNTIME;
@@ -280,13 +292,7 @@ static int run_write(run_state *r, int rc, const char *why)
         snprintf(ckp, sizeof ckp, "%s/checkpoint.h5", o->out);
         unlink(ckp); /* finished: nothing to resume */
     }
-    double tf = cli_now();
-    if (rc == 0 && o->figures) {
-        plot_opts po;
-        plot_opts_default(&po);
-        if (plot_run_dir(o->out, &po) != 0) rc = EXIT_RUNTIME;
-    }
-    r->tf = cli_now() - tf;
+    if (!drawn && !rc) rc = EXIT_RUNTIME;
     return rc;
 }
 

@@ -170,17 +170,22 @@ int cmd_steady(int argc, char **argv)
     wrote = wrote && write_fields_xmf(o.out, s, &sn, nvert, ntopo) == 0;
     wrote = wrote && write_id_csv(o.out, &rb) == 0;
     double to = cli_now() - t2;
-    char *js = run_json(&o, s, &d, iep, &si, have_rx ? &rx : NULL, tb, ts, to, rc == 0 && wrote, err);
-    wrote = wrote && js && write_run_json(o.out, js) == 0;
-    free(js);
-    if (!wrote && rc == 0) rc = EXIT_RUNTIME;
+    /* the figures before run.json: a failure while drawing leaves the
+     * output marked incomplete */
     double tf = cli_now();
-    if (rc == 0 && o.figures) {
+    int drawn = 1;
+    if (rc == 0 && wrote && o.figures) {
         plot_opts po;
         plot_opts_default(&po);
-        if (plot_run_dir(o.out, &po) != 0) rc = EXIT_RUNTIME;
+        drawn = plot_run_dir(o.out, &po) == 0;
+        if (!drawn) err = "cannot draw the figures";
     }
     tf = cli_now() - tf;
+    char *js = run_json(&o, s, &d, iep, &si, have_rx ? &rx : NULL, tb, ts, to,
+                        rc == 0 && wrote && drawn, err);
+    wrote = wrote && js && write_run_json(o.out, js) == 0;
+    free(js);
+    if ((!wrote || !drawn) && rc == 0) rc = EXIT_RUNTIME;
     if (rc == 0 && !o.quiet) {
         char idt[64];
         cli_fmt_id(idt, sizeof idt, d.id, ie.err);

@@ -169,4 +169,19 @@ rc=$?
   ok "drawing fails: exit 1, run.json complete false ('cannot draw the figures')" ||
   bad "drawing fails: exit $rc, $(grep -o '"complete":[^,]*' "$tmp/nodraw/run.json" 2>/dev/null)"
 
+# messages (issue 19): one line each, exit 2, naming the value
+hmsg() { # name, expected text, args...
+  local name=$1 want=$2; shift 2
+  "$bin" "$@" 2>"$tmp/err" >/dev/null; local rc=$?
+  if [ $rc -eq 2 ] && [ "$(wc -l <"$tmp/err")" -eq 1 ] && grep -q -- "$want" "$tmp/err"; then
+    ok "$name: exit 2, $(cat "$tmp/err")"
+  else bad "$name: exit $rc, $(cat "$tmp/err")"; fi
+}
+hmsg "--diffusivity 0 (was: the closure, silently)" "diffusivity = 0 is out of range" \
+  run --ds 1mm --dl 3mm --omega 0.4 --radius 140mm --delta0 21.98mm --diffusivity 0 --out "$tmp/m1"
+hmsg "--pe 1e-400 (was: not a finite number)" "underflows" run --pe 1e-400 --out "$tmp/m2"
+hmsg "lin:a:b:c (was: two lines)" "is not a range" sweep --lambda lin:a:b:c --pe 5 --out "$tmp/m3"
+printf 'LambdaPe,pe\n5,0\n' >"$tmp/lpe0.csv"
+hmsg "LambdaPe row with pe 0 (was: lambda = inf)" "pe = 0 is out of range" sweep --cases "$tmp/lpe0.csv" --out "$tmp/m4"
+
 finish

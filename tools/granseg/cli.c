@@ -52,6 +52,11 @@ int cli_real(const char *flag, const char *text, double *out)
     char *end;
     errno = 0;
     double v = strtod(text, &end);
+    if (end != text && *end == 0 && errno == ERANGE) { /* a number, too small or large */
+        cli_msg("%s: '%s' is beyond double precision (%s)", flag, text,
+                fabs(v) < 1 ? "it underflows to 0" : "it overflows");
+        return -1;
+    }
     if (end == text || *end != 0 || errno == ERANGE || !isfinite(v)) {
         cli_msg("%s: '%s' is not a finite number", flag, text);
         return -1;

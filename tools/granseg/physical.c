@@ -52,6 +52,13 @@ int phys_finish(const gs_physical *ph, unsigned seen, gs_derived *d)
         cli_msg("give --diffusivity or --diffusion-constant, not both");
         return -1;
     }
+    /* a given D of 0 would silently mean "use the closure": refused */
+    if ((seen & PH_DIFFUSIVITY) && !(ph->diffusivity > 0)) {
+        cli_msg("--diffusivity = %g is out of range: accepted > 0 (leave it out to use the "
+                "closure D = C gamma_dot dbar^2, C = --diffusion-constant, default %g)",
+                ph->diffusivity, ph->diffusion_constant);
+        return -1;
+    }
     char msg[256];
     if (gs_physical_derive(ph, d, msg, sizeof msg) != GS_OK) {
         cli_msg("%s", msg);

@@ -45,9 +45,20 @@ static int parse_set(const char *flag, const char *text, double *v, int *n)
     double a, b;
     int cnt;
     char sa[64], sb[64], sn[64];
-    if (sscanf(text + 4, "%63[^:]:%63[^:]:%63s", sa, sb, sn) != 3 ||
-        cli_real(flag, sa, &a) || cli_real(flag, sb, &b) || cli_int(flag, sn, &cnt)) {
-        cli_msg("%s: '%s' is not a range (lin:A:B:N or log:A:B:N)", flag, text);
+    /* one message: the range as a whole (not also the part that failed) */
+    char *e1, *e2, *e3;
+    int parts = sscanf(text + 4, "%63[^:]:%63[^:]:%63s", sa, sb, sn) == 3;
+    if (parts) {
+        a = strtod(sa, &e1);
+        b = strtod(sb, &e2);
+        long nl = strtol(sn, &e3, 10);
+        parts = *e1 == 0 && *e2 == 0 && *e3 == 0 && e1 != sa && e2 != sb && e3 != sn &&
+                isfinite(a) && isfinite(b) && nl > -1000000 && nl < 1000000;
+        cnt = (int)nl;
+    }
+    if (!parts) {
+        cli_msg("%s: '%s' is not a range: lin:A:B:N or log:A:B:N, A and B numbers, N a whole "
+                "number", flag, text);
         return -1;
     }
     if (cnt < 1 || cnt > MAX_SET || (cnt == 1 && a != b)) {
@@ -183,6 +194,11 @@ static int parse_row(sw_opts *o, const csv_head *h, int *warned)
         if (h->pos[C_LAMBDA] >= 0 && need_cell(h, C_LAMBDA, &c.p.lambda)) return -1;
         if (h->pos[C_LPE] >= 0) {
             if (need_cell(h, C_LPE, &lpe)) return -1;
+            if (!(c.p.pe > 0)) { /* lambda = LambdaPe / pe needs pe > 0 */
+                cli_msg("%s:%d: pe = %g is out of range: accepted 1e-6 <= pe <= 1e6", h->f.path,
+                        h->f.line, c.p.pe);
+                return -1;
+            }
             c.p.lambda = lpe / c.p.pe;
         }
         if (cell(h, C_EPS, &c.p.eps) < 0) return -1;

@@ -101,7 +101,17 @@ typedef struct {
     int focus_cells;        /* extra bands in the focus, >= 0             [0] */
     double focus_x;         /* the focus streamline X / L, in (0, 1)           */
     double focus_width;     /* half width of the focus in X / L, (0, 1]        */
+    /* the segregation law (docs/model.md s.12): the small particles' flux
+     * in the layer is -Lambda delta0 c (1 - c) g(c) - (delta0^2/Pe) dc/dz,
+     * g(c) = law[0] + law[1] c + law[2] c^2 + law[3] c^3; the paper's size
+     * law (percolation, w_p = S gamma_dot (1 - c)) is g = 1: {1, 0, 0, 0},
+     * the default.  A g that changes sign in (0, 1) reverses the direction
+     * of segregation there (combined size and density); each |law[k]| <= 1e3 */
+    double law[4];
 } gs_params;
+
+/* 1 when p's law is the paper's size law g = 1 (the default). */
+int gs_params_size_law(const gs_params *p);
 
 /* Fill *p with the defaults (bracketed above and in docs/method.md). */
 void gs_params_default(gs_params *p);

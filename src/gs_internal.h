@@ -160,6 +160,8 @@ typedef struct {
     int ncol;
     gs_column *cols;
     int nmax;        /* largest column */
+    double law[4];   /* g(c) of the segregation law */
+    int size_law;    /* 1: g = 1, the face coefficients of the plan are the flux */
 } gs_segdiff;
 
 gs_status gs_segdiff_build(gs_segdiff *sd, const gs_grid *g,
@@ -173,20 +175,31 @@ gs_status gs_segdiff_column(int n, const double *h, double seg, double dif,
                             double t, int max_substeps, double *c,
                             double *work);
 
-/* The pieces of gs_segdiff_column, shared with the steady solver (steady.c):
- * the face coefficients gp, gm (n - 1 faces), sub-step length and theta for
- * advancing by t (returns the number of sub-steps); R = F_{k-1} - F_k and
- * its tridiagonal Jacobian (jl, jd, ju may be NULL); one theta-scheme
- * sub-step solved by Newton (work: 6n doubles). */
+/* The pieces of gs_segdiff_column, shared with the steady solver (steady.c).
+ * A column's flux: the size law from the face coefficients gp, gm (law
+ * NULL), or the law g(c) = law[0] + law[1] c + law[2] c^2 + law[3] c^3 with
+ * its coefficients taken at the face's mean concentration (h, seg, dif). */
+typedef struct {
+    const double *gp, *gm; /* size law: n - 1 face coefficients */
+    const double *h;       /* the n cell heights */
+    double seg, dif;       /* Lambda delta0, delta0^2 / Pe */
+    const double *law;     /* NULL: the size law */
+} gs_colflux;
+/* The face coefficients gp, gm (n - 1 faces) of the size law with drift
+ * speed seg (for another law, seg times max |g| on [0, 1]: they then only
+ * bound the drain rate), sub-step length and theta for advancing by t
+ * (returns the number of sub-steps); R = F_{k-1} - F_k and its tridiagonal
+ * Jacobian (jl, jd, ju may be NULL); one theta-scheme sub-step solved by
+ * Newton (work: 6n doubles). */
 int gs_column_plan(int n, const double *h, double seg, double dif, double t,
                    int max_substeps, double *gp, double *gm, double *tau,
                    double *theta);
-void gs_column_residual(int n, const double *c, const double *gp,
-                        const double *gm, double *R, double *jl, double *jd,
-                        double *ju);
-gs_status gs_column_substep(int n, const double *h, const double *gp,
-                            const double *gm, double tau, double theta,
-                            double *c, double *work);
+void gs_column_residual(int n, const double *c, const gs_colflux *f, double *R, double *jl,
+                        double *jd, double *ju);
+gs_status gs_column_substep(int n, const gs_colflux *f, double tau, double theta, double *c,
+                            double *work);
+/* max |g| on [0, 1] bounded by the sum of |law[k]| */
+double gs_law_bound(const double *law);
 
 /* ---- steady.c: Newton on the fixed point of the step map; c is the
  * initial guess and, on GS_OK, the fixed point; at most about max_factors

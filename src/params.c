@@ -40,6 +40,13 @@ void gs_params_default(gs_params *p)
     p->focus_cells = 0;
     p->focus_x = 0.5;
     p->focus_width = 0.1;
+    p->law[0] = 1; /* the size law g = 1 */
+    p->law[1] = p->law[2] = p->law[3] = 0;
+}
+
+int gs_params_size_law(const gs_params *p)
+{
+    return p->law[0] == 1 && p->law[1] == 0 && p->law[2] == 0 && p->law[3] == 0;
 }
 
 /* The one message for an out-of-range real: "NAME = V is out of range:
@@ -116,6 +123,14 @@ gs_status gs_params_check(const gs_params *p, char *msg, size_t len)
         bad = bad_real(msg, len, "focus_x", p->focus_x, "0 < focus_x < 1");
     else if (p->focus_cells > 0 && !(p->focus_width > 0 && p->focus_width <= 1))
         bad = bad_real(msg, len, "focus_width", p->focus_width, "0 < focus_width <= 1");
+    else if (!(fabs(p->law[0]) <= 1e3))
+        bad = bad_real(msg, len, "law[0]", p->law[0], "-1e3 <= law[0] <= 1e3");
+    else if (!(fabs(p->law[1]) <= 1e3))
+        bad = bad_real(msg, len, "law[1]", p->law[1], "-1e3 <= law[1] <= 1e3");
+    else if (!(fabs(p->law[2]) <= 1e3))
+        bad = bad_real(msg, len, "law[2]", p->law[2], "-1e3 <= law[2] <= 1e3");
+    else if (!(fabs(p->law[3]) <= 1e3))
+        bad = bad_real(msg, len, "law[3]", p->law[3], "-1e3 <= law[3] <= 1e3");
     if (!bad && msg && len) msg[0] = 0;
     return bad ? GS_EINVAL : GS_OK;
 }

@@ -72,9 +72,51 @@ static double bernoulli(double x)
     return x / expm1(x);
 }
 
+/* B'(x), accurate for all x: B' = B ((1 - B)/x - 1) */
+static double bernoulli_d(double x)
+{
+    if (fabs(x) < 1e-4) return -0.5 + x / 6;
+    double b = x / expm1(x);
+    return b * ((1 - b) / x - 1);
+}
+
+static double law_g(const double *a, double c) { return a[0] + c * (a[1] + c * (a[2] + c * a[3])); }
+static double law_dg(const double *a, double c) { return a[1] + c * (2 * a[2] + c * 3 * a[3]); }
+
+double gs_law_bound(const double *law)
+{
+    return fabs(law[0]) + fabs(law[1]) + fabs(law[2]) + fabs(law[3]);
+}
+
+/* The face flux of a general law at the face between cells a and b (d
+ * apart): the exchange form with the drift seg g(cf) taken at the face's
+ * mean cf = (ca + cb)/2, so the Peclet number P = seg g(cf) d / dif varies
+ * with the state (and changes sign with g); exact at rest for constant g,
+ * second order in d otherwise. */
+static void face_flux_law(double ca, double cb, double d, const gs_colflux *f, double *F,
+                          double *Fa, double *Fb)
+{
+    double cf = 0.5 * (ca + cb), a = f->seg * law_g(f->law, cf), a1 = f->seg * law_dg(f->law, cf);
+    double gp, dgp; /* dif B(P)/d and its derivative in cf */
+    if (f->dif > 0) {
+        double P = a * d / f->dif;
+        gp = f->dif * bernoulli(P) / d;
+        dgp = bernoulli_d(P) * a1;
+    } else { /* no diffusion: upwind */
+        gp = a < 0 ? -a : 0;
+        dgp = a < 0 ? -a1 : 0;
+    }
+    double gm = gp + a, dgm = dgp + a1;
+    double pa = ca * (1 - cb), pb = cb * (1 - ca);
+    *F = gp * pa - gm * pb;
+    double df = 0.5 * (dgp * pa - dgm * pb); /* through cf, from either side */
+    *Fa = gp * (1 - cb) + gm * cb + df;
+    *Fb = -gp * ca - gm * (1 - ca) + df;
+}
+
 /* R_k = F_{k-1} - F_k and its tridiagonal Jacobian (optional). */
-static void residual(int n, const double *c, const double *gp, const double *gm,
-                     double *R, double *jl, double *jd, double *ju)
+static void residual(int n, const double *c, const gs_colflux *f, double *R, double *jl,
+                     double *jd, double *ju)
 {
     for (int k = 0; k < n; k++) {
         R[k] = 0;
@@ -82,7 +124,10 @@ static void residual(int n, const double *c, const double *gp, const double *gm,
     }
     for (int k = 0; k + 1 < n; k++) {
         double F, Fa, Fb;
-        face_flux(c[k], c[k + 1], gp[k], gm[k], &F, &Fa, &Fb);
+        if (!f->law)
+            face_flux(c[k], c[k + 1], f->gp[k], f->gm[k], &F, &Fa, &Fb);
+        else
+            face_flux_law(c[k], c[k + 1], 0.5 * (f->h[k] + f->h[k + 1]), f, &F, &Fa, &Fb);
         R[k] -= F;
         R[k + 1] += F;
         if (jd) {
@@ -139,25 +184,24 @@ int gs_column_plan(int n, const double *h, double seg, double dif, double t,
     return nsub;
 }
 
-void gs_column_residual(int n, const double *c, const double *gp,
-                        const double *gm, double *R, double *jl, double *jd,
-                        double *ju)
+void gs_column_residual(int n, const double *c, const gs_colflux *f, double *R, double *jl,
+                        double *jd, double *ju)
 {
-    residual(n, c, gp, gm, R, jl, jd, ju);
+    residual(n, c, f, R, jl, jd, ju);
 }
 
-gs_status gs_column_substep(int n, const double *h, const double *gp,
-                            const double *gm, double tau, double theta,
-                            double *c, double *work)
+gs_status gs_column_substep(int n, const gs_colflux *f, double tau, double theta, double *c,
+                            double *work)
 {
+    const double *h = f->h;
     double *c0 = work, *R0 = c0 + n, *R = R0 + n;
     double *jl = R + n, *jd = jl + n, *ju = jd + n;
     memcpy(c0, c, (size_t)n * sizeof *c);
-    residual(n, c0, gp, gm, R0, NULL, NULL, NULL);
+    residual(n, c0, f, R0, NULL, NULL, NULL);
     int it;
     double prev = INFINITY;
     for (it = 0; it < 50; it++) {
-        residual(n, c, gp, gm, R, jl, jd, ju);
+        residual(n, c, f, R, jl, jd, ju);
         double dmax = 0;
         for (int k = 0; k < n; k++) {
             R[k] = -(h[k] * (c[k] - c0[k]) -
@@ -196,8 +240,9 @@ gs_status gs_segdiff_column(int n, const double *h, double seg, double dif,
     double tau, theta;
     int nsub = gs_column_plan(n, h, seg, dif, t, max_substeps, gp, gm, &tau,
                               &theta);
+    gs_colflux f = {gp, gm, h, seg, dif, NULL};
     for (int s = 0; s < nsub; s++) {
-        gs_status st = gs_column_substep(n, h, gp, gm, tau, theta, c, gm + n);
+        gs_status st = gs_column_substep(n, &f, tau, theta, c, gm + n);
         if (st != GS_OK) return st;
     }
     return GS_OK;
@@ -262,6 +307,11 @@ gs_status gs_segdiff_build(gs_segdiff *sd, const gs_grid *g,
     sd->eps = p->eps * g->flow.L; /* delta0 in units of R0 (eps when half full) */
     sd->max_substeps = p->max_substeps;
     sd->ncol = g->ncol;
+    memcpy(sd->law, p->law, sizeof sd->law);
+    sd->size_law = gs_params_size_law(p);
+    /* the plan's face coefficients: the size law's flux, or (another law)
+     * a bound of the drain rate for the sub-steps and theta */
+    double segb = sd->lambda * sd->eps * (sd->size_law ? 1 : gs_law_bound(sd->law));
     sd->cols = calloc((size_t)g->ncol, sizeof *sd->cols);
     if (!sd->cols) return GS_ENOMEM;
     for (int i = 0; i < g->ncol; i++) {
@@ -319,7 +369,7 @@ gs_status gs_segdiff_build(gs_segdiff *sd, const gs_grid *g,
             return GS_ENOMEM;
         }
         if (ng >= 2)
-            col->nsub = gs_column_plan(ng, col->h, sd->lambda * sd->eps,
+            col->nsub = gs_column_plan(ng, col->h, segb,
                                        sd->eps * sd->eps / sd->pe, col->t_plan,
                                        sd->max_substeps, col->gp, col->gm, &col->tau,
                                        &col->theta);
@@ -342,10 +392,19 @@ gs_status gs_segdiff_apply(const gs_segdiff *sd, double *c, double t,
             cg[gi] = m / col->areas[gi];
         }
         gs_status st = GS_OK;
-        if (t == col->t_plan) { /* the plan of the build */
-            for (int s = 0; s < col->nsub && st == GS_OK; s++)
-                st = gs_column_substep(col->n, col->h, col->gp, col->gm, col->tau,
-                                       col->theta, cg, w8);
+        if (t == col->t_plan || !sd->size_law) { /* the plan of the build */
+            gs_colflux f = {col->gp, col->gm, col->h, seg, dif,
+                            sd->size_law ? NULL : sd->law};
+            if (t == col->t_plan)
+                for (int s = 0; s < col->nsub && st == GS_OK; s++)
+                    st = gs_column_substep(col->n, &f, col->tau, col->theta, cg, w8);
+            else { /* another t with another law: a plan for it */
+                double tau, theta, *gp = w8, *gm = w8 + sd->nmax;
+                int nsub = gs_column_plan(col->n, col->h, seg * gs_law_bound(sd->law), dif, t,
+                                          sd->max_substeps, gp, gm, &tau, &theta);
+                for (int s = 0; s < nsub && st == GS_OK; s++)
+                    st = gs_column_substep(col->n, &f, tau, theta, cg, gm + sd->nmax);
+            }
         } else {
             st = gs_segdiff_column(col->n, col->h, seg, dif, t, sd->max_substeps, cg, w8);
         }

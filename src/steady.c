@@ -53,6 +53,7 @@ typedef struct {
     const gs_grid *g;
     const gs_segdiff *sd;
     double t;            /* the half step the columns advance */
+    double seg, dif;     /* drift speed (Lambda delta0, the continuation's) and diffusivity */
     long N, nvar;        /* cells, unknowns */
     int nc;              /* active columns */
     scol *cols;
@@ -155,6 +156,11 @@ static gs_status sys_build(sys *S, const gs_grid *g, const gs_segdiff *sd,
     S->ju0 = S->jd0 + nm;
     for (long j = 0; j < N; j++) S->colof[j] = S->grpof[j] = -1;
     double seg = sd->lambda * sd->eps, dif = sd->eps * sd->eps / sd->pe;
+    S->seg = seg;
+    S->dif = dif;
+    /* the plan as the time stepping's (segdiff.c): for another law than size
+     * the face coefficients only bound the drain rate */
+    double segb = sd->size_law ? seg : seg * gs_law_bound(sd->law);
     long base = N;
     for (int i = 0; i < sd->ncol; i++) {
         const gs_column *col = &sd->cols[i];
@@ -168,7 +174,7 @@ static gs_status sys_build(sys *S, const gs_grid *g, const gs_segdiff *sd,
             S->nc++;
             return GS_ENOMEM;
         }
-        sc->nsub = gs_column_plan(col->n, col->h, seg, dif, t, sd->max_substeps,
+        sc->nsub = gs_column_plan(col->n, col->h, segb, dif, t, sd->max_substeps,
                                   sc->gp, sc->gm, &sc->tau, &sc->theta);
         sc->base = base;
         base += 2L * sc->nsub * sc->n;
@@ -231,6 +237,14 @@ static long var_a(const sys *S, long k)
     return var_stage(sc, 0, sc->nsub, S->grpof[k]);
 }
 
+/* the column's flux: the size law's face coefficients, or the law */
+static gs_colflux col_flux(const sys *S, const scol *sc)
+{
+    gs_colflux f = {sc->gp, sc->gm, sc->col->h, S->seg, S->dif,
+                    S->sd->size_law ? NULL : S->sd->law};
+    return f;
+}
+
 /* y0 = Avg(v) for column sc */
 static void col_avg(const scol *sc, const double *v, double *y0)
 {
@@ -270,8 +284,9 @@ static void evaluate(sys *S, const double *x, int jac)
                     col_avg(sc, half ? S->b : x, S->y0);
                     ym = S->y0;
                 }
-                gs_column_residual(n, yk, sc->gp, sc->gm, S->R, S->jl, S->jd, S->ju);
-                gs_column_residual(n, ym, sc->gp, sc->gm, S->R0, S->jl0, S->jd0, S->ju0);
+                gs_colflux fl = col_flux(S, sc);
+                gs_column_residual(n, yk, &fl, S->R, S->jl, S->jd, S->ju);
+                gs_column_residual(n, ym, &fl, S->R0, S->jl0, S->jd0, S->ju0);
                 double ti = sc->tau * sc->theta, te = sc->tau * (1 - sc->theta);
                 long row0 = var_stage(sc, half, k, 0);
                 for (int gi = 0; gi < n; gi++)
@@ -381,8 +396,8 @@ static gs_status forward_stages(sys *S, double *x, double *work)
             const scol *sc = &S->cols[i];
             col_avg(sc, half ? S->b : x, S->y0);
             for (int k = 1; k <= sc->nsub; k++) {
-                gs_status st = gs_column_substep(sc->n, sc->col->h, sc->gp, sc->gm,
-                                                 sc->tau, sc->theta, S->y0, work);
+                gs_colflux fl = col_flux(S, sc);
+                gs_status st = gs_column_substep(sc->n, &fl, sc->tau, sc->theta, S->y0, work);
                 if (st != GS_OK) return st;
                 memcpy(x + var_stage(sc, half, k, 0), S->y0, (size_t)sc->n * sizeof(double));
             }
@@ -523,6 +538,8 @@ static void sys_set_lambda(sys *S, double lam)
 {
     const gs_segdiff *sd = S->sd;
     double seg = lam * sd->eps, dif = sd->eps * sd->eps / sd->pe, tau, theta;
+    S->seg = seg;
+    if (!sd->size_law) return; /* the law's flux takes S->seg itself */
     for (int i = 0; i < S->nc; i++) {
         scol *sc = &S->cols[i];
         (void)gs_column_plan(sc->n, sc->col->h, seg, dif, S->t, sd->max_substeps, sc->gp,

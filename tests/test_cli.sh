@@ -28,6 +28,9 @@ expect_usage lambda_negative "lambda = -1" --lambda -1
 expect_usage mean_outside "mean = 1.5" --mean 1.5
 expect_usage rotations_zero "rotations = 0" --rotations 0
 expect_usage cells_small "cells = 2" --cells 2
+expect_usage law_too_many "at most 4 values" --law 1,2,3,4,5
+expect_usage law_range "law[0] = 10000 is out of range" --law 1e4
+expect_usage law_empty "not a finite number" --law abc
 expect_usage snapshot_late "--snapshots" --rotations 1 --snapshots 2
 expect_usage missing_value "--pe needs a value" --pe
 

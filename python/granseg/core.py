@@ -92,10 +92,13 @@ def _int(name, v):
     return v
 
 
-def make_params(lambda_=1.0, pe=5.0, eps=0.1, mean=0.5, fill=0.5, auto=True, **res):
+def make_params(lambda_=1.0, pe=5.0, eps=0.1, mean=0.5, fill=0.5, auto=True, law=None,
+                **res):
     """A checked gs_params.  The resolution not given in **res is chosen from
     the case as `granseg run` does (gs_params_auto) when auto is true, else
-    the library's defaults.  Raises ParameterError with the library's message."""
+    the library's defaults.  law: 1 to 4 coefficients of g(c) (the segregation
+    flux -Lambda eps c (1 - c) g(c); None: the size law g = 1).  Raises
+    ParameterError with the library's message."""
     for k in res:
         if k not in RESOLUTION:
             raise TypeError("unknown parameter %r (accepted: %s)"
@@ -106,6 +109,12 @@ def make_params(lambda_=1.0, pe=5.0, eps=0.1, mean=0.5, fill=0.5, auto=True, **r
         setattr(p, k, _real(k.rstrip("_"), v))
     for k, v in res.items():
         setattr(p, k, _int(k, v) if k in _INTS else _real(k, v))
+    if law is not None:
+        g = [_real("law", v) for v in law]
+        if not 1 <= len(g) <= 4:
+            raise ParameterError("law: give 1 to 4 coefficients of g(c), not %d" % len(g), 1)
+        for k in range(4):
+            p.law[k] = g[k] if k < len(g) else 0.0
     msg = ctypes.create_string_buffer(512)
     if lib.gs_params_check(ctypes.byref(p), msg, 512) != 0:
         raise ParameterError(msg.value.decode(), 1)
@@ -129,7 +138,15 @@ def make_params(lambda_=1.0, pe=5.0, eps=0.1, mean=0.5, fill=0.5, auto=True, **r
 
 def params_dict(p):
     """A gs_params as a dict with the CLI's names (lambda, not lambda_)."""
-    return {("lambda" if k == "lambda_" else k): getattr(p, k) for k, _ in Params._fields_}
+    d = {}
+    for k, _ in Params._fields_:
+        v = getattr(p, k)
+        if k == "law":  # run.json's names: law0 .. law3
+            for j in range(4):
+                d["law%d" % j] = v[j]
+        else:
+            d["lambda" if k == "lambda_" else k] = v
+    return d
 
 
 # ---- diagnostics ----------------------------------------------------------------

@@ -112,8 +112,9 @@ class Run:
             res = {k: p[k] for k in ("cells", "columns", "steps_per_rotation",
                                      "bed_cells_per_step", "quad_nodes", "max_substeps",
                                      "focus_cells", "focus_x", "focus_width")}
+            law = [p.get("law%d" % j, 1.0 if j == 0 else 0.0) for j in range(4)]
             return Simulation(p["lambda"], p["pe"], p["eps"], p["mean"], p.get("fill", 0.5),
-                              auto=False, **res)
+                              auto=False, law=law, **res)
         except KeyError as e:
             raise FileError("%s/run.json: no parameter %s" % (self.dir, e)) from None
 

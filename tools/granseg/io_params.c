@@ -27,6 +27,11 @@ static const param_field fields[] = {
     {"focus_cells", offsetof(gs_params, focus_cells), 1, 1},
     {"focus_x", offsetof(gs_params, focus_x), 0, 1},
     {"focus_width", offsetof(gs_params, focus_width), 0, 1},
+    /* the segregation law g(c) (older files: the size law, g = 1) */
+    {"law0", offsetof(gs_params, law), 0, 1},
+    {"law1", offsetof(gs_params, law) + sizeof(double), 0, 1},
+    {"law2", offsetof(gs_params, law) + 2 * sizeof(double), 0, 1},
+    {"law3", offsetof(gs_params, law) + 3 * sizeof(double), 0, 1},
 };
 enum { NFIELDS = sizeof fields / sizeof fields[0] };
 

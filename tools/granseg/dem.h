@@ -78,7 +78,38 @@ int dem_dump_open(dem_dump *d, const char *path);
  * (message printed).  Every value must be finite; ids integers 0 to
  * DEM_MAX_ID, types integers 0 to 10^6, radii > 0. */
 int dem_dump_next(dem_dump *d, dem_frame *f);
+/* The next frame's step and count, its atom lines skipped unread: 1, 0, -1. */
+int dem_dump_skip(dem_dump *d, long *step, long *n);
 void dem_dump_close(dem_dump *d);
+
+/* A set of frames from one or more dump files, in time-step order. */
+typedef struct {
+    int file;           /* index into paths */
+    long offset, line;  /* where the frame starts */
+    long step, n;
+} dem_frame_ref;
+
+#define DEM_MAX_FILES 100000
+typedef struct {
+    int nfiles;
+    char **paths;
+    int n;              /* frames, sorted by step */
+    dem_frame_ref *fr;
+    int out_of_order;   /* frames that came before their predecessor's step */
+    dem_dump cur;       /* the file being read */
+    int curfile;
+} dem_set;
+
+/* Add a file, the files a glob pattern (* ? [) matches, or a directory's
+ * regular files named dump*; -1 with a message. */
+int dem_set_add(dem_set *s, const char *spec);
+/* Find every frame of every file, sort them by time step, refuse a step that
+ * appears twice; a partial last frame of a file is dropped with a warning.
+ * -1 with a message. */
+int dem_set_index(dem_set *s);
+/* Frame k (in time order) into *f: 0, or -1 with a message. */
+int dem_set_read(dem_set *s, int k, dem_frame *f);
+void dem_set_free(dem_set *s);
 void dem_frame_free(dem_frame *f);
 int dem_frame_copy(dem_frame *dst, const dem_frame *src);
 
@@ -121,6 +152,7 @@ typedef struct {
     double mean;                     /* small-grain volume fraction          */
     double t_from, t_to;             /* window used [s of rotation]          */
     int frames;
+    int msd_frames;                  /* frames the MSD used (--msd-dump) */
     /* surface velocity profile: x [m], u [m/s], count */
     int nbins;
     double *bin_x, *bin_u, *bin_n;

@@ -210,44 +210,69 @@ enum { MSD_BX = 8, MSD_BZ = 5, MSD_MAXLAG = 16 };
 /* The mean square displacement normal to the flow over k frames, of the
  * grains in the upstream half of the layer, about the mean of each of
  * MSD_BX x MSD_BZ bins; its error as if the samples were independent.
- * idx: scratch of maxid + 1.  Returns the samples. */
-static double msd_lag(dem_frame *const *fr, int nf, const dem_map *m, double delta0, int k,
-                      long *idx, long maxid, double *msd, double *err)
+ * The pairs (f, f + k) are grouped by their actual time apart t[f+k] - t[f]
+ * (equal to 1e-9): the bin means are removed within a group (pairs of one
+ * duration share a mean drift), and *tau is the sample-weighted mean of the
+ * groups' durations.  idx: scratch of maxid + 1.  Returns the samples (the
+ * degrees of freedom: grains less one per bin and group). */
+static double msd_lag(dem_frame *const *fr, int nf, const double *t, const dem_map *m,
+                      double delta0, int k, long *idx, long maxid, int *order, double *msd,
+                      double *err, double *tau)
 {
     enum { BX = MSD_BX, BZ = MSD_BZ };
     double R = m->radius, x0 = -0.6 * R, x1 = 0.1 * R;
-    double bs[BX * BZ][3] = {{0}}; /* count, sum dz, sum dz^2 */
-    double s4 = 0;
-    for (int f = 0; f + k < nf; f++) {
-        const dem_frame *a = fr[f], *b = fr[f + k];
-        for (long i = 0; i <= maxid; i++) idx[i] = -1;
-        for (long i = 0; i < b->n; i++) idx[b->id[i]] = i;
-        for (long i = 0; i < a->n; i++) {
-            double x, z, xe, ze;
-            dem_to_model(m, a->x[i], a->z[i], &x, &z);
-            if (x <= x0 || x >= x1) continue;
-            double dl_x = delta0 * sqrt(1 - x * x / (R * R));
-            if (z <= -0.9 * dl_x || z >= -0.5 * a->r[i] * 2) continue;
-            long j = a->id[i] >= 0 && a->id[i] <= maxid ? idx[a->id[i]] : -1;
-            if (j < 0) continue;
-            dem_to_model(m, b->x[j], b->z[j], &xe, &ze);
-            int bx = (int)((x - x0) / (x1 - x0) * BX), bz = (int)(-z / (0.9 * dl_x) * BZ);
-            if (bx >= BX) bx = BX - 1;
-            if (bz >= BZ) bz = BZ - 1;
-            double dz = ze - z;
-            double *q = bs[bx * BZ + bz];
-            q[0] += 1; q[1] += dz; q[2] += dz * dz;
-            s4 += dz * dz * dz * dz;
+    double s4 = 0, n = 0, ss = 0, st = 0;
+    int np = nf - k;
+    /* the pairs by duration (insertion sort: few frames) */
+    for (int p = 0; p < np; p++) {
+        int q = p;
+        double d = t[p + k] - t[p];
+        while (q > 0 && t[order[q - 1] + k] - t[order[q - 1]] > d) {
+            order[q] = order[q - 1];
+            q--;
         }
+        order[q] = p;
     }
-    double n = 0, ss = 0;
-    for (int q = 0; q < BX * BZ; q++)
-        if (bs[q][0] > 1) {
-            n += bs[q][0];
-            ss += bs[q][2] - bs[q][1] * bs[q][1] / bs[q][0]; /* about the bin mean */
+    for (int g0 = 0; g0 < np;) {
+        double d0 = t[order[g0] + k] - t[order[g0]];
+        int g1 = g0;
+        while (g1 < np && t[order[g1] + k] - t[order[g1]] - d0 <= 1e-9 * fabs(d0)) g1++;
+        double bs[BX * BZ][3] = {{0}}; /* count, sum dz, sum dz^2 */
+        for (int p = g0; p < g1; p++) {
+            int f = order[p];
+            const dem_frame *a = fr[f], *b = fr[f + k];
+            for (long i = 0; i <= maxid; i++) idx[i] = -1;
+            for (long i = 0; i < b->n; i++) idx[b->id[i]] = i;
+            for (long i = 0; i < a->n; i++) {
+                double x, z, xe, ze;
+                dem_to_model(m, a->x[i], a->z[i], &x, &z);
+                if (x <= x0 || x >= x1) continue;
+                double dl_x = delta0 * sqrt(1 - x * x / (R * R));
+                if (z <= -0.9 * dl_x || z >= -0.5 * a->r[i] * 2) continue;
+                long j = a->id[i] >= 0 && a->id[i] <= maxid ? idx[a->id[i]] : -1;
+                if (j < 0) continue;
+                dem_to_model(m, b->x[j], b->z[j], &xe, &ze);
+                int bx = (int)((x - x0) / (x1 - x0) * BX), bz = (int)(-z / (0.9 * dl_x) * BZ);
+                if (bx >= BX) bx = BX - 1;
+                if (bz >= BZ) bz = BZ - 1;
+                double dz = ze - z;
+                double *q = bs[bx * BZ + bz];
+                q[0] += 1; q[1] += dz; q[2] += dz * dz;
+                s4 += dz * dz * dz * dz;
+            }
         }
+        for (int q = 0; q < BX * BZ; q++)
+            if (bs[q][0] > 1) {
+                double dof = bs[q][0] - 1;
+                n += dof;
+                st += dof * d0;
+                ss += bs[q][2] - bs[q][1] * bs[q][1] / bs[q][0]; /* about the bin mean */
+            }
+        g0 = g1;
+    }
     if (n < 10) return n;
     *msd = ss / n;
+    *tau = st / n;
     /* spread of dz'^2 about its mean, as if the samples were independent */
     double var = s4 / n - *msd * *msd;
     *err = sqrt((var > 0 ? var : *msd * *msd) / n);
@@ -272,19 +297,30 @@ int dem_fit_diffusion(dem_frame *const *fr, int nf, const double *t, const dem_m
     for (int f = 0; f < nf; f++)
         for (long i = 0; i < fr[f]->n; i++)
             if (fr[f]->id[i] > maxid) maxid = fr[f]->id[i];
+    for (int f = 1; f < nf; f++)
+        if (!(t[f] > t[f - 1])) {
+            cli_msg("D needs frames in increasing time: frame %d is at %.9g s, frame %d at %.9g s",
+                    f - 1, t[f - 1], f, t[f]);
+            return -1;
+        }
     long *idx = malloc((size_t)(maxid + 1) * sizeof *idx);
-    if (!idx) return -1;
+    int *order = malloc((size_t)nf * sizeof *order);
+    if (!idx || !order) {
+        free(idx);
+        free(order);
+        return -1;
+    }
     double msd[MAXLAG], err[MAXLAG], tau[MAXLAG];
     long total = 0;
     int nl = 0;
     for (int k = 1; k <= maxlag; k++) {
-        double n = msd_lag(fr, nf, m, delta0, k, idx, maxid, &msd[nl], &err[nl]);
+        double n = msd_lag(fr, nf, t, m, delta0, k, idx, maxid, order, &msd[nl], &err[nl], &tau[nl]);
         if (n < 10) break;
-        tau[nl] = t[k] - t[0];
         total += (long)n;
         nl++;
     }
     free(idx);
+    free(order);
     if (nl == 0) {
         cli_msg("no grains in the flowing layer to measure D");
         return -1;

@@ -12,53 +12,75 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "cli.h"
 #include "dem.h"
 #include "plot.h"
 
 
-static void dump_path(char *buf, size_t len, const char *dir, const char *file)
+/* The frames named by specs (files, globs, directories; dem_set_add), or by
+ * default DIR/dump.drum, or DIR's dump* files when there is no dump.drum;
+ * indexed in time order.  -1 with a message. */
+static int open_set(dem_set *s, const char *dir, const char **specs, int nspecs)
 {
-    if (file) snprintf(buf, len, "%s", file);
-    else snprintf(buf, len, "%s/dump.drum", dir);
+    memset(s, 0, sizeof *s);
+    int rc = 0;
+    if (nspecs == 0) {
+        char p[4200];
+        snprintf(p, sizeof p, "%s/dump.drum", dir);
+        FILE *fp = fopen(p, "r");
+        if (fp) fclose(fp);
+        rc = dem_set_add(s, fp ? p : dir);
+    }
+    for (int k = 0; !rc && k < nspecs; k++) rc = dem_set_add(s, specs[k]);
+    if (!rc) rc = dem_set_index(s);
+    if (rc) dem_set_free(s);
+    return rc;
 }
 
-/* Frames with from <= t <= to (seconds of rotation), copied into *out. */
-static int load_frames(const char *path, const dem_case *c, double from, double to,
+/* The name of a set for messages and calibration.json's "source". */
+static void set_name(const dem_set *s, char *buf, size_t len)
+{
+    if (s->nfiles == 1) snprintf(buf, len, "%s", s->paths[0]);
+    else snprintf(buf, len, "%s and %d more files", s->nfiles ? s->paths[0] : "", s->nfiles - 1);
+}
+
+/* Seconds of rotation of a frame at step `step`. */
+static double frame_time(const dem_case *c, long step)
+{
+    return (double)(step - c->settle_steps) * c->dt;
+}
+
+/* Frames of the set with from <= t <= to (seconds of rotation), in time
+ * order, copied into *out. */
+static int load_frames(dem_set *set, const dem_case *c, double from, double to,
                        dem_frame ***out, double **tout, int *nout)
 {
-    dem_dump d;
-    if (dem_dump_open(&d, path) != 0) return -1;
-    dem_frame f = {0}, **fr = NULL;
+    dem_frame **fr = NULL;
     double *t = NULL;
-    int n = 0, cap = 0, rc;
-    while ((rc = dem_dump_next(&d, &f)) == 1) {
-        double tt = (double)(f.step - c->settle_steps) * c->dt;
+    int n = 0, rc = 0;
+    if (set->n > 0) {
+        fr = calloc((size_t)set->n, sizeof *fr);
+        t = malloc((size_t)set->n * sizeof *t);
+        if (!fr || !t) rc = -1;
+    }
+    for (int k = 0; !rc && k < set->n; k++) {
+        double tt = frame_time(c, set->fr[k].step);
         if (tt < from - 1e-9 || tt > to + 1e-9) continue;
-        if (n == cap) {
-            cap = cap ? 2 * cap : 64;
-            dem_frame **nf = realloc(fr, (size_t)cap * sizeof *nf);
-            double *nt = realloc(t, (size_t)cap * sizeof *nt);
-            if (nf) fr = nf;
-            if (nt) t = nt;
-            if (!nf || !nt) { rc = -1; break; }
-        }
         fr[n] = calloc(1, sizeof(dem_frame));
-        if (!fr[n] || dem_frame_copy(fr[n], &f) != 0) { free(fr[n]); rc = -1; break; }
+        if (!fr[n] || dem_set_read(set, k, fr[n]) != 0) {
+            if (fr[n]) dem_frame_free(fr[n]);
+            free(fr[n]);
+            rc = -1;
+            break;
+        }
         t[n++] = tt;
     }
-    if (rc < 0 && n > 0 && feof(d.fp)) {
-        /* a dump still being written ends in a partial frame: use the others */
-        cli_msg("warning: %s ends in an incomplete frame; using the %d complete ones", path, n);
-        rc = 0;
-    }
-    dem_frame_free(&f);
-    dem_dump_close(&d);
     *out = fr;
     *tout = t;
     *nout = n;
-    return rc < 0 ? -1 : 0;
+    return rc;
 }
 
 static void free_frames(dem_frame **fr, double *t, int n)
@@ -82,55 +104,46 @@ static void default_window(const dem_case *c, double *from, double *to)
 int dem_info(int argc, char **argv)
 {
     if (argc >= 4 && cli_is_help(argv[3])) {
-        fputs("usage: granseg dem info DIR|DUMPFILE [--json] [--quiet]\n"
-              "The frames, grains and composition of a LIGGGHTS dump (DIR/dump.drum, or\n"
-              "the file given), and the case of DIR/dem.json (docs/validation.md).\n"
+        fputs("usage: granseg dem info DIR|DUMP... [--json] [--quiet]\n"
+              "The frames, grains and composition of LIGGGHTS/LAMMPS text dumps: DIR/dump.drum\n"
+              "(or DIR's dump* files), or the files, globs ('dump.*') and directories given,\n"
+              "their frames taken in time-step order (docs/validation.md).\n"
               "--json prints them as one JSON object; --quiet prints nothing.\n", stdout);
         return 0;
     }
-    int json = 0, quiet = 0;
-    for (int i = 4; i < argc; i++) {
+    int json = 0, quiet = 0, nspec = 0;
+    const char **spec = calloc((size_t)argc, sizeof *spec);
+    if (!spec) return EXIT_RUNTIME;
+    for (int i = 3; i < argc; i++) {
         if (strcmp(argv[i], "--json") == 0) json = 1;
         else if (strcmp(argv[i], "--quiet") == 0) quiet = 1;
-        else {
+        else if (strncmp(argv[i], "--", 2) == 0) {
             cli_msg("unknown option '%s' for dem info (see granseg dem info --help)", argv[i]);
+            free(spec);
             return EXIT_USAGE;
-        }
+        } else spec[nspec++] = argv[i];
     }
-    if (argc < 4 || strncmp(argv[3], "--", 2) == 0) {
-        cli_msg("usage: granseg dem info DIR|DUMPFILE (see granseg dem info --help)");
+    if (nspec == 0) {
+        cli_msg("usage: granseg dem info DIR|DUMP... (see granseg dem info --help)");
+        free(spec);
         return EXIT_USAGE;
     }
-    char path[4200];
-    dem_case c;
-    FILE *probe = fopen(argv[3], "r");
-    int isdir = 0;
-    if (probe) {
-        char b[16] = "";
-        isdir = !fgets(b, sizeof b, probe); /* reading a directory fails */
-        fclose(probe);
-    }
-    if (isdir || !probe) {
-        if (dem_case_load(argv[3], &c) != 0) return EXIT_USAGE;
-        dump_path(path, sizeof path, argv[3], NULL);
-    } else {
-        snprintf(path, sizeof path, "%s", argv[3]);
-        dem_case_default(&c);
-        dem_case_derive(&c);
-    }
-    dem_dump d;
-    if (dem_dump_open(&d, path) != 0) return EXIT_USAGE;
+    struct stat st;
+    int onedir = nspec == 1 && stat(spec[0], &st) == 0 && S_ISDIR(st.st_mode);
+    dem_set set;
+    int rc = onedir ? open_set(&set, spec[0], NULL, 0) : open_set(&set, NULL, spec, nspec);
+    free(spec);
+    if (rc) return EXIT_USAGE;
     dem_frame f = {0};
-    long nfr = 0, first = -1, last = -1, nlast = 0;
+    long nfr = set.n, first = -1, last = -1, nlast = 0;
     double mean = NAN, zmax = -1e30, zmin = 1e30, vmax = 0;
-    int rc;
-    while ((rc = dem_dump_next(&d, &f)) == 1) {
-        if (first < 0) first = f.step;
-        last = f.step;
-        nlast = f.n;
-        nfr++;
+    if (nfr > 0) {
+        first = set.fr[0].step;
+        last = set.fr[nfr - 1].step;
+        rc = dem_set_read(&set, (int)nfr - 1, &f);
     }
-    if (rc == 0 && nlast > 0) {
+    if (rc == 0 && nfr > 0) {
+        nlast = f.n;
         mean = dem_frame_mean(&f);
         for (long i = 0; i < f.n; i++) {
             if (f.z[i] > zmax) zmax = f.z[i];
@@ -140,8 +153,9 @@ int dem_info(int argc, char **argv)
         }
     }
     dem_frame_free(&f);
-    dem_dump_close(&d);
-    if (rc < 0) return EXIT_RUNTIME;
+    int nfiles = set.nfiles, ooo = set.out_of_order;
+    dem_set_free(&set);
+    if (rc < 0) return EXIT_USAGE;
     if (quiet) {
         /* nothing on stdout */
     } else if (json) {
@@ -149,7 +163,7 @@ int dem_info(int argc, char **argv)
         const struct { const char *k; double v; } fl[] = {
             {"frames", (double)nfr}, {"first_step", (double)first}, {"last_step", (double)last},
             {"grains", (double)nlast}, {"mean", mean}, {"z_min", zmin}, {"z_max", zmax},
-            {"v_max", vmax},
+            {"v_max", vmax}, {"files", nfiles}, {"frames_out_of_order", ooo},
         };
         for (size_t q = 0; j && q < sizeof fl / sizeof fl[0]; q++) {
             if (nlast > 0 && isfinite(fl[q].v)) cJSON_AddNumberToObject(j, fl[q].k, fl[q].v);
@@ -157,10 +171,14 @@ int dem_info(int argc, char **argv)
         }
         if (cli_json_print(j) != 0) rc = -1;
         cJSON_Delete(j);
-    } else
+    } else {
         printf("frames %ld, steps %ld to %ld, grains in the last frame %ld, small-grain volume "
                "fraction %.4f, z from %.4g to %.4g m, fastest grain %.4g m/s\n", nfr, first, last,
                nlast, mean, zmin, zmax, vmax);
+        if (nfiles > 1 || ooo > 0)
+            printf("from %d files; %d frames were out of time-step order and are taken sorted\n",
+                   nfiles, ooo);
+    }
     return rc < 0 ? EXIT_RUNTIME : nfr > 0 ? 0 : EXIT_RUNTIME;
 }
 
@@ -183,6 +201,7 @@ static cJSON *calib_json(const dem_case *c, const dem_calib *k, const char *src)
         {"fit_rms", k->fit_rms}, {"fit_points", k->fit_points},
         {"D_lags", k->D_lags}, {"D_samples", (double)k->D_samples},
         {"window_from_s", k->t_from}, {"window_to_s", k->t_to}, {"frames", k->frames},
+        {"msd_frames", k->msd_frames}, {"dt", c->dt}, {"start_step", (double)c->settle_steps},
     };
     for (size_t q = 0; q < sizeof f / sizeof f[0]; q++) cJSON_AddNumberToObject(j, f[q].k, f[q].v);
     if (k->S > 0) {
@@ -221,23 +240,75 @@ static int write_text(const char *dir, const char *name, const char *txt)
 }
 
 static const char *calib_usage =
-    "usage: granseg dem calibrate DIR [--from ROT] [--to ROT] [--lags K] [--dump FILE]\n"
-    "         [--out FILE.json] [--quiet] [--json] [--progress|--no-progress]\n"
+    "usage: granseg dem calibrate DIR [--from ROT] [--to ROT] [--lags K] [--dump DUMP]...\n"
+    "         [--msd-dump DUMP]... [--timestep S] [--start-step N] [--out FILE.json]\n"
+    "         [--quiet] [--json] [--progress|--no-progress]\n"
     "Measures, from the frames with from <= rotation <= to (default the last rotation),\n"
     "the free-surface angle, u(x, 0) and delta0 (fit of eq. 2.3), the shear rate and D\n"
     "(normal mean square displacement over K frame lags [2]); writes DIR/calibration.json.\n"
+    "A frame at step n is at t = (n - N) S seconds of rotation (S, N: dem.json's dt and\n"
+    "settle_steps unless given).\n"
+    "  --dump DUMP         a dump file, a glob ('run/dump.*') or a directory (its dump*\n"
+    "                      files); repeatable; frames sorted by step, a step twice is an\n"
+    "                      error [DIR/dump.drum, else DIR's dump* files]\n"
+    "  --msd-dump DUMP     a second frame set (e.g. dense in time) for D alone; the\n"
+    "                      surface and delta0 come from --dump\n"
+    "  --timestep S        seconds per step [dem.json dt]\n"
+    "  --start-step N      the step at which the drum starts turning [dem.json settle_steps]\n"
     "  --quiet             print nothing on success\n"
     "  --json              print the result (calibration.json's object) on stdout\n"
     CLI_PROGRESS_HELP;
 
 /* The options of `dem calibrate`. */
+enum { MAXSPEC = 256 };
 typedef struct {
-    const char *dir, *dumpf, *outf;
+    const char *dir, *outf;
+    const char *spec[MAXSPEC], *mspec[MAXSPEC]; /* --dump, --msd-dump */
+    int nspec, nmspec;
     dem_case c;
     double from, to, T;
-    int lags, quiet, json, progress;
-    char path[4200]; /* the dump */
+    int lags, quiet, json, progress, tgiven;
+    char path[4200]; /* the dump set's name */
 } calib_opts;
+
+/* --timestep S and --start-step N: how dump steps map to seconds of rotation. */
+static int time_flag(int argc, char **argv, int *i, dem_case *c, int *rc, int *given)
+{
+    const char *v;
+    double r;
+    if ((v = cli_opt_value(argc, argv, i, "--timestep"))) {
+        *rc = cli_real("--timestep", v, &r);
+        if (!*rc && !(r >= 1e-12 && r <= 1)) {
+            cli_msg("--timestep = %g is out of range: accepted 1e-12 to 1 s", r);
+            *rc = -1;
+        }
+        if (!*rc) c->dt = r;
+        *given |= 1;
+    } else if ((v = cli_opt_value(argc, argv, i, "--start-step"))) {
+        *rc = cli_real("--start-step", v, &r);
+        if (!*rc && !(r >= 0 && r <= 9e15 && r == floor(r))) {
+            cli_msg("--start-step = %g is out of range: accepted an integer 0 to 9e15", r);
+            *rc = -1;
+        }
+        if (!*rc) c->settle_steps = (long)r;
+        *given |= 2;
+    } else {
+        return 0;
+    }
+    if (cli_missing(v)) *rc = -1;
+    return 1;
+}
+
+static int add_spec(const char **list, int *n, const char *v, const char *flag)
+{
+    if (cli_missing(v)) return -1;
+    if (*n >= MAXSPEC) {
+        cli_msg("%s given more than %d times", flag, MAXSPEC);
+        return -1;
+    }
+    list[(*n)++] = v;
+    return 0;
+}
 
 static int calib_args(calib_opts *o, int argc, char **argv)
 {
@@ -257,8 +328,10 @@ static int calib_args(calib_opts *o, int argc, char **argv)
         if ((v = cli_opt_value(argc, argv, &i, "--from"))) { rc = cli_real("--from", v, &r); o->from = r * o->T; }
         else if ((v = cli_opt_value(argc, argv, &i, "--to"))) { rc = cli_real("--to", v, &r); o->to = r * o->T; }
         else if ((v = cli_opt_value(argc, argv, &i, "--lags"))) rc = cli_int("--lags", v, &o->lags);
-        else if ((v = cli_opt_value(argc, argv, &i, "--dump"))) o->dumpf = v;
+        else if ((v = cli_opt_value(argc, argv, &i, "--dump"))) rc = add_spec(o->spec, &o->nspec, v, "--dump");
+        else if ((v = cli_opt_value(argc, argv, &i, "--msd-dump"))) rc = add_spec(o->mspec, &o->nmspec, v, "--msd-dump");
         else if ((v = cli_opt_value(argc, argv, &i, "--out"))) o->outf = v;
+        else if (time_flag(argc, argv, &i, &o->c, &rc, &o->tgiven)) v = NULL;
         else if (strcmp(argv[i], "--quiet") == 0) o->quiet = 1;
         else if (strcmp(argv[i], "--json") == 0) o->json = 1;
         else if (cli_progress_flag(argv[i], &o->progress)) continue;
@@ -269,32 +342,78 @@ static int calib_args(calib_opts *o, int argc, char **argv)
         if (rc || cli_missing(v)) return EXIT_USAGE;
     }
     if (o->lags < 1 || o->lags > 16 || !(o->to > o->from)) {
-        cli_msg("need 1 <= --lags <= 16 and --to > --from");
+        cli_msg("need 1 <= --lags <= 16 and --to > --from (--lags %d, --from %g, --to %g "
+                "rotations)", o->lags, o->from / o->T, o->to / o->T);
         return EXIT_USAGE;
     }
-    dump_path(o->path, sizeof o->path, o->dir, o->dumpf);
     return 0;
 }
 
-/* The frames of the window and every fit of dem_calib.c; an exit code. */
-static int calib_measure(const calib_opts *o, dem_calib *k)
+/* The frames of a set in the window; an exit code. */
+static int calib_frames(const calib_opts *o, const char **spec, int nspec, const char *what,
+                        dem_frame ***fr, double **t, int *nf, char *name, size_t len)
 {
-    const dem_case *c = &o->c;
-    dem_frame **fr;
-    double *t;
-    int nf;
-    cli_progress pg; /* the frames read, then the four fits */
-    cli_progress_init(&pg, o->progress, "dem calibrate", "steps", 5, 0);
-    if (load_frames(o->path, c, o->from, o->to, &fr, &t, &nf) != 0) return EXIT_RUNTIME;
-    cli_progress_tick(&pg, 1, 0);
-    if (nf < 2) {
-        cli_msg("%s holds %d frames between %.4g and %.4g s of rotation; need at least 2",
-                o->path, nf, o->from, o->to);
-        free_frames(fr, t, nf);
+    dem_set set;
+    if (open_set(&set, o->dir, spec, nspec) != 0) return EXIT_USAGE;
+    set_name(&set, name, len);
+    if (set.out_of_order > 0 && !o->quiet)
+        cli_msg("note: %d frames of %s were out of time-step order; taken sorted by step",
+                set.out_of_order, name);
+    int rc = load_frames(&set, &o->c, o->from, o->to, fr, t, nf);
+    int total = set.n;
+    dem_set_free(&set);
+    if (rc != 0) {
+        free_frames(*fr, *t, *nf);
         return EXIT_USAGE;
     }
+    if (*nf < 2) {
+        cli_msg("%s holds %d frames (%d in all) between %.4g and %.4g s of rotation (%.4g to %.4g "
+                "rotations, with dt = %g s and the drum starting at step %ld); %s needs at "
+                "least 2", name, *nf, total, o->from, o->to, o->from / o->T, o->to / o->T,
+                o->c.dt, o->c.settle_steps, what);
+        free_frames(*fr, *t, *nf);
+        return EXIT_USAGE;
+    }
+    return 0;
+}
+
+/* Warn when the MSD's lags are long enough for the grains to leave the
+ * layer: rms normal displacement sqrt(2 D tau) over a quarter of delta0, or
+ * a surface-speed grain (half the surface speed, the layer's mean) travelling
+ * over half the measured stretch (0.35 R0). */
+static void lag_warning(const dem_case *c, const dem_calib *k)
+{
+    if (k->D_lags < 1 || !(k->D > 0)) return;
+    double tau = k->msd_tau[k->D_lags - 1];
+    double us = c->omega * (c->radius * c->radius / k->delta0 - k->delta0);
+    double t_diff = pow(0.25 * k->delta0, 2) / (2 * k->D), t_adv = 0.35 * c->radius / (0.5 * us);
+    if (tau > t_diff || tau > t_adv)
+        cli_msg("warning: the longest MSD lag, %.3g s, exceeds the time a grain takes to cross "
+                "the layer (diffusing a quarter of delta0: %.3g s; travelling 0.35 R0 at half "
+                "the surface speed: %.3g s): D is biased low; use fewer --lags or denser frames "
+                "(--msd-dump)", tau, t_diff, t_adv);
+}
+
+/* The frames of the window and every fit of dem_calib.c; an exit code. */
+static int calib_measure(calib_opts *o, dem_calib *k)
+{
+    const dem_case *c = &o->c;
+    dem_frame **fr, **frm = NULL;
+    double *t, *tm = NULL;
+    int nf, nm = 0;
+    char mname[4200];
+    cli_progress pg; /* the frames read, then the four fits */
+    cli_progress_init(&pg, o->progress, "dem calibrate", "steps", 5, 0);
+    int rc = calib_frames(o, o->spec, o->nspec, "delta0", &fr, &t, &nf, o->path, sizeof o->path);
+    if (rc) return rc;
+    if (o->nmspec > 0 && (rc = calib_frames(o, o->mspec, o->nmspec, "D", &frm, &tm, &nm, mname,
+                                            sizeof mname)) != 0) {
+        free_frames(fr, t, nf);
+        return rc;
+    }
+    cli_progress_tick(&pg, 1, 0);
     dem_map m;
-    int rc = dem_fit_surface(fr, nf, c->radius, c->dl, &m, &k->alpha_err);
+    rc = dem_fit_surface(fr, nf, c->radius, c->dl, &m, &k->alpha_err);
     k->alpha = m.alpha;
     k->h = m.h;
     cli_progress_tick(&pg, 2, 0);
@@ -303,14 +422,25 @@ static int calib_measure(const calib_opts *o, dem_calib *k)
     if (!rc && dem_fit_shear(fr, nf, &m, k->delta0, c->dl, k) != 0)
         cli_msg("warning: no shear rate (too few grains near x = 0)");
     cli_progress_tick(&pg, 4, 0);
-    if (!rc) rc = dem_fit_diffusion(fr, nf, t, &m, k->delta0, o->lags, k);
+    if (!rc) rc = frm ? dem_fit_diffusion(frm, nm, tm, &m, k->delta0, o->lags, k)
+                      : dem_fit_diffusion(fr, nf, t, &m, k->delta0, o->lags, k);
+    if (!rc && !(k->D > 0)) {
+        cli_msg("D = %.4g m^2/s is not positive: the normal mean square displacement does not "
+                "grow with the lag (%.4g m^2 at %.4g s, %.4g m^2 at %.4g s); no calibration "
+                "written", k->D, k->msd[0], k->msd_tau[0], k->msd[k->D_lags - 1],
+                k->msd_tau[k->D_lags - 1]);
+        rc = -1;
+    }
+    if (!rc && !o->quiet) lag_warning(c, k);
     pg.done = 5;
     if (!rc) cli_progress_end(&pg);
     k->mean = dem_frame_mean(fr[nf - 1]);
     k->t_from = t[0];
     k->t_to = t[nf - 1];
     k->frames = nf;
+    k->msd_frames = frm ? nm : nf;
     free_frames(fr, t, nf);
+    if (frm) free_frames(frm, tm, nm);
     return rc ? EXIT_RUNTIME : 0;
 }
 
@@ -618,19 +748,23 @@ static int draw_compare(const char *dir, const idrows *r, double T, const double
 }
 
 static const char *compare_usage =
-    "usage: granseg dem compare DIR [--calibration FILE] [--from ROT] [--dump FILE] [--no-figures]\n"
-    "         [--quiet] [--json]\n"
+    "usage: granseg dem compare DIR [--calibration FILE] [--from ROT] [--dump DUMP]...\n"
+    "         [--timestep S] [--start-step N] [--out ODIR] [--no-figures] [--quiet] [--json]\n"
     "Runs the model with the calibrated delta0 and D (and S, measured or from the\n"
-    "closure) from a mixed start and writes DIR/compare/{id.csv,slice.csv,field.csv,\n"
+    "closure) from a mixed start and writes ODIR [DIR/compare]/{id.csv,slice.csv,field.csv,\n"
     "compare.json,compare.png}: Id(t) of both, c along x = 0 and the RMS difference\n"
     "of the steady fields (time-averaged over the window, default the last rotation).\n"
+    "--dump as for dem calibrate; --timestep and --start-step default to the ones\n"
+    "calibration.json records, else dem.json's.\n"
     "  --quiet             print nothing on success\n"
     "  --json              print the result (compare.json's object) on stdout\n";
 
 /* Everything `dem compare` works with. */
 enum { NZMAX = 200 };
 typedef struct {
-    const char *dir, *calf, *dumpf;
+    const char *dir, *calf, *outd;
+    const char *spec[MAXSPEC];
+    int nspec, tgiven; /* tgiven: --timestep 1, --start-step 2 */
     int figures, quiet, json;
     dem_case c;
     double from, to, T;
@@ -679,7 +813,9 @@ static int compare_args(cmp_state *w, int argc, char **argv)
         double r;
         if ((v = cli_opt_value(argc, argv, &i, "--calibration"))) w->calf = v;
         else if ((v = cli_opt_value(argc, argv, &i, "--from"))) { rc = cli_real("--from", v, &r); w->from = r * w->T; }
-        else if ((v = cli_opt_value(argc, argv, &i, "--dump"))) w->dumpf = v;
+        else if ((v = cli_opt_value(argc, argv, &i, "--dump"))) rc = add_spec(w->spec, &w->nspec, v, "--dump");
+        else if ((v = cli_opt_value(argc, argv, &i, "--out"))) w->outd = v;
+        else if (time_flag(argc, argv, &i, &w->c, &rc, &w->tgiven)) v = NULL;
         else if (strcmp(argv[i], "--no-figures") == 0) w->figures = 0;
         else if (strcmp(argv[i], "--quiet") == 0) w->quiet = 1;
         else if (strcmp(argv[i], "--json") == 0) w->json = 1;
@@ -709,6 +845,10 @@ static int compare_model(cmp_state *w)
     read_json_file(w->cpath, &cj);
     dem_map m = {getn(cj, "alpha"), getn(cj, "surface_offset"), w->c.radius};
     w->m = m;
+    /* the times the calibration used, unless given here */
+    double cdt = getn(cj, "dt"), cst = getn(cj, "start_step");
+    if (!(w->tgiven & 1) && cdt > 0) w->c.dt = cdt;
+    if (!(w->tgiven & 2) && cst >= 0 && cst == floor(cst)) w->c.settle_steps = (long)cst;
     cJSON_Delete(cj);
     if (!isfinite(m.alpha) || !isfinite(m.h)) {
         cli_msg("%s lacks alpha and surface_offset", w->cpath);
@@ -846,32 +986,25 @@ static void compare_window_add(cmp_state *w, const dem_frame *f)
     }
 }
 
-/* Every frame of the dump from t = 0; an exit code. */
+/* Every frame of the dump set from t = 0, in time order; an exit code. */
 static int compare_frames(cmp_state *w)
 {
-    char path[4200];
-    dump_path(path, sizeof path, w->dir, w->dumpf);
-    dem_dump d;
-    if (dem_dump_open(&d, path) != 0) return EXIT_USAGE;
+    dem_set set;
+    if (open_set(&set, w->dir, w->spec, w->nspec) != 0) return EXIT_USAGE;
     dem_frame f = {0};
-    int rc = 0, st;
-    while (!rc && (st = dem_dump_next(&d, &f)) != 0) {
-        if (st < 0) {
-            if (feof(d.fp) && w->rows.n > 0) {
-                cli_msg("warning: %s ends in an incomplete frame (still being written?); "
-                        "stopping at the last complete one", path);
-                break;
-            }
-            rc = EXIT_RUNTIME;
+    int rc = 0;
+    for (int k = 0; !rc && k < set.n; k++) {
+        double t = frame_time(&w->c, set.fr[k].step);
+        if (t < -1e-9) continue;
+        if (dem_set_read(&set, k, &f) != 0) {
+            rc = EXIT_USAGE;
             break;
         }
-        double t = (double)(f.step - w->c.settle_steps) * w->c.dt;
-        if (t < -1e-9) continue;
         rc = compare_frame(w, &f, t);
         if (!rc && t >= w->from - 1e-9) compare_window_add(w, &f);
     }
     dem_frame_free(&f);
-    dem_dump_close(&d);
+    dem_set_free(&set);
     if (!rc && w->nwin == 0) {
         cli_msg("no frames in the window (from %.4g s of rotation)", w->from);
         rc = EXIT_USAGE;
@@ -1041,7 +1174,8 @@ int dem_compare(int argc, char **argv)
     if (!rc) rc = compare_frames(&w);
     if (!rc) {
         compare_steady(&w);
-        snprintf(w.odir, sizeof w.odir, "%s/compare", w.dir);
+        if (w.outd) snprintf(w.odir, sizeof w.odir, "%s", w.outd);
+        else snprintf(w.odir, sizeof w.odir, "%s/compare", w.dir);
         if (ensure_dir(w.odir) != 0) rc = EXIT_RUNTIME;
     }
     if (!rc) rc = compare_csv(&w);

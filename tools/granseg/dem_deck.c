@@ -132,8 +132,35 @@ int dem_case_load(const char *dir, dem_case *c)
     c->dump_interval = num(j, "dump_interval", c->dump_interval);
     c->segments = (int)num(j, "segments", c->segments);
     c->seed = (int)num(j, "seed", c->seed);
+    /* dt and settle_steps, when given, are what the run used (the deck's
+     * `timestep` and the steps before the drum turns): they map dump steps to
+     * time and win over contact_time / steps_per_contact and settle_time (a
+     * run with Hertz contacts has no contact time). */
+    double dt = num(j, "dt", NAN), settle = num(j, "settle_steps", NAN);
+    int rc = dem_case_derive(c);
+    if (rc == 0 && !isnan(dt)) {
+        if (!(dt >= 1e-12 && dt <= 1)) {
+            cli_msg("%s: dt = %g is out of range: accepted 1e-12 to 1 s", path, dt);
+            rc = -1;
+        } else {
+            c->dt = dt;
+            c->settle_steps = lround(c->settle_time / dt);
+            c->rotate_steps = lround(c->rotations * 2 * CLI_PI / c->omega / dt);
+            c->dump_steps = lround(c->dump_interval / dt);
+            if (c->dump_steps < 1) c->dump_steps = 1;
+        }
+    }
+    if (rc == 0 && !isnan(settle)) {
+        if (!(settle >= 0 && settle <= 9e15 && settle == floor(settle))) {
+            cli_msg("%s: settle_steps = %g is out of range: accepted an integer 0 to 9e15", path,
+                    settle);
+            rc = -1;
+        } else {
+            c->settle_steps = (long)settle;
+        }
+    }
     cJSON_Delete(j);
-    return dem_case_derive(c);
+    return rc;
 }
 
 /* ---- STL ---- */

@@ -11,11 +11,14 @@
  * it, c = V_s / (V_s + V_l); Id is eq. 5.1 over the occupied cells with the
  * cell areas as weights, exactly as the model computes it on its own cells.
  */
+#include <dirent.h>
 #include <errno.h>
+#include <glob.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "cli.h"
 #include "dem.h"
@@ -100,13 +103,20 @@ static int bad_dump(dem_dump *d, const char *what)
 /* Columns we need, in the order of dem_frame. */
 static const char *wanted[9] = {"id", "type", "radius", "x", "y", "z", "vx", "vy", "vz"};
 
-int dem_dump_next(dem_dump *d, dem_frame *f)
+/* The header of a frame up to and including its ATOMS line: the step, the
+ * count and the columns (col[k] the index of wanted[k], nc the number of
+ * columns).  1 read, 0 end of file, -1 error (message printed). */
+static int read_header(dem_dump *d, long *step, long *nout, int *col, int *nc_out)
 {
     char buf[4096];
     if (!get_line(d, buf, sizeof buf)) return 0;
     if (strncmp(buf, "ITEM: TIMESTEP", 14) != 0) return bad_dump(d, "expected 'ITEM: TIMESTEP'");
-    if (!get_line(d, buf, sizeof buf) || sscanf(buf, "%ld", &f->step) != 1)
-        return bad_dump(d, "expected the time step");
+    double st;
+    char *end;
+    if (!get_line(d, buf, sizeof buf) || (st = strtod(buf, &end), end == buf) ||
+        !(st == floor(st) && st >= 0 && st <= 9e15))
+        return bad_dump(d, "expected the time step (an integer 0 to 9e15)");
+    *step = (long)st;
     long n;
     if (!get_line(d, buf, sizeof buf) || strncmp(buf, "ITEM: NUMBER OF ATOMS", 21) != 0 ||
         !get_line(d, buf, sizeof buf) || sscanf(buf, "%ld", &n) != 1 || n < 0 || n > 100000000)
@@ -117,7 +127,7 @@ int dem_dump_next(dem_dump *d, dem_frame *f)
         if (!get_line(d, buf, sizeof buf)) return bad_dump(d, "truncated box bounds");
     if (!get_line(d, buf, sizeof buf) || strncmp(buf, "ITEM: ATOMS", 11) != 0)
         return bad_dump(d, "expected 'ITEM: ATOMS'");
-    int col[9], nc = 0;
+    int nc = 0;
     for (int k = 0; k < 9; k++) col[k] = -1;
     for (char *sv = NULL, *tok = strtok_r(buf + 11, " \t\r\n", &sv); tok;
          tok = strtok_r(NULL, " \t\r\n", &sv), nc++)
@@ -130,6 +140,36 @@ int dem_dump_next(dem_dump *d, dem_frame *f)
                      wanted[k]);
             return bad_dump(d, m);
         }
+    *nout = n;
+    *nc_out = nc;
+    return 1;
+}
+
+int dem_dump_skip(dem_dump *d, long *step, long *n)
+{
+    int col[9], nc;
+    int rc = read_header(d, step, n, col, &nc);
+    if (rc != 1) return rc;
+    char buf[4096];
+    for (long i = 0; i < *n; i++) {
+        size_t len;
+        do { /* a whole line, however long */
+            if (!fgets(buf, sizeof buf, d->fp))
+                return bad_dump(d, "truncated frame (fewer atoms than announced)");
+            len = strlen(buf);
+        } while (len > 0 && buf[len - 1] != '\n' && !feof(d->fp));
+        d->line++;
+    }
+    return 1;
+}
+
+int dem_dump_next(dem_dump *d, dem_frame *f)
+{
+    char buf[4096];
+    int col[9], nc;
+    long n;
+    int hr = read_header(d, &f->step, &n, col, &nc);
+    if (hr != 1) return hr;
     if (frame_alloc(f, n) != 0) return bad_dump(d, "out of memory");
     f->n = n;
     double *dst[9] = {NULL, NULL, f->r, f->x, f->y, f->z, f->vx, f->vy, f->vz};
@@ -244,4 +284,157 @@ gs_status dem_grid_new(double eps, double radius, double dl, gs_sim **out)
     p.steps_per_rotation = 64;
     p.threads = 1;
     return gs_sim_new(&p, out);
+}
+
+/* ---- frame sets: several files, globs, directories, in time order ---- */
+
+static int set_add_path(dem_set *s, const char *path)
+{
+    if (s->nfiles >= DEM_MAX_FILES) {
+        cli_msg("more than %d dump files (at %s)", DEM_MAX_FILES, path);
+        return -1;
+    }
+    char **p = realloc(s->paths, (size_t)(s->nfiles + 1) * sizeof *p);
+    if (!p) return -1;
+    s->paths = p;
+    if (!(p[s->nfiles] = strdup(path))) return -1;
+    s->nfiles++;
+    return 0;
+}
+
+static int cmp_str(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+int dem_set_add(dem_set *s, const char *spec)
+{
+    struct stat st;
+    if (strpbrk(spec, "*?[")) {
+        glob_t g;
+        int rc = glob(spec, 0, NULL, &g);
+        if (rc != 0 || g.gl_pathc == 0) {
+            cli_msg("no dump files match '%s'", spec);
+            if (rc == 0) globfree(&g);
+            return -1;
+        }
+        for (size_t k = 0; k < g.gl_pathc; k++)
+            if (set_add_path(s, g.gl_pathv[k]) != 0) { globfree(&g); return -1; }
+        globfree(&g);
+        return 0;
+    }
+    if (stat(spec, &st) != 0) {
+        cli_msg("cannot read the dump %s: %s", spec, strerror(errno));
+        return -1;
+    }
+    if (!S_ISDIR(st.st_mode)) return set_add_path(s, spec);
+    /* a directory: its regular files named dump* */
+    DIR *dd = opendir(spec);
+    if (!dd) {
+        cli_msg("cannot read the directory %s: %s", spec, strerror(errno));
+        return -1;
+    }
+    char **names = NULL;
+    int nn = 0, rc = 0;
+    for (struct dirent *e; (e = readdir(dd));) {
+        if (strncmp(e->d_name, "dump", 4) != 0) continue;
+        char full[4200];
+        snprintf(full, sizeof full, "%s/%s", spec, e->d_name);
+        if (stat(full, &st) != 0 || !S_ISREG(st.st_mode)) continue;
+        char **q = realloc(names, (size_t)(nn + 1) * sizeof *q);
+        if (!q || !(q[nn] = strdup(full))) { free(q ? q : names); names = NULL; nn = 0; rc = -1; break; }
+        names = q;
+        nn++;
+    }
+    closedir(dd);
+    if (rc == 0 && nn == 0) {
+        cli_msg("the directory %s holds no dump files (files named dump*)", spec);
+        rc = -1;
+    }
+    if (nn > 1) qsort(names, (size_t)nn, sizeof *names, cmp_str);
+    for (int k = 0; k < nn; k++) {
+        if (rc == 0) rc = set_add_path(s, names[k]);
+        free(names[k]);
+    }
+    free(names);
+    return rc;
+}
+
+static int cmp_ref(const void *a, const void *b)
+{
+    const dem_frame_ref *x = a, *y = b;
+    if (x->step != y->step) return x->step < y->step ? -1 : 1;
+    if (x->file != y->file) return x->file < y->file ? -1 : 1;
+    return x->offset < y->offset ? -1 : x->offset > y->offset;
+}
+
+int dem_set_index(dem_set *s)
+{
+    int cap = 0;
+    s->out_of_order = 0;
+    for (int fi = 0; fi < s->nfiles; fi++) {
+        dem_dump d;
+        if (dem_dump_open(&d, s->paths[fi]) != 0) return -1;
+        long prev = -1;
+        int rc, here = 0;
+        for (;;) {
+            long off = ftell(d.fp), line = d.line, step, n;
+            rc = dem_dump_skip(&d, &step, &n);
+            if (rc != 1) break;
+            if (s->n == cap) {
+                cap = cap ? 2 * cap : 256;
+                dem_frame_ref *r = realloc(s->fr, (size_t)cap * sizeof *r);
+                if (!r) { rc = -1; break; }
+                s->fr = r;
+            }
+            s->fr[s->n++] = (dem_frame_ref){fi, off, line, step, n};
+            if (step < prev) s->out_of_order++;
+            prev = step;
+            here++;
+        }
+        int eof = feof(d.fp);
+        dem_dump_close(&d);
+        if (rc < 0) {
+            if (!(eof && here > 0)) return -1;
+            /* a dump still being written ends in a partial frame: use the others */
+            cli_msg("warning: %s ends in an incomplete frame; using its %d complete ones",
+                    s->paths[fi], here);
+        }
+    }
+    if (s->n > 1) qsort(s->fr, (size_t)s->n, sizeof *s->fr, cmp_ref);
+    for (int k = 1; k < s->n; k++)
+        if (s->fr[k].step == s->fr[k - 1].step) {
+            const dem_frame_ref *a = &s->fr[k - 1], *b = &s->fr[k];
+            cli_msg("time step %ld appears twice (%s:%ld and %s:%ld): remove one of the "
+                    "duplicate frames or files", b->step, s->paths[a->file], a->line + 1,
+                    s->paths[b->file], b->line + 1);
+            return -1;
+        }
+    return 0;
+}
+
+int dem_set_read(dem_set *s, int k, dem_frame *f)
+{
+    if (k < 0 || k >= s->n) return -1;
+    const dem_frame_ref *r = &s->fr[k];
+    if (!s->cur.fp || s->curfile != r->file) {
+        dem_dump_close(&s->cur);
+        if (dem_dump_open(&s->cur, s->paths[r->file]) != 0) return -1;
+        s->curfile = r->file;
+    }
+    if (fseek(s->cur.fp, r->offset, SEEK_SET) != 0) {
+        cli_msg("cannot seek in %s: %s", s->paths[r->file], strerror(errno));
+        return -1;
+    }
+    s->cur.line = r->line;
+    return dem_dump_next(&s->cur, f) == 1 ? 0 : -1;
+}
+
+void dem_set_free(dem_set *s)
+{
+    for (int k = 0; k < s->nfiles; k++) free(s->paths[k]);
+    free(s->paths);
+    free(s->fr);
+    dem_dump_close(&s->cur);
+    memset(s, 0, sizeof *s);
 }

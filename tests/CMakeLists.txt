@@ -72,6 +72,13 @@ add_test(NAME test_dem_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_dem_cli
 add_test(NAME test_dem_liggghts
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_dem_liggghts.sh $<TARGET_FILE:granseg_cli>)
 set_tests_properties(test_dem_liggghts PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# dem calibrate on synthetic dump sets (tests/dem_synth.c, no LIGGGHTS): frame
+# order, uneven spacing, split files, dt, other frames and senses
+add_executable(dem_synth dem_synth.c)
+target_link_libraries(dem_synth PRIVATE granseg)
+add_test(NAME test_dem_frames COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_dem_frames.sh
+                                      $<TARGET_FILE:granseg_cli> $<TARGET_FILE:dem_synth>)
+set_tests_properties(test_dem_frames PROPERTIES TIMEOUT 600)
 if(GS_SANITIZE)
   get_property(gs_all_tests DIRECTORY PROPERTY TESTS)
   set_tests_properties(${gs_all_tests} PROPERTIES ENVIRONMENT

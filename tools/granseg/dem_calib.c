@@ -337,7 +337,10 @@ int dem_fit_diffusion(dem_frame *const *fr, int nf, const double *t, const dem_m
         out->D_err = err[0] / (2 * tau[0]);
     } else {
         double w[MAXLAG], c0, c1, cov00, cov01, cov11, chisq;
-        for (int k = 0; k < nl; k++) w[k] = 1 / (err[k] * err[k]);
+        double emin = 0;
+        for (int k = 0; k < nl; k++) emin = fmax(emin, 1e-9 * fabs(msd[k]));
+        if (!(emin > 0)) emin = 1e-300;
+        for (int k = 0; k < nl; k++) w[k] = 1 / fmax(err[k] * err[k], emin * emin);
         gsl_fit_wlinear(tau, 1, w, 1, msd, 1, (size_t)nl, &c0, &c1, &cov00, &cov01, &cov11, &chisq);
         double scale = nl > 2 && chisq / (nl - 2) > 1 ? chisq / (nl - 2) : 1;
         out->D = c1 / 2;

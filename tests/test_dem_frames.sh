@@ -1,0 +1,110 @@
+#!/usr/bin/env bash
+# test_dem_frames.sh GRANSEG DEM_SYNTH -- dem calibrate on synthetic dump sets
+# (tests/dem_synth.c: grains with a known angle of repose 28.65 deg,
+# delta0 = 8 mm and D = 2 mm^2/s; no LIGGGHTS): frames out of order, split
+# over files with unpadded names (glob, directory, list), unevenly spaced,
+# dem.json's dt used, a step twice refused, a shrinking MSD refused.
+bin=$1 synth=$2
+. "$(dirname "$0")/lib.sh"
+
+# val FILE KEY -- a number of a calibration.json
+val() { python3 -c "import json,sys; v=json.load(open('$1'))['$2']; print(v)"; }
+# near A B TOL -- |A/B - 1| <= TOL
+near() { awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN { r = a / b - 1; exit !(r <= t && r >= -t) }'; }
+cal() { "$bin" dem calibrate "$@" --from 0 --to 100 --quiet; }
+
+steps=9000,10000,11000,12000 # unpadded: dump.10000 < dump.9000 as text
+mkdir -p "$tmp/ref" && "$synth" "$tmp/ref" --steps $steps --start-step 8000 || bad "dem_synth"
+cal "$tmp/ref" && ok "reference calibration" || bad "reference calibration: exit $?"
+R=$tmp/ref/calibration.json
+D=$(val "$R" D) d0=$(val "$R" delta0) al=$(val "$R" alpha_deg)
+near "$D" 2e-6 0.12 && ok "reference D = $D m^2/s (true 2e-6)" || bad "reference D = $D"
+near "$d0" 0.008 0.05 && ok "reference delta0 = $d0 m (true 0.008)" || bad "reference delta0 = $d0"
+near "$al" 28.6479 0.01 && ok "reference alpha = $al deg (true 28.65)" || bad "reference alpha = $al"
+
+# same FILE WHAT -- a calibration equal to the reference (same grains, same numbers)
+same() {
+  local msg
+  msg=$(python3 - "$1" "$R" <<'PY'
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+bad = [f"{k} = {a[k]}, reference {b[k]}" for k in ("D", "delta0", "alpha_deg", "gamma_dot")
+       if abs(a[k] / b[k] - 1) > 1e-9]
+print("; ".join(bad))
+PY
+) || msg="cannot read $1"
+  [ -z "$msg" ] && ok "$2: D, delta0, alpha, shear rate as the reference" || bad "$2: $msg"
+}
+
+# ---- frames out of order in one file (was: D < 0, exit 0)
+mkdir -p "$tmp/shuf" && "$synth" "$tmp/shuf" --steps $steps --start-step 8000 --shuffle
+head -2 "$tmp/shuf/dump.drum" | tail -1 | grep -qv '^9000$' && ok "shuffled: first frame is not step 9000" ||
+  bad "the shuffle left the first frame in place"
+cal "$tmp/shuf" 2>"$tmp/err" && same "$tmp/shuf/calibration.json" "frames out of order, sorted" ||
+  bad "shuffled: exit $?, $(cat "$tmp/err")"
+info=$("$bin" dem info "$tmp/shuf")
+echo "$info" | grep -q "steps 9000 to 12000" && echo "$info" | grep -q "out of time-step order" &&
+  ok "dem info: steps 9000 to 12000, says frames were out of order" || bad "dem info: $info"
+
+# ---- split over files dump.<step> (round-robin, names unpadded)
+mkdir -p "$tmp/split" && "$synth" "$tmp/split" --steps $steps --start-step 8000 --files 3
+ls "$tmp/split"/dump.* | wc -l | grep -q 3 && ok "three dump files" || bad "split: $(ls "$tmp/split")"
+cal "$tmp/split" && same "$tmp/split/calibration.json" "split files, DIR's dump* files by default" || bad "split default"
+cal "$tmp/split" --dump "$tmp/split/dump.*" --out "$tmp/g.json" && same "$tmp/g.json" "--dump GLOB" || bad "glob"
+cal "$tmp/split" --dump "$tmp/split" --out "$tmp/d.json" && same "$tmp/d.json" "--dump DIR" || bad "dir"
+set -- "$tmp/split"/dump.*
+cal "$tmp/split" --dump "$3" --dump "$1" --dump "$2" --out "$tmp/l.json" && same "$tmp/l.json" "--dump F3 --dump F1 --dump F2" ||
+  bad "list"
+# a step twice (the same file given twice)
+cal "$tmp/split" --dump "$1" --dump "$1" --out "$tmp/x.json" 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "appears twice" "$tmp/err" && [ ! -e "$tmp/x.json" ] &&
+  ok "a time step twice: exit 2, $(cat "$tmp/err")" || bad "duplicate step: exit $rc, $(cat "$tmp/err")"
+cal "$tmp/split" --dump "$tmp/split/nothing.*" 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "no dump files match" "$tmp/err" && ok "a glob matching nothing: exit 2" || bad "empty glob: exit $rc"
+mkdir -p "$tmp/empty"
+cp "$tmp/ref/dem.json" "$tmp/empty/"
+cal "$tmp/empty" 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "holds no dump files" "$tmp/err" && ok "a directory without dumps: exit 2, $(cat "$tmp/err")" ||
+  bad "empty dir: exit $rc, $(cat "$tmp/err")"
+
+# ---- uneven spacing: pairs 1000 and 2000 steps apart (was: tau = t[1] - t[0] for all)
+mkdir -p "$tmp/uneven" && "$synth" "$tmp/uneven" --steps 9000,10000,12000,13000,15000 --start-step 8000
+for lags in 1 2; do
+  cal "$tmp/uneven" --lags $lags --out "$tmp/u$lags.json" || bad "uneven, $lags lags: exit $?"
+  Du=$(val "$tmp/u$lags.json" D)
+  near "$Du" 2e-6 0.12 && ok "uneven frames, $lags lags: D = $Du (true 2e-6)" || bad "uneven frames, $lags lags: D = $Du"
+done
+python3 -c "import json; t=json.load(open('$tmp/u1.json'))['normal_msd']['tau']; assert abs(t[0]-0.015)<3e-4, t" &&
+  ok "lag 1 at tau = 0.015 s, the mean of its pairs' times (0.01, 0.02, 0.01, 0.02) weighted by their samples" || bad "uneven tau"
+
+# ---- dem.json's dt and settle_steps are used (was: rebuilt from the contact time)
+mkdir -p "$tmp/dt"
+cp "$tmp/ref/dump.drum" "$tmp/dt/"
+sed 's/"dt": [0-9.e-]*/"dt": 2e-05/; s/"settle_steps": [0-9]*/"settle_steps": 8500/' "$tmp/ref/dem.json" >"$tmp/dt/dem.json"
+cal "$tmp/dt" || bad "dt doubled: exit $?"
+near "$(val "$tmp/dt/calibration.json" D)" "$(awk -v d="$D" 'BEGIN { printf "%.17g", d / 2 }')" 1e-9 &&
+  ok "dt doubled in dem.json: D halves ($(val "$tmp/dt/calibration.json" D))" || bad "dt: D = $(val "$tmp/dt/calibration.json" D)"
+near "$(val "$tmp/dt/calibration.json" window_from_s)" 0.01 1e-9 &&
+  ok "settle_steps 8500: the first frame (step 9000) at 500 x 2e-5 = 0.01 s" || bad "settle_steps: $(val "$tmp/dt/calibration.json" window_from_s)"
+cal "$tmp/ref" --timestep 2e-5 --start-step 8500 --out "$tmp/t.json" &&
+  near "$(val "$tmp/t.json" D)" "$(val "$tmp/dt/calibration.json" D)" 1e-9 && ok "--timestep, --start-step: the same" ||
+  bad "--timestep"
+cal "$tmp/ref" --timestep -1 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "timestep = -1 is out of range" "$tmp/err" && ok "--timestep -1: exit 2" || bad "--timestep -1: exit $rc"
+sed 's/"dt": [0-9.e-]*/"dt": 0/' "$tmp/ref/dem.json" >"$tmp/dt/dem.json"
+cal "$tmp/dt" 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "dt = 0 is out of range" "$tmp/err" && ok "dem.json dt = 0: exit 2, $(cat "$tmp/err")" || bad "dt 0: exit $rc"
+
+# ---- an MSD that shrinks with the lag: exit 1, no calibration (was: exit 0 with D < 0)
+mkdir -p "$tmp/neg"
+cp "$tmp/ref/dem.json" "$tmp/neg/"
+n=$(sed -n 4p "$tmp/ref/dump.drum")
+lines=$((n + 9))
+{ head -n $((2 * lines)) "$tmp/ref/dump.drum"; head -n $lines "$tmp/ref/dump.drum" | sed '2s/.*/11000/'; } >"$tmp/neg/dump.drum"
+"$bin" dem calibrate "$tmp/neg" --from 0 --to 100 >/dev/null 2>"$tmp/err"; rc=$?
+[ $rc -eq 1 ] && grep -q "is not positive" "$tmp/err" && [ ! -e "$tmp/neg/calibration.json" ] &&
+  ok "frame 3 = frame 1: D < 0 refused, exit 1: $(cat "$tmp/err")" || bad "negative D: exit $rc, $(cat "$tmp/err")"
+
+# ---- dem --help is the dem help
+"$bin" dem --help | head -1 | grep -q "granseg dem init" && ok "dem --help prints the dem help" || bad "dem --help"
+finish

@@ -103,7 +103,9 @@ int main(int argc, char **argv)
     double ey[3], ez[3], ex[3];
     unit(ax);
     unit(g);
-    for (int k = 0; k < 3; k++) ey[k] = sgn * ax[k], ez[k] = -g[k];
+    double dot = ax[0] * g[0] + ax[1] * g[1] + ax[2] * g[2];
+    for (int k = 0; k < 3; k++) ey[k] = sgn * ax[k], ez[k] = -(g[k] - dot * ax[k]);
+    unit(ez); /* gravity's part across the axis */
     ex[0] = ey[1] * ez[2] - ey[2] * ez[1];
     ex[1] = ey[2] * ez[0] - ey[0] * ez[2];
     ex[2] = ey[0] * ez[1] - ey[1] * ez[0];

@@ -22,14 +22,15 @@ near "$D" 2e-6 0.12 && ok "reference D = $D m^2/s (true 2e-6)" || bad "reference
 near "$d0" 0.008 0.05 && ok "reference delta0 = $d0 m (true 0.008)" || bad "reference delta0 = $d0"
 near "$al" 28.6479 0.01 && ok "reference alpha = $al deg (true 28.65)" || bad "reference alpha = $al"
 
-# same FILE WHAT -- a calibration equal to the reference (same grains, same numbers)
+# same FILE WHAT [TOL] -- a calibration equal to the reference (same grains,
+# same numbers; TOL 1e-9, or more for a dump rotated and rounded to 10 digits)
 same() {
   local msg
-  msg=$(python3 - "$1" "$R" <<'PY'
+  msg=$(python3 - "$1" "$R" "${3:-1e-9}" <<'PY'
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:3])
 bad = [f"{k} = {a[k]}, reference {b[k]}" for k in ("D", "delta0", "alpha_deg", "gamma_dot")
-       if abs(a[k] / b[k] - 1) > 1e-9]
+       if abs(a[k] / b[k] - 1) > float(sys.argv[3])]
 print("; ".join(bad))
 PY
 ) || msg="cannot read $1"
@@ -104,6 +105,47 @@ lines=$((n + 9))
 "$bin" dem calibrate "$tmp/neg" --from 0 --to 100 >/dev/null 2>"$tmp/err"; rc=$?
 [ $rc -eq 1 ] && grep -q "is not positive" "$tmp/err" && [ ! -e "$tmp/neg/calibration.json" ] &&
   ok "frame 3 = frame 1: D < 0 refused, exit 1: $(cat "$tmp/err")" || bad "negative D: exit $rc, $(cat "$tmp/err")"
+
+# ---- the same grains in other lab frames: flags, or read from the deck
+frame() { # NAME SYNTH-OPTIONS... -- a rotated copy of the reference set
+  local n=$1; shift
+  mkdir -p "$tmp/$n" && "$synth" "$tmp/$n" --steps $steps --start-step 8000 "$@" || bad "dem_synth $n"
+}
+frame labz --axis 0,0,1 --gravity 0,-1,0 --center 0.1,0.2,0.3
+cal "$tmp/labz" --axis z --gravity 0,-1,0 --center 0.1,0.2,0.3 &&
+  same "$tmp/labz/calibration.json" "axis z, gravity -y, centre (0.1, 0.2, 0.3)" 1e-6 || bad "labz: exit $?"
+frame ccw --sense ccw
+cal "$tmp/ccw" --sense ccw && same "$tmp/ccw/calibration.json" "reversed sense (--sense ccw)" 1e-6 || bad "ccw: exit $?"
+frame tilt --axis 0.3,0.9,0.1 --gravity 0.2,0.1,-0.9 --center 0.01,-0.02,0.5 --sense ccw
+cal "$tmp/tilt" --axis 0.3,0.9,0.1 --gravity 0.2,0.1,-0.9 --center 0.01,-0.02,0.5 --sense ccw &&
+  same "$tmp/tilt/calibration.json" "tilted axis and gravity (7 deg off square, projected), ccw" 1e-6 || bad "tilt: exit $?"
+python3 -c "import json; f=json.load(open('$tmp/tilt/calibration.json'))['frame']; assert f['sense']=='ccw' and f['axis']==[0.3,0.9,0.1] and f['from']=='flags', f" &&
+  ok "calibration.json records the frame and where it came from" || bad "frame record"
+# the deck's gravity and rotation lines, LIGGGHTS syntax (axis -z with period < 0: right-handed about +z)
+cat >"$tmp/labz/in.drum" <<'EOF'
+fix grav all gravity 9.81 vector 0.0 -1.0 0.0   # gravity along -y
+fix rotwall all move/mesh mesh cadwall rotate origin 0.1 0.2 0.3 axis 0. 0. -1. period -6.28318531
+EOF
+rm "$tmp/labz/calibration.json"
+"$bin" dem calibrate "$tmp/labz" --from 0 --to 100 >"$tmp/out" && same "$tmp/labz/calibration.json" "frame read from DIR/in.drum" 1e-6 ||
+  bad "deck frame: exit $?"
+grep -q "from $tmp/labz/in.drum" "$tmp/out" && ok "and it says so: $(grep "drum frame" "$tmp/out")" || bad "deck frame not reported"
+# dumps that contradict the frame
+cal "$tmp/ccw" 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "bed turns the other way" "$tmp/err" && grep -q "give --sense ccw" "$tmp/err" &&
+  ok "reversed dump, default sense: exit 2, $(cat "$tmp/err")" || bad "reversed: exit $rc, $(cat "$tmp/err")"
+cal "$tmp/labz" --axis z --gravity 0,0,-1 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "is at 180 deg to the drum axis" "$tmp/err" && ok "gravity along the axis: exit 2, $(head -1 "$tmp/err")" ||
+  bad "parallel gravity: exit $rc, $(cat "$tmp/err")"
+cal "$tmp/labz" --gravity 1,0,0 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "outside 0 to 75 deg" "$tmp/err" && ok "gravity 90 deg off: exit 2, $(cat "$tmp/err")" ||
+  bad "wrong gravity: exit $rc, $(cat "$tmp/err")"
+cal "$tmp/labz" --axis w 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "accepted x, y, z" "$tmp/err" && ok "--axis w: exit 2" || bad "--axis w: exit $rc, $(cat "$tmp/err")"
+cal "$tmp/labz" --sense left 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "accepted cw" "$tmp/err" && ok "--sense left: exit 2" || bad "--sense left: exit $rc"
+cal "$tmp/labz" --axis 0,0,0 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "non-zero" "$tmp/err" && ok "--axis 0,0,0: exit 2" || bad "--axis 0,0,0: exit $rc, $(cat "$tmp/err")"
 
 # ---- dem --help is the dem help
 "$bin" dem --help | head -1 | grep -q "granseg dem init" && ok "dem --help prints the dem help" || bad "dem --help"

@@ -113,6 +113,34 @@ void dem_set_free(dem_set *s);
 void dem_frame_free(dem_frame *f);
 int dem_frame_copy(dem_frame *dst, const dem_frame *src);
 
+/* The drum's frame in the lab: the dump's coordinates are turned into the
+ * frame granseg's deck uses (axis +y, gravity -Z, the drum turning right-
+ * handed about +y) by e_y = sense * axis, e_Z = -(gravity's part across the
+ * axis), e_X = e_y x e_Z, all about the centre. */
+typedef struct {
+    double axis[3], gravity[3], center[3];
+    int sense;                     /* +1: right-handed about +axis ("cw" looking along it) */
+    double ex[3], ey[3], ez[3];    /* set by dem_geom_setup */
+    int identity;
+} dem_geom;
+
+#define DEM_MAX_AXIAL_G 0.2 /* |cos| of the angle between gravity and the axis */
+void dem_geom_default(dem_geom *g);
+/* Check the vectors (finite, non-zero, gravity within about 11.5 deg of
+ * square to the axis) and build the basis; -1 with a message. */
+int dem_geom_setup(dem_geom *g);
+/* Positions and velocities of f into the drum frame, in place. */
+void dem_frame_to_drum(const dem_geom *g, dem_frame *f);
+/* The bed's mean angular velocity about +y in the drum frame, sum(Z vX -
+ * X vZ) / sum(X^2 + Z^2) over the grains within the radius (> 0 when the
+ * drum turns right-handed about +y, as in the deck). */
+double dem_frame_spin(const dem_frame *f, double radius);
+/* Gravity (`fix ... gravity G vector GX GY GZ`) and the rotation (`fix ...
+ * move/mesh ... rotate origin O axis A period P`) from a LIGGGHTS input
+ * deck, into *g; *found says which: -1 when the file cannot be read. */
+enum { DEM_DECK_GRAVITY = 1, DEM_DECK_AXIS = 2 };
+int dem_deck_geometry(const char *path, dem_geom *g, unsigned *found);
+
 /* Lab -> model frame. */
 typedef struct {
     double alpha;  /* dynamic angle of repose [rad]                        */
@@ -140,6 +168,7 @@ gs_status dem_grid_new(double eps, double radius, double dl, gs_sim **out);
 /* ---- calibration ---- */
 typedef struct {
     double alpha, alpha_err, h;      /* free surface                         */
+    double spin;                     /* bed angular velocity about +y [rad/s] */
     double delta0, delta0_err;       /* eq. 2.3 fit                          */
     double fit_rms;                  /* RMS residual of the fit [m/s]        */
     int fit_points;

@@ -54,8 +54,8 @@ static double frame_time(const dem_case *c, long step)
 
 /* Frames of the set with from <= t <= to (seconds of rotation), in time
  * order, copied into *out. */
-static int load_frames(dem_set *set, const dem_case *c, double from, double to,
-                       dem_frame ***out, double **tout, int *nout)
+static int load_frames(dem_set *set, const dem_case *c, const dem_geom *g, double from,
+                       double to, dem_frame ***out, double **tout, int *nout)
 {
     dem_frame **fr = NULL;
     double *t = NULL;
@@ -75,6 +75,7 @@ static int load_frames(dem_set *set, const dem_case *c, double from, double to,
             rc = -1;
             break;
         }
+        dem_frame_to_drum(g, fr[n]);
         t[n++] = tt;
     }
     *out = fr;
@@ -182,7 +183,46 @@ int dem_info(int argc, char **argv)
     return rc < 0 ? EXIT_RUNTIME : nfr > 0 ? 0 : EXIT_RUNTIME;
 }
 
-static cJSON *calib_json(const dem_case *c, const dem_calib *k, const char *src)
+static cJSON *vec_json(const double *v)
+{
+    return cJSON_CreateDoubleArray(v, 3);
+}
+
+/* The drum frame as calibration.json's "frame" object. */
+static cJSON *geom_json(const dem_geom *g, const char *from)
+{
+    cJSON *f = cJSON_CreateObject();
+    cJSON_AddItemToObject(f, "axis", vec_json(g->axis));
+    cJSON_AddItemToObject(f, "gravity", vec_json(g->gravity));
+    cJSON_AddItemToObject(f, "center", vec_json(g->center));
+    cJSON_AddStringToObject(f, "sense", g->sense < 0 ? "ccw" : "cw");
+    cJSON_AddStringToObject(f, "from", from);
+    return f;
+}
+
+/* ... and back; 0, or -1 when absent or malformed (the default frame is kept). */
+static int geom_from_json(const cJSON *j, dem_geom *g)
+{
+    const cJSON *f = cJSON_GetObjectItemCaseSensitive(j, "frame");
+    if (!cJSON_IsObject(f)) return -1;
+    const char *key[3] = {"axis", "gravity", "center"};
+    double *dst[3] = {g->axis, g->gravity, g->center};
+    for (int q = 0; q < 3; q++) {
+        const cJSON *a = cJSON_GetObjectItemCaseSensitive(f, key[q]);
+        if (!cJSON_IsArray(a) || cJSON_GetArraySize(a) != 3) return -1;
+        for (int k = 0; k < 3; k++) {
+            const cJSON *v = cJSON_GetArrayItem(a, k);
+            if (!cJSON_IsNumber(v)) return -1;
+            dst[q][k] = v->valuedouble;
+        }
+    }
+    const cJSON *sn = cJSON_GetObjectItemCaseSensitive(f, "sense");
+    g->sense = cJSON_IsString(sn) && strcmp(sn->valuestring, "ccw") == 0 ? -1 : 1;
+    return 0;
+}
+
+static cJSON *calib_json(const dem_case *c, const dem_calib *k, const char *src,
+                         const dem_geom *g, const char *gfrom)
 {
     cJSON *j = cJSON_CreateObject();
     cJSON_AddStringToObject(j, "granseg_version", gs_version());
@@ -208,6 +248,8 @@ static cJSON *calib_json(const dem_case *c, const dem_calib *k, const char *src)
         cJSON_AddNumberToObject(j, "S", k->S);
         cJSON_AddNumberToObject(j, "S_err", k->S_err);
     }
+    cJSON_AddNumberToObject(j, "bed_spin", k->spin);
+    cJSON_AddItemToObject(j, "frame", geom_json(g, gfrom));
     cJSON *ms = cJSON_CreateObject(), *mt = cJSON_CreateArray(), *mv = cJSON_CreateArray();
     for (int q = 0; q < k->D_lags; q++) {
         cJSON_AddItemToArray(mt, cJSON_CreateNumber(k->msd_tau[q]));
@@ -269,7 +311,81 @@ typedef struct {
     double from, to, T;
     int lags, quiet, json, progress, tgiven;
     char path[4200]; /* the dump set's name */
+    dem_geom g;        /* the drum's frame in the lab */
+    unsigned ggiven;   /* flags given: 1 axis, 2 gravity, 4 centre, 8 sense */
+    char gfrom[4300];  /* where the frame came from */
 } calib_opts;
+
+/* --axis x|y|z|-x|-y|-z|AX,AY,AZ, --gravity GX,GY,GZ, --center X,Y,Z,
+ * --sense cw|ccw: 1 when argv[*i] is one of them (*rc -1 on a bad value). */
+static int geom_flag(int argc, char **argv, int *i, dem_geom *g, unsigned *given, int *rc)
+{
+    const char *v;
+    int n = 0;
+    if ((v = cli_opt_value(argc, argv, i, "--axis"))) {
+        *given |= 1;
+        const char *nm = v + (v[0] == '-' || v[0] == '+');
+        if (!cli_missing(v) && strlen(nm) == 1 && strchr("xyz", nm[0])) {
+            for (int k = 0; k < 3; k++) g->axis[k] = 0;
+            g->axis[nm[0] - 'x'] = v[0] == '-' ? -1 : 1;
+        } else if (cli_list("--axis", v, g->axis, 3, &n) != 0 || n != 3) {
+            if (!cli_missing(v) && n != 3)
+                cli_msg("--axis '%s': accepted x, y, z, -x, -y, -z or a vector AX,AY,AZ", v);
+            *rc = -1;
+        }
+    } else if ((v = cli_opt_value(argc, argv, i, "--gravity"))) {
+        *given |= 2;
+        if (cli_list("--gravity", v, g->gravity, 3, &n) != 0 || n != 3) {
+            if (!cli_missing(v) && n != 3) cli_msg("--gravity '%s': accepted a vector GX,GY,GZ", v);
+            *rc = -1;
+        }
+    } else if ((v = cli_opt_value(argc, argv, i, "--center"))) {
+        *given |= 4;
+        if (cli_list("--center", v, g->center, 3, &n) != 0 || n != 3) {
+            if (!cli_missing(v) && n != 3) cli_msg("--center '%s': accepted a point X,Y,Z (m)", v);
+            *rc = -1;
+        }
+    } else if ((v = cli_opt_value(argc, argv, i, "--sense"))) {
+        *given |= 8;
+        if (!cli_missing(v) && strcmp(v, "cw") == 0) g->sense = 1;
+        else if (!cli_missing(v) && strcmp(v, "ccw") == 0) g->sense = -1;
+        else {
+            if (!cli_missing(v)) cli_msg("--sense '%s': accepted cw (right-handed about the axis) or ccw", v);
+            *rc = -1;
+        }
+    } else {
+        return 0;
+    }
+    return 1;
+}
+
+/* The drum frame: flags, else the deck DIR/in.drum, else granseg's own
+ * (axis +y, gravity -z, cw); -1 with a message. */
+static int calib_geom(calib_opts *o)
+{
+    dem_geom deck = o->g;
+    unsigned found = 0;
+    char path[4200];
+    snprintf(path, sizeof path, "%s/in.drum", o->dir);
+    dem_deck_geometry(path, &deck, &found);
+    unsigned gv = o->ggiven;
+    if ((found & DEM_DECK_GRAVITY) && !(gv & 2)) memcpy(o->g.gravity, deck.gravity, sizeof deck.gravity);
+    if ((found & DEM_DECK_AXIS) && !(gv & 1)) memcpy(o->g.axis, deck.axis, sizeof deck.axis);
+    if ((found & DEM_DECK_AXIS) && !(gv & 4)) memcpy(o->g.center, deck.center, sizeof deck.center);
+    if ((found & DEM_DECK_AXIS) && !(gv & 8)) o->g.sense = deck.sense;
+    int from_deck = ((found & DEM_DECK_GRAVITY) && !(gv & 2)) ||
+                    ((found & DEM_DECK_AXIS) && (gv & 13) != 13);
+    int from_def = (!(found & DEM_DECK_GRAVITY) && !(gv & 2)) ||
+                   (!(found & DEM_DECK_AXIS) && (gv & 13) != 13);
+    snprintf(o->gfrom, sizeof o->gfrom, "%s%s%s%s%s", gv ? "flags" : "",
+             gv && from_deck ? " + " : "", from_deck ? path : "",
+             (gv || from_deck) && from_def ? " + " : "", from_def ? "granseg's default" : "");
+    if (dem_geom_setup(&o->g) != 0) {
+        cli_msg("(the drum frame from %s)", o->gfrom);
+        return -1;
+    }
+    return 0;
+}
 
 /* --timestep S and --start-step N: how dump steps map to seconds of rotation. */
 static int time_flag(int argc, char **argv, int *i, dem_case *c, int *rc, int *given)
@@ -321,6 +437,7 @@ static int calib_args(calib_opts *o, int argc, char **argv)
     o->T = 2 * CLI_PI / o->c.omega;
     default_window(&o->c, &o->from, &o->to);
     o->lags = 2;
+    dem_geom_default(&o->g);
     for (int i = 4; i < argc; i++) {
         const char *v;
         int rc = 0;
@@ -332,6 +449,7 @@ static int calib_args(calib_opts *o, int argc, char **argv)
         else if ((v = cli_opt_value(argc, argv, &i, "--msd-dump"))) rc = add_spec(o->mspec, &o->nmspec, v, "--msd-dump");
         else if ((v = cli_opt_value(argc, argv, &i, "--out"))) o->outf = v;
         else if (time_flag(argc, argv, &i, &o->c, &rc, &o->tgiven)) v = NULL;
+        else if (geom_flag(argc, argv, &i, &o->g, &o->ggiven, &rc)) v = NULL;
         else if (strcmp(argv[i], "--quiet") == 0) o->quiet = 1;
         else if (strcmp(argv[i], "--json") == 0) o->json = 1;
         else if (cli_progress_flag(argv[i], &o->progress)) continue;
@@ -346,7 +464,7 @@ static int calib_args(calib_opts *o, int argc, char **argv)
                 "rotations)", o->lags, o->from / o->T, o->to / o->T);
         return EXIT_USAGE;
     }
-    return 0;
+    return calib_geom(o) != 0 ? EXIT_USAGE : 0;
 }
 
 /* The frames of a set in the window; an exit code. */
@@ -359,7 +477,7 @@ static int calib_frames(const calib_opts *o, const char **spec, int nspec, const
     if (set.out_of_order > 0 && !o->quiet)
         cli_msg("note: %d frames of %s were out of time-step order; taken sorted by step",
                 set.out_of_order, name);
-    int rc = load_frames(&set, &o->c, o->from, o->to, fr, t, nf);
+    int rc = load_frames(&set, &o->c, &o->g, o->from, o->to, fr, t, nf);
     int total = set.n;
     dem_set_free(&set);
     if (rc != 0) {
@@ -412,10 +530,40 @@ static int calib_measure(calib_opts *o, dem_calib *k)
         return rc;
     }
     cli_progress_tick(&pg, 1, 0);
+    const dem_geom *g = &o->g;
+    double spin = 0;
+    for (int f = 0; f < nf; f++) spin += dem_frame_spin(fr[f], c->radius) / nf;
+    k->spin = spin;
+    if (isnan(spin)) {
+        cli_msg("no grains within the radius %g m of the drum centre (%g, %g, %g) in the drum "
+                "frame (from %s): give --center and --axis", c->radius, g->center[0],
+                g->center[1], g->center[2], o->gfrom);
+        free_frames(fr, t, nf);
+        if (frm) free_frames(frm, tm, nm);
+        return EXIT_USAGE;
+    }
+    if (!(spin > 0)) {
+        cli_msg("the bed turns the other way: its mean angular velocity about the axis (%g, %g, "
+                "%g) is %.3g rad/s, with the drum turning %s (from %s); give --sense %s, or "
+                "check --axis", g->axis[0], g->axis[1], g->axis[2], spin,
+                g->sense < 0 ? "ccw" : "cw", o->gfrom, g->sense < 0 ? "cw" : "ccw");
+        free_frames(fr, t, nf);
+        if (frm) free_frames(frm, tm, nm);
+        return EXIT_USAGE;
+    }
     dem_map m;
     rc = dem_fit_surface(fr, nf, c->radius, c->dl, &m, &k->alpha_err);
     k->alpha = m.alpha;
     k->h = m.h;
+    if (!rc && !(m.alpha > 0 && m.alpha < 75 * CLI_PI / 180)) {
+        cli_msg("the free surface found lies at %.3g deg, outside 0 to 75 deg: gravity (%g, %g, "
+                "%g) or the axis (%g, %g, %g) (from %s) do not match the dump; give --gravity "
+                "and --axis", m.alpha * 180 / CLI_PI, g->gravity[0], g->gravity[1],
+                g->gravity[2], g->axis[0], g->axis[1], g->axis[2], o->gfrom);
+        free_frames(fr, t, nf);
+        if (frm) free_frames(frm, tm, nm);
+        return EXIT_USAGE;
+    }
     cli_progress_tick(&pg, 2, 0);
     if (!rc) rc = dem_fit_delta0(fr, nf, &m, c->omega, c->dl, k);
     cli_progress_tick(&pg, 3, 0);
@@ -447,7 +595,7 @@ static int calib_measure(calib_opts *o, dem_calib *k)
 /* calibration.json in DIR, or --out FILE (written beside it atomically). */
 static int calib_write(const calib_opts *o, const dem_calib *k)
 {
-    cJSON *j = calib_json(&o->c, k, o->path);
+    cJSON *j = calib_json(&o->c, k, o->path, &o->g, o->gfrom);
     char *txt = cJSON_Print(j);
     cJSON_Delete(j);
     int rc;
@@ -479,6 +627,11 @@ static void calib_print(const calib_opts *o, const dem_calib *k)
     int okd = gs_physical_derive(&ph, &dv, msg, sizeof msg) == GS_OK;
     printf("frames %d, %.4g to %.4g s of rotation (%.3g to %.3g rotations)\n", k->frames,
            k->t_from, k->t_to, k->t_from / T, k->t_to / T);
+    const dem_geom *g = &o->g;
+    printf("drum frame         axis (%g, %g, %g), gravity (%g, %g, %g), centre (%g, %g, %g) m, "
+           "turning %s (from %s); the bed turns at %.3g rad/s (omega %.4g)\n", g->axis[0],
+           g->axis[1], g->axis[2], g->gravity[0], g->gravity[1], g->gravity[2], g->center[0],
+           g->center[1], g->center[2], g->sense < 0 ? "ccw" : "cw", o->gfrom, k->spin, c->omega);
     printf("free surface       alpha   = %.2f +- %.2g deg, offset %.3g mm from the centre\n",
            k->alpha * 180 / CLI_PI, k->alpha_err * 180 / CLI_PI, k->h * 1e3);
     printf("layer depth        delta0  = %.3f +- %.3f mm  (eq. 2.3 fit, %d bins, RMS "
@@ -525,7 +678,7 @@ int dem_calibrate(int argc, char **argv)
         if (o.quiet) {
             /* nothing on stdout */
         } else if (o.json) {
-            cJSON *j = calib_json(&o.c, &k, o.path);
+            cJSON *j = calib_json(&o.c, &k, o.path, &o.g, o.gfrom);
             if (cli_json_print(j) != 0) wr = -1;
             cJSON_Delete(j);
         } else {
@@ -773,6 +926,7 @@ typedef struct {
     gs_derived dv;
     double cbar;
     dem_map m;
+    dem_geom geom;                       /* the drum frame calibration.json records */
     gs_sim *s, *g;
     size_t nf, ng;
     long *map;                           /* model cell -> coarse cell */
@@ -849,6 +1003,12 @@ static int compare_model(cmp_state *w)
     double cdt = getn(cj, "dt"), cst = getn(cj, "start_step");
     if (!(w->tgiven & 1) && cdt > 0) w->c.dt = cdt;
     if (!(w->tgiven & 2) && cst >= 0 && cst == floor(cst)) w->c.settle_steps = (long)cst;
+    dem_geom_default(&w->geom);
+    geom_from_json(cj, &w->geom); /* absent: granseg's own frame */
+    if (dem_geom_setup(&w->geom) != 0) {
+        cJSON_Delete(cj);
+        return EXIT_USAGE;
+    }
     cJSON_Delete(cj);
     if (!isfinite(m.alpha) || !isfinite(m.h)) {
         cli_msg("%s lacks alpha and surface_offset", w->cpath);
@@ -1000,6 +1160,7 @@ static int compare_frames(cmp_state *w)
             rc = EXIT_USAGE;
             break;
         }
+        dem_frame_to_drum(&w->geom, &f);
         rc = compare_frame(w, &f, t);
         if (!rc && t >= w->from - 1e-9) compare_window_add(w, &f);
     }

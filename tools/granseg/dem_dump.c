@@ -438,3 +438,144 @@ void dem_set_free(dem_set *s)
     dem_dump_close(&s->cur);
     memset(s, 0, sizeof *s);
 }
+
+/* ---- the drum's frame in the lab ---- */
+
+void dem_geom_default(dem_geom *g)
+{
+    memset(g, 0, sizeof *g);
+    g->axis[1] = 1;
+    g->gravity[2] = -1;
+    g->sense = 1;
+}
+
+static double norm3(const double *v)
+{
+    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
+int dem_geom_setup(dem_geom *g)
+{
+    double na = norm3(g->axis), ng = norm3(g->gravity);
+    if (!(na > 0 && isfinite(na)) || !(ng > 0 && isfinite(ng))) {
+        cli_msg("the drum axis (%g, %g, %g) and gravity (%g, %g, %g) must be finite non-zero "
+                "vectors", g->axis[0], g->axis[1], g->axis[2], g->gravity[0], g->gravity[1],
+                g->gravity[2]);
+        return -1;
+    }
+    double a[3], gh[3], dot = 0;
+    for (int k = 0; k < 3; k++) {
+        a[k] = g->axis[k] / na;
+        gh[k] = g->gravity[k] / ng;
+        dot += a[k] * gh[k];
+    }
+    double ang = acos(fmax(-1, fmin(1, dot))) * 180 / CLI_PI;
+    if (fabs(dot) > DEM_MAX_AXIAL_G) {
+        cli_msg("gravity (%g, %g, %g) is at %.3g deg to the drum axis (%g, %g, %g): accepted "
+                "%.4g to %.4g deg (gravity across the axis, as in the model's drum)",
+                g->gravity[0], g->gravity[1], g->gravity[2], ang, g->axis[0], g->axis[1],
+                g->axis[2], acos(DEM_MAX_AXIAL_G) * 180 / CLI_PI,
+                180 - acos(DEM_MAX_AXIAL_G) * 180 / CLI_PI);
+        return -1;
+    }
+    if (!isfinite(g->center[0]) || !isfinite(g->center[1]) || !isfinite(g->center[2])) {
+        cli_msg("the drum centre must be finite");
+        return -1;
+    }
+    /* e_y along the rotation vector, e_Z against gravity's part across it */
+    double s = g->sense < 0 ? -1 : 1, zz = 0;
+    for (int k = 0; k < 3; k++) g->ey[k] = s * a[k];
+    for (int k = 0; k < 3; k++) {
+        g->ez[k] = -(gh[k] - dot * a[k]);
+        zz += g->ez[k] * g->ez[k];
+    }
+    for (int k = 0; k < 3; k++) g->ez[k] /= sqrt(zz);
+    g->ex[0] = g->ey[1] * g->ez[2] - g->ey[2] * g->ez[1];
+    g->ex[1] = g->ey[2] * g->ez[0] - g->ey[0] * g->ez[2];
+    g->ex[2] = g->ey[0] * g->ez[1] - g->ey[1] * g->ez[0];
+    g->identity = 1;
+    const double id[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    const double *e[3] = {g->ex, g->ey, g->ez};
+    for (int r = 0; r < 3; r++)
+        for (int k = 0; k < 3; k++)
+            if (e[r][k] != id[r][k] || g->center[k] != 0) g->identity = 0;
+    return 0;
+}
+
+void dem_frame_to_drum(const dem_geom *g, dem_frame *f)
+{
+    if (g->identity) return;
+    const double *ex = g->ex, *ey = g->ey, *ez = g->ez, *c = g->center;
+    for (long i = 0; i < f->n; i++) {
+        double p[3] = {f->x[i] - c[0], f->y[i] - c[1], f->z[i] - c[2]};
+        double v[3] = {f->vx[i], f->vy[i], f->vz[i]};
+        f->x[i] = p[0] * ex[0] + p[1] * ex[1] + p[2] * ex[2];
+        f->y[i] = p[0] * ey[0] + p[1] * ey[1] + p[2] * ey[2];
+        f->z[i] = p[0] * ez[0] + p[1] * ez[1] + p[2] * ez[2];
+        f->vx[i] = v[0] * ex[0] + v[1] * ex[1] + v[2] * ex[2];
+        f->vy[i] = v[0] * ey[0] + v[1] * ey[1] + v[2] * ey[2];
+        f->vz[i] = v[0] * ez[0] + v[1] * ez[1] + v[2] * ez[2];
+    }
+}
+
+double dem_frame_spin(const dem_frame *f, double radius)
+{
+    double l = 0, i2 = 0;
+    for (long k = 0; k < f->n; k++) {
+        double X = f->x[k], Z = f->z[k], r2 = X * X + Z * Z;
+        if (r2 > radius * radius) continue;
+        l += Z * f->vx[k] - X * f->vz[k];
+        i2 += r2;
+    }
+    return i2 > 0 ? l / i2 : NAN;
+}
+
+/* The numbers after `key` in a token list: n of them into v; 0 or -1. */
+static int deck_nums(char **tok, int nt, const char *key, int n, double *v)
+{
+    for (int k = 0; k + n < nt; k++)
+        if (strcmp(tok[k], key) == 0) {
+            for (int q = 0; q < n; q++) {
+                char *end;
+                v[q] = strtod(tok[k + 1 + q], &end);
+                if (*end || !isfinite(v[q])) return -1;
+            }
+            return 0;
+        }
+    return -1;
+}
+
+int dem_deck_geometry(const char *path, dem_geom *g, unsigned *found)
+{
+    FILE *fp = fopen(path, "r");
+    if (!fp) return -1;
+    char buf[4096];
+    *found = 0;
+    while (fgets(buf, sizeof buf, fp)) {
+        char *hash = strchr(buf, '#');
+        if (hash) *hash = 0;
+        char *tok[64], *sv = NULL;
+        int nt = 0;
+        for (char *t = strtok_r(buf, " \t\r\n", &sv); t && nt < 64; t = strtok_r(NULL, " \t\r\n", &sv))
+            tok[nt++] = t;
+        if (nt < 4 || strcmp(tok[0], "fix") != 0) continue;
+        double v[3], mag;
+        /* fix ID group gravity MAG vector GX GY GZ */
+        if (!(*found & DEM_DECK_GRAVITY) && strcmp(tok[3], "gravity") == 0 &&
+            deck_nums(tok, nt, "gravity", 1, &mag) == 0 && deck_nums(tok, nt, "vector", 3, v) == 0) {
+            for (int k = 0; k < 3; k++) g->gravity[k] = (mag < 0 ? -1 : 1) * v[k];
+            *found |= DEM_DECK_GRAVITY;
+        }
+        /* fix ID group move/mesh mesh M rotate origin OX OY OZ axis AX AY AZ period P */
+        double o[3], a[3], per;
+        if (!(*found & DEM_DECK_AXIS) && strcmp(tok[3], "move/mesh") == 0 &&
+            deck_nums(tok, nt, "origin", 3, o) == 0 && deck_nums(tok, nt, "axis", 3, a) == 0 &&
+            deck_nums(tok, nt, "period", 1, &per) == 0 && per != 0) {
+            for (int k = 0; k < 3; k++) g->center[k] = o[k], g->axis[k] = a[k];
+            g->sense = per > 0 ? 1 : -1; /* positive period: right-handed about the axis */
+            *found |= DEM_DECK_AXIS;
+        }
+    }
+    fclose(fp);
+    return 0;
+}

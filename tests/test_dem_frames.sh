@@ -147,6 +147,38 @@ cal "$tmp/labz" --sense left 2>"$tmp/err"; rc=$?
 cal "$tmp/labz" --axis 0,0,0 2>"$tmp/err"; rc=$?
 [ $rc -eq 2 ] && grep -q "non-zero" "$tmp/err" && ok "--axis 0,0,0: exit 2" || bad "--axis 0,0,0: exit $rc, $(cat "$tmp/err")"
 
+# ---- compare: --out, and the frame calibration.json records
+cal "$tmp/ref"
+"$bin" dem compare "$tmp/ref" --from 0 --no-figures --quiet --out "$tmp/cmp_ref" &&
+  [ -s "$tmp/cmp_ref/compare.json" ] && [ ! -e "$tmp/ref/compare" ] && ok "compare --out ODIR writes there" ||
+  bad "compare --out: $(ls "$tmp/cmp_ref" "$tmp/ref")"
+cal "$tmp/tilt" --axis 0.3,0.9,0.1 --gravity 0.2,0.1,-0.9 --center 0.01,-0.02,0.5 --sense ccw
+"$bin" dem compare "$tmp/tilt" --from 0 --no-figures --quiet --out "$tmp/cmp_tilt" || bad "compare tilt: exit $?"
+python3 - "$tmp/cmp_tilt/compare.json" "$tmp/cmp_ref/compare.json" <<'PY' && ok "compare in the tilted frame: Id of the DEM as in the reference frame" || bad "compare tilted"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+for k in ("Id_dem_steady", "Id_dem_window_mean", "Id_sq_dem_window_mean", "rms_field"):
+    assert abs(a[k] / b[k] - 1) < 1e-6, (k, a[k], b[k])
+PY
+
+# ---- a second frame set for D (--msd-dump): delta0 from --dump, D from the other
+cal "$tmp/ref" --msd-dump "$tmp/uneven/dump.drum" --lags 2 --out "$tmp/m.json" || bad "--msd-dump: exit $?"
+python3 - "$tmp/m.json" "$R" "$tmp/u2.json" <<'PY' && ok "--msd-dump: delta0 of the --dump set, D of the --msd-dump set" || bad "--msd-dump numbers"
+import json, sys
+m, r, u = (json.load(open(p)) for p in sys.argv[1:4])
+assert abs(m["delta0"] / r["delta0"] - 1) < 1e-12, (m["delta0"], r["delta0"])
+assert abs(m["D"] / u["D"] - 1) < 1e-2, (m["D"], u["D"])  # same grains; surface and delta0 from the other set
+assert m["frames"] == 4 and m["msd_frames"] == 5, (m["frames"], m["msd_frames"])
+PY
+
+# ---- lags longer than the layer crossing: a warning
+mkdir -p "$tmp/long" && "$synth" "$tmp/long" --steps 9000,24000,39000 --start-step 8000
+cal "$tmp/long" 2>"$tmp/err"
+grep -q "warning: the longest MSD lag, 0.3 s, exceeds the time a grain takes to cross the layer" "$tmp/err" &&
+  ok "lags of 0.15 s: $(cat "$tmp/err")" || bad "no lag warning: $(cat "$tmp/err")"
+cal "$tmp/ref" 2>"$tmp/err"
+[ ! -s "$tmp/err" ] && ok "no warning at 0.01 s lags" || bad "warning at short lags: $(cat "$tmp/err")"
+
 # ---- dem --help is the dem help
 "$bin" dem --help | head -1 | grep -q "granseg dem init" && ok "dem --help prints the dem help" || bad "dem --help"
 finish

@@ -579,7 +579,7 @@ static int calib_measure(calib_opts *o, dem_calib *k)
                 k->msd_tau[k->D_lags - 1]);
         rc = -1;
     }
-    if (!rc && !o->quiet) lag_warning(c, k);
+    if (!rc) lag_warning(c, k);
     pg.done = 5;
     if (!rc) cli_progress_end(&pg);
     k->mean = dem_frame_mean(fr[nf - 1]);

@@ -179,6 +179,41 @@ grep -q "warning: the longest MSD lag, 0.3 s, exceeds the time a grain takes to 
 cal "$tmp/ref" 2>"$tmp/err"
 [ ! -s "$tmp/err" ] && ok "no warning at 0.01 s lags" || bad "warning at short lags: $(cat "$tmp/err")"
 
+# ---- the surface definition: --surface, recorded, the others beside it
+cal "$tmp/ref" --surface phi:0.196 --out "$tmp/phi.json" || bad "--surface phi: exit $?"
+python3 - "$tmp/phi.json" <<'PY' && ok "--surface phi:0.196 (half the lattice's solid fraction 0.39): the true surface and delta0, recorded" || bad "--surface phi numbers"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["surface"] == "phi:0.196", j["surface"]
+assert abs(j["surface_offset"] - 0.4e-3) < 0.05e-3, j["surface_offset"]  # true 0.4 mm
+assert abs(j["delta0"] / 0.008 - 1) < 0.01, j["delta0"]                   # true 8 mm
+names = [d["surface"] for d in j["surface_definitions"]]
+assert names == ["phi:0.196", "top", "phi:0.3"], names
+assert j["surface_definitions"][0]["delta0"] == j["delta0"]
+assert j["surface_definitions"][1]["delta0"] < j["delta0"] < j["surface_definitions"][2]["delta0"]
+assert j["surface_spread"]["Lambda"] > 0 and j["surface_spread"]["Id_model_steady"] is None
+assert "not measured" in j["S_source"]
+PY
+python3 -c "import json; j=json.load(open('$R')); assert j['surface']=='top' and [d['surface'] for d in j['surface_definitions']]==['top','phi:0.3']" &&
+  ok "default: top, with phi:0.3 beside it" || bad "default surface record"
+cal "$tmp/ref" --sensitivity --out "$tmp/sens.json" || bad "--sensitivity: exit $?"
+python3 - "$tmp/sens.json" <<'PY' && ok "--sensitivity: the model's steady Id per definition and its spread" || bad "--sensitivity numbers"
+import json, sys
+j = json.load(open(sys.argv[1]))
+ids = [d["Id_model_steady"] for d in j["surface_definitions"]]
+assert all(0 < i < 1 for i in ids), ids
+assert abs(j["surface_spread"]["Id_model_steady"] - (max(ids) / min(ids) - 1)) < 1e-12
+PY
+"$bin" dem calibrate "$tmp/ref" --from 0 --to 100 --out "$tmp/o.json" | grep -q "S is not measured from the DEM" &&
+  ok "the output says S comes from the closure" || bad "S statement"
+for sv in phi:0.9 phi:0 phi: bottom; do
+  cal "$tmp/ref" --surface $sv 2>"$tmp/err"; rc=$?
+  [ $rc -eq 2 ] && grep -q "accepted top" "$tmp/err" && ok "--surface $sv: exit 2" || bad "--surface $sv: exit $rc, $(cat "$tmp/err")"
+done
+cal "$tmp/ref" --surface phi:0.6 --out "$tmp/x.json" 2>"$tmp/err"; rc=$?
+[ $rc -eq 1 ] && grep -q "solid fraction reaches 0.6 in only 0" "$tmp/err" && [ ! -e "$tmp/x.json" ] &&
+  ok "phi:0.6 above the packing: exit 1, $(cat "$tmp/err")" || bad "phi:0.6: exit $rc, $(cat "$tmp/err")"
+
 # ---- dem --help is the dem help
 "$bin" dem --help | head -1 | grep -q "granseg dem init" && ok "dem --help prints the dem help" || bad "dem --help"
 finish

@@ -190,6 +190,11 @@ typedef struct {
 /* Free-surface line from frames (lab coordinates): alpha, h. */
 int dem_fit_surface(dem_frame *const *fr, int nf, double radius, double dl, dem_map *m,
                     double *alpha_err);
+/* ... or where the solid fraction, in columns one large diameter wide and a
+ * window one large diameter deep moving down from above the bed, first
+ * reaches phi (the gap across the drum from the grains' extent along y). */
+int dem_fit_surface_phi(dem_frame *const *fr, int nf, double radius, double dl, double phi,
+                        dem_map *m, double *alpha_err);
 /* Surface velocity profile and the eq. 2.3 fit; gamma_dot; D. */
 int dem_fit_delta0(dem_frame *const *fr, int nf, const dem_map *m, double omega, double dl,
                    dem_calib *out);

@@ -49,6 +49,9 @@ void dem_calib_free(dem_calib *c)
     c->bin_x = c->bin_u = c->bin_n = NULL;
 }
 
+static int surface_line(const double *xs, const double *ys, int n, double radius, dem_map *m,
+                        double *alpha_err);
+
 int dem_fit_surface(dem_frame *const *fr, int nf, double radius, double dl, dem_map *m,
                     double *alpha_err)
 {
@@ -92,6 +95,78 @@ int dem_fit_surface(dem_frame *const *fr, int nf, double radius, double dl, dem_
             n++;
         }
     free(sum); free(cnt); free(top); free(nt);
+    return surface_line(xs, ys, n, radius, m, alpha_err);
+}
+
+/* The volume of a sphere (centre zc, radius r) between heights a < b. */
+static double sphere_slab(double zc, double r, double a, double b)
+{
+    double lo = fmax(a, zc - r), hi = fmin(b, zc + r);
+    if (!(hi > lo)) return 0;
+    double p = lo - zc, q = hi - zc;
+    return CLI_PI * (r * r * (q - p) - (q * q * q - p * p * p) / 3);
+}
+
+int dem_fit_surface_phi(dem_frame *const *fr, int nf, double radius, double dl, double phi,
+                        dem_map *m, double *alpha_err)
+{
+    int nb = (int)floor(1.4 * radius / dl);
+    if (nb < 3) nb = 3;
+    if (nb > 512) nb = 512;
+    double w = 1.4 * radius / nb, hz = dl / 8, z0 = -1.05 * radius;
+    int nz = (int)ceil(2.1 * radius / hz), win = 8; /* slabs of dl / 8, window dl */
+    double *vol = calloc((size_t)nb * (size_t)nz, sizeof *vol);
+    if (!vol) return -1;
+    /* the gap across the drum from the grains' extent along y */
+    double ylo = HUGE_VAL, yhi = -HUGE_VAL;
+    for (int f = 0; f < nf; f++)
+        for (long i = 0; i < fr[f]->n; i++) {
+            ylo = fmin(ylo, fr[f]->y[i] - fr[f]->r[i]);
+            yhi = fmax(yhi, fr[f]->y[i] + fr[f]->r[i]);
+            double bx = floor((fr[f]->x[i] + 0.7 * radius) / w);
+            if (!(bx >= 0 && bx < nb)) continue;
+            double zc = fr[f]->z[i], r = fr[f]->r[i];
+            int k0 = (int)floor((zc - r - z0) / hz), k1 = (int)floor((zc + r - z0) / hz);
+            if (k0 < 0) k0 = 0;
+            if (k1 >= nz) k1 = nz - 1;
+            for (int k = k0; k <= k1; k++)
+                vol[(size_t)bx * (size_t)nz + (size_t)k] += sphere_slab(zc, r, z0 + k * hz, z0 + (k + 1) * hz);
+        }
+    double gap = yhi - ylo, cell = w * gap * hz * win * nf;
+    double xs[512], ys[512], top = 0;
+    int n = 0;
+    for (int b = 0; b < nb; b++) {
+        const double *v = vol + (size_t)b * (size_t)nz;
+        double prev = 0, run = 0;
+        for (int k = nz - 1; k >= 0; k--) { /* from the top down, window [k, k + win) */
+            run += v[k];
+            if (k + win < nz) run -= v[k + win];
+            double ph = run / cell, zc = z0 + (k + 0.5 * win) * hz;
+            top = fmax(top, ph);
+            if (ph >= phi) {
+                double zp = zc + hz; /* the window above, at prev */
+                ys[n] = ph > prev ? zp - (phi - prev) / (ph - prev) * hz : zc;
+                xs[n] = -0.7 * radius + (b + 0.5) * w;
+                n++;
+                break;
+            }
+            prev = ph;
+        }
+    }
+    free(vol);
+    if (n < 3) {
+        cli_msg("the solid fraction reaches %.3g in only %d of %d columns (highest %.3g, gap "
+                "%.3g m from the grains' extent along the axis): choose a lower --surface phi:X",
+                phi, n, nb, top, gap);
+        return -1;
+    }
+    return surface_line(xs, ys, n, radius, m, alpha_err);
+}
+
+/* The least-squares line Z = a + b X through the column heights: alpha, h. */
+static int surface_line(const double *xs, const double *ys, int n, double radius, dem_map *m,
+                        double *alpha_err)
+{
     if (n < 3) {
         cli_msg("too few grains to find the free surface");
         return -1;

@@ -9,6 +9,7 @@
  */
 #include <cjson/cJSON.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -296,6 +297,16 @@ static const char *calib_usage =
     "  --msd-dump DUMP     a second frame set (e.g. dense in time) for D alone; the\n"
     "                      surface and delta0 come from --dump\n"
     "  --timestep S        seconds per step [dem.json dt]\n"
+    "  --axis A            the drum axis: x, y, z, -x, -y, -z or AX,AY,AZ\n"
+    "  --gravity GX,GY,GZ  gravity's direction (within 11.5 deg of square to the axis)\n"
+    "  --center X,Y,Z      a point on the axis (m)\n"
+    "  --sense cw|ccw      cw: the drum turns right-handed about +axis (clockwise seen\n"
+    "                      looking along it); the frame not given comes from DIR/in.drum's\n"
+    "                      gravity and move/mesh rotate lines, else axis y, gravity -z, cw\n"
+    "  --surface DEF       the free surface: top (mean of the three highest grain tops per\n"
+    "                      column) [top] or phi:X (where the solid fraction reaches X);\n"
+    "                      the other definitions are reported beside it\n"
+    "  --sensitivity       also run the model to steady state for each definition (Id)\n"
     "  --start-step N      the step at which the drum starts turning [dem.json settle_steps]\n"
     "  --quiet             print nothing on success\n"
     "  --json              print the result (calibration.json's object) on stdout\n"
@@ -303,6 +314,12 @@ static const char *calib_usage =
 
 /* The options of `dem calibrate`. */
 enum { MAXSPEC = 256 };
+typedef struct {
+    char name[32];
+    double phi;
+    int ok;
+    double alpha, h, delta0, D, eps, lambda, pe, id;
+} calib_alt;
 typedef struct {
     const char *dir, *outf;
     const char *spec[MAXSPEC], *mspec[MAXSPEC]; /* --dump, --msd-dump */
@@ -314,6 +331,10 @@ typedef struct {
     dem_geom g;        /* the drum's frame in the lab */
     unsigned ggiven;   /* flags given: 1 axis, 2 gravity, 4 centre, 8 sense */
     char gfrom[4300];  /* where the frame came from */
+    double phi;        /* --surface: 0 top grains, else the solid fraction */
+    int sensitivity;   /* --sensitivity: the model's steady Id per definition */
+    calib_alt alt[3];  /* the surface definitions side by side */
+    int nalt;
 } calib_opts;
 
 /* --axis x|y|z|-x|-y|-z|AX,AY,AZ, --gravity GX,GY,GZ, --center X,Y,Z,
@@ -426,6 +447,25 @@ static int add_spec(const char **list, int *n, const char *v, const char *flag)
     return 0;
 }
 
+/* --surface top|phi:X (0 < X < 0.74) into *phi (0: top). */
+static int surface_flag(const char *v, double *phi)
+{
+    if (cli_missing(v)) return -1;
+    if (strcmp(v, "top") == 0) {
+        *phi = 0;
+        return 0;
+    }
+    char *end;
+    double x = strncmp(v, "phi:", 4) == 0 ? strtod(v + 4, &end) : NAN;
+    if (!(x > 0 && x < 0.74) || *end) {
+        cli_msg("--surface '%s': accepted top (the three highest grain tops) or phi:X, the "
+                "solid fraction X, 0 < X < 0.74", v);
+        return -1;
+    }
+    *phi = x;
+    return 0;
+}
+
 static int calib_args(calib_opts *o, int argc, char **argv)
 {
     if (argc < 4 || strncmp(argv[3], "--", 2) == 0) {
@@ -450,6 +490,8 @@ static int calib_args(calib_opts *o, int argc, char **argv)
         else if ((v = cli_opt_value(argc, argv, &i, "--out"))) o->outf = v;
         else if (time_flag(argc, argv, &i, &o->c, &rc, &o->tgiven)) v = NULL;
         else if (geom_flag(argc, argv, &i, &o->g, &o->ggiven, &rc)) v = NULL;
+        else if ((v = cli_opt_value(argc, argv, &i, "--surface"))) rc = surface_flag(v, &o->phi);
+        else if (strcmp(argv[i], "--sensitivity") == 0) o->sensitivity = 1;
         else if (strcmp(argv[i], "--quiet") == 0) o->quiet = 1;
         else if (strcmp(argv[i], "--json") == 0) o->json = 1;
         else if (cli_progress_flag(argv[i], &o->progress)) continue;
@@ -512,6 +554,132 @@ static void lag_warning(const dem_case *c, const dem_calib *k)
                 "(--msd-dump)", tau, t_diff, t_adv);
 }
 
+/* The surface (phi = 0: the three highest grain tops, else the solid
+ * fraction phi), delta0, the shear rate and D; an exit code. */
+static int calib_fit(const calib_opts *o, double phi, dem_frame **fr, int nf, const double *t,
+                     dem_frame **frm, int nm, const double *tm, dem_calib *k)
+{
+    const dem_case *c = &o->c;
+    const dem_geom *g = &o->g;
+    dem_map m;
+    int rc = phi > 0 ? dem_fit_surface_phi(fr, nf, c->radius, c->dl, phi, &m, &k->alpha_err)
+                     : dem_fit_surface(fr, nf, c->radius, c->dl, &m, &k->alpha_err);
+    k->alpha = m.alpha;
+    k->h = m.h;
+    if (!rc && !(m.alpha > 0 && m.alpha < 75 * CLI_PI / 180)) {
+        cli_msg("the free surface found lies at %.3g deg, outside 0 to 75 deg: gravity (%g, %g, "
+                "%g) or the axis (%g, %g, %g) (from %s) do not match the dump; give --gravity "
+                "and --axis", m.alpha * 180 / CLI_PI, g->gravity[0], g->gravity[1],
+                g->gravity[2], g->axis[0], g->axis[1], g->axis[2], o->gfrom);
+        return EXIT_USAGE;
+    }
+    if (!rc) rc = dem_fit_delta0(fr, nf, &m, c->omega, c->dl, k);
+    if (!rc && dem_fit_shear(fr, nf, &m, k->delta0, c->dl, k) != 0)
+        cli_msg("warning: no shear rate (too few grains near x = 0)");
+    if (!rc) rc = frm ? dem_fit_diffusion(frm, nm, tm, &m, k->delta0, o->lags, k)
+                      : dem_fit_diffusion(fr, nf, t, &m, k->delta0, o->lags, k);
+    if (!rc && !(k->D > 0)) {
+        cli_msg("D = %.4g m^2/s is not positive: the normal mean square displacement does not "
+                "grow with the lag (%.4g m^2 at %.4g s, %.4g m^2 at %.4g s); no calibration "
+                "written", k->D, k->msd[0], k->msd_tau[0], k->msd[k->D_lags - 1],
+                k->msd_tau[k->D_lags - 1]);
+        rc = -1;
+    }
+    return rc ? EXIT_RUNTIME : 0;
+}
+
+/* The model's Id at steady state (mean over the 9th rotation from mixed, 16
+ * samples) for eps, Lambda, Pe and the mean; NAN if the model fails. */
+static double steady_id(double eps, double lambda, double pe, double mean)
+{
+    gs_params p;
+    gs_params_default(&p);
+    p.eps = eps;
+    p.lambda = lambda;
+    p.pe = pe;
+    p.mean = mean;
+    p.threads = 1;
+    char why[512];
+    cli_auto_resolution(&p, 0, 0, why, sizeof why);
+    gs_sim *s;
+    if (gs_sim_new(&p, &s) != GS_OK) return NAN;
+    double sum = 0;
+    int n = 0;
+    for (int q = 0; q <= 16; q++) {
+        if (gs_sim_run_to(s, (8 + q / 16.0) * 2 * CLI_PI) != GS_OK) break;
+        gs_diag d;
+        gs_sim_diag(s, &d);
+        if (q > 0) sum += d.id, n++;
+    }
+    gs_sim_free(s);
+    return n == 16 ? sum / n : NAN;
+}
+
+/* Every surface definition (the chosen one first, then the three highest
+ * grain tops and phi = 0.3 if not chosen): alpha, delta0, D and the model's
+ * Lambda and Pe (and steady Id with --sensitivity), into o->alt. */
+static void calib_definitions(calib_opts *o, const dem_calib *k0, dem_frame **fr, int nf,
+                              const double *t, dem_frame **frm, int nm, const double *tm)
+{
+    double phis[3] = {o->phi, 0, 0.3};
+    o->nalt = 0;
+    for (int q = 0; q < 3; q++) {
+        int dup = 0;
+        for (int r = 0; r < q; r++) dup |= phis[r] == phis[q];
+        if (dup) continue;
+        calib_alt *a = &o->alt[o->nalt++];
+        memset(a, 0, sizeof *a);
+        a->phi = phis[q];
+        if (a->phi > 0) snprintf(a->name, sizeof a->name, "phi:%g", a->phi);
+        else snprintf(a->name, sizeof a->name, "top");
+        dem_calib kk, *k = &kk;
+        memset(&kk, 0, sizeof kk);
+        if (q == 0) k = (dem_calib *)k0;
+        else if (calib_fit(o, a->phi, fr, nf, t, frm, nm, tm, &kk) != 0) {
+            cli_msg("note: the surface definition %s failed (above); it is left out of the spread",
+                    a->name);
+            dem_calib_free(&kk);
+            a->ok = 0;
+            continue;
+        }
+        a->ok = 1;
+        a->alpha = k->alpha;
+        a->h = k->h;
+        a->delta0 = k->delta0;
+        a->D = k->D;
+        gs_physical ph;
+        gs_physical_default(&ph);
+        ph.ds = o->c.ds; ph.dl = o->c.dl; ph.radius = o->c.radius; ph.omega = o->c.omega;
+        ph.delta0 = k->delta0; ph.diffusivity = k->D; ph.mean = k0->mean;
+        gs_derived dv;
+        char msg[256];
+        if (gs_physical_derive(&ph, &dv, msg, sizeof msg) == GS_OK) {
+            a->eps = dv.eps;
+            a->lambda = dv.lambda;
+            a->pe = dv.pe;
+            a->id = o->sensitivity ? steady_id(dv.eps, dv.lambda, dv.pe, k0->mean) : NAN;
+        } else {
+            a->eps = a->lambda = a->pe = a->id = NAN;
+        }
+        if (k != k0) dem_calib_free(&kk);
+    }
+}
+
+/* max/min - 1 over the definitions that worked, NAN with fewer than two. */
+static double spread(const calib_opts *o, size_t off)
+{
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    int n = 0;
+    for (int q = 0; q < o->nalt; q++) {
+        double v = *(const double *)((const char *)&o->alt[q] + off);
+        if (!o->alt[q].ok || !isfinite(v)) continue;
+        lo = fmin(lo, v);
+        hi = fmax(hi, v);
+        n++;
+    }
+    return n >= 2 && lo > 0 ? hi / lo - 1 : NAN;
+}
+
 /* The frames of the window and every fit of dem_calib.c; an exit code. */
 static int calib_measure(calib_opts *o, dem_calib *k)
 {
@@ -551,51 +719,64 @@ static int calib_measure(calib_opts *o, dem_calib *k)
         if (frm) free_frames(frm, tm, nm);
         return EXIT_USAGE;
     }
-    dem_map m;
-    rc = dem_fit_surface(fr, nf, c->radius, c->dl, &m, &k->alpha_err);
-    k->alpha = m.alpha;
-    k->h = m.h;
-    if (!rc && !(m.alpha > 0 && m.alpha < 75 * CLI_PI / 180)) {
-        cli_msg("the free surface found lies at %.3g deg, outside 0 to 75 deg: gravity (%g, %g, "
-                "%g) or the axis (%g, %g, %g) (from %s) do not match the dump; give --gravity "
-                "and --axis", m.alpha * 180 / CLI_PI, g->gravity[0], g->gravity[1],
-                g->gravity[2], g->axis[0], g->axis[1], g->axis[2], o->gfrom);
-        free_frames(fr, t, nf);
-        if (frm) free_frames(frm, tm, nm);
-        return EXIT_USAGE;
-    }
-    cli_progress_tick(&pg, 2, 0);
-    if (!rc) rc = dem_fit_delta0(fr, nf, &m, c->omega, c->dl, k);
-    cli_progress_tick(&pg, 3, 0);
-    if (!rc && dem_fit_shear(fr, nf, &m, k->delta0, c->dl, k) != 0)
-        cli_msg("warning: no shear rate (too few grains near x = 0)");
-    cli_progress_tick(&pg, 4, 0);
-    if (!rc) rc = frm ? dem_fit_diffusion(frm, nm, tm, &m, k->delta0, o->lags, k)
-                      : dem_fit_diffusion(fr, nf, t, &m, k->delta0, o->lags, k);
-    if (!rc && !(k->D > 0)) {
-        cli_msg("D = %.4g m^2/s is not positive: the normal mean square displacement does not "
-                "grow with the lag (%.4g m^2 at %.4g s, %.4g m^2 at %.4g s); no calibration "
-                "written", k->D, k->msd[0], k->msd_tau[0], k->msd[k->D_lags - 1],
-                k->msd_tau[k->D_lags - 1]);
-        rc = -1;
-    }
+    rc = calib_fit(o, o->phi, fr, nf, t, frm, nm, tm, k);
     if (!rc) lag_warning(c, k);
+    k->mean = dem_frame_mean(fr[nf - 1]);
+    cli_progress_tick(&pg, 3, 0);
+    if (!rc) calib_definitions(o, k, fr, nf, t, frm, nm, tm);
     pg.done = 5;
     if (!rc) cli_progress_end(&pg);
-    k->mean = dem_frame_mean(fr[nf - 1]);
     k->t_from = t[0];
     k->t_to = t[nf - 1];
     k->frames = nf;
     k->msd_frames = frm ? nm : nf;
     free_frames(fr, t, nf);
     if (frm) free_frames(frm, tm, nm);
-    return rc ? EXIT_RUNTIME : 0;
+    return rc;
+}
+
+/* calibration.json's object: the measurements, the surface definitions side
+ * by side and their spread. */
+static cJSON *calib_json_full(const calib_opts *o, const dem_calib *k)
+{
+    cJSON *j = calib_json(&o->c, k, o->path, &o->g, o->gfrom);
+    cJSON_AddStringToObject(j, "surface", o->nalt ? o->alt[0].name : "top");
+    cJSON_AddStringToObject(j, "S_source", "closure 0.26 ds ln(dl/ds) (S is not measured from the DEM)");
+    cJSON *arr = cJSON_CreateArray();
+    for (int q = 0; q < o->nalt; q++) {
+        const calib_alt *a = &o->alt[q];
+        cJSON *e = cJSON_CreateObject();
+        cJSON_AddStringToObject(e, "surface", a->name);
+        struct { const char *k; double v; } f[] = {
+            {"alpha_deg", a->alpha * 180 / CLI_PI}, {"surface_offset", a->h}, {"delta0", a->delta0},
+            {"D", a->D}, {"eps", a->eps}, {"Lambda", a->lambda}, {"Pe", a->pe},
+            {"Id_model_steady", a->id},
+        };
+        for (size_t r = 0; r < sizeof f / sizeof f[0]; r++)
+            if (a->ok && isfinite(f[r].v)) cJSON_AddNumberToObject(e, f[r].k, f[r].v);
+            else cJSON_AddNullToObject(e, f[r].k);
+        cJSON_AddItemToArray(arr, e);
+    }
+    cJSON_AddItemToObject(j, "surface_definitions", arr);
+    cJSON *sp = cJSON_CreateObject();
+    struct { const char *k; size_t off; } f[] = {
+        {"delta0", offsetof(calib_alt, delta0)}, {"D", offsetof(calib_alt, D)},
+        {"Lambda", offsetof(calib_alt, lambda)}, {"Pe", offsetof(calib_alt, pe)},
+        {"Id_model_steady", offsetof(calib_alt, id)},
+    };
+    for (size_t r = 0; r < sizeof f / sizeof f[0]; r++) {
+        double v = spread(o, f[r].off);
+        if (isfinite(v)) cJSON_AddNumberToObject(sp, f[r].k, v);
+        else cJSON_AddNullToObject(sp, f[r].k);
+    }
+    cJSON_AddItemToObject(j, "surface_spread", sp);
+    return j;
 }
 
 /* calibration.json in DIR, or --out FILE (written beside it atomically). */
 static int calib_write(const calib_opts *o, const dem_calib *k)
 {
-    cJSON *j = calib_json(&o->c, k, o->path, &o->g, o->gfrom);
+    cJSON *j = calib_json_full(o, k);
     char *txt = cJSON_Print(j);
     cJSON_Delete(j);
     int rc;
@@ -650,9 +831,27 @@ static void calib_print(const calib_opts *o, const dem_calib *k)
         printf("  MSD normal to the flow at tau = %.3g s: %.4g +- %.2g mm^2 (2 D tau with "
                "this D: %.4g)\n", k->msd_tau[q], k->msd[q] * 1e6, k->msd_err[q] * 1e6,
                2 * k->D * k->msd_tau[q] * 1e6);
-    printf("percolation length S       = %.3g mm (closure 0.26 ds ln(dl/ds); not measured)\n",
+    printf("percolation length S       = %.3g mm (from the closure 0.26 ds ln(dl/ds); S is not "
+           "measured from the DEM)\n",
            S0 * 1e3);
     printf("small-grain volume fraction = %.4f\n", k->mean);
+    printf("surface definitions (the first is the one used; --surface):\n"
+           "  %-9s %8s %10s %11s %8s %8s %8s\n", "surface", "alpha", "delta0", "D", "Lambda",
+           "Pe", "Id_steady");
+    for (int q = 0; q < o->nalt; q++) {
+        const calib_alt *a = &o->alt[q];
+        if (!a->ok) {
+            printf("  %-9s (failed)\n", a->name);
+            continue;
+        }
+        printf("  %-9s %6.2f deg %7.3f mm %6.3g mm2/s %8.4g %8.4g %8.4g\n", a->name,
+               a->alpha * 180 / CLI_PI, a->delta0 * 1e3, a->D * 1e6, a->lambda, a->pe, a->id);
+    }
+    printf("  spread (max/min - 1): delta0 %.1f%%, D %.1f%%, Lambda %.1f%%, Pe %.1f%%, steady Id "
+           "%.1f%%%s\n", 100 * spread(o, offsetof(calib_alt, delta0)),
+           100 * spread(o, offsetof(calib_alt, D)), 100 * spread(o, offsetof(calib_alt, lambda)),
+           100 * spread(o, offsetof(calib_alt, pe)), 100 * spread(o, offsetof(calib_alt, id)),
+           o->sensitivity ? "" : " (Id: with --sensitivity)");
     if (okd)
         printf("model: eps = %.4g, Lambda = %.4g, Pe = %.4g, Lambda Pe = %.4g\n", dv.eps,
                dv.lambda, dv.pe, dv.lambda_pe);
@@ -678,7 +877,7 @@ int dem_calibrate(int argc, char **argv)
         if (o.quiet) {
             /* nothing on stdout */
         } else if (o.json) {
-            cJSON *j = calib_json(&o.c, &k, o.path, &o.g, o.gfrom);
+            cJSON *j = calib_json_full(&o, &k);
             if (cli_json_print(j) != 0) wr = -1;
             cJSON_Delete(j);
         } else {

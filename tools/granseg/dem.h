@@ -4,8 +4,10 @@
  *   dem_deck.c     granseg dem init DIR: a LIGGGHTS input deck for a
  *                  quasi-2D bidisperse half-full drum (ASCII STL meshes,
  *                  linear spring-dashpot contacts, dem.json)
- *   dem_dump.c     reader for LIGGGHTS/LAMMPS text dumps, the lab-to-model
- *                  frame map, coarse-graining onto granseg's grid, Id
+ *   dem_dump.c     reader for LIGGGHTS/LAMMPS text dumps and frame sets
+ *                  (files, globs, directories, in step order), the drum
+ *                  frame in the lab (dem_geom), the lab-to-model frame map,
+ *                  coarse-graining onto granseg's grid, Id
  *   dem_calib.c    free surface, eq. 2.3 fit (GSL), shear rate, D from the
  *                  mean square displacement; calibration.json
  *   dem_compare.c  granseg dem compare DIR: model against DEM
@@ -14,7 +16,8 @@
  * drum turning clockwise seen looking along +y (right-handed about +y), so
  * the free surface falls towards +X.  The model frame is the lab X-Z plane
  * turned by the dynamic angle of repose alpha and shifted by the surface
- * offset h (the surface line Z = -X tan(alpha) + h / cos(alpha)):
+ * offset h (the surface line Z = -X tan(alpha) + h / cos(alpha)).  A dump
+ * in another frame is first turned into the deck's (dem_frame_to_drum):
  *
  *   x = X cos(alpha) - Z sin(alpha)          (downhill along the surface)
  *   z = X sin(alpha) + Z cos(alpha) - h      (up, normal to it)

@@ -3,7 +3,8 @@
  *
  * 1. Free surface: in lab columns one large diameter wide (|X| < 0.7 R0) the
  *    surface height is the mean of the three highest grain tops Z + r,
- *    averaged over frames; a least-squares line Z = a + b X gives the
+ *    averaged over frames (or, dem_fit_surface_phi, where the solid
+ *    fraction first reaches phi coming down); a least-squares line Z = a + b X gives the
  *    dynamic angle of repose alpha = atan(-b) and the offset h = a cos(alpha)
  *    of the surface from the drum centre (dem.h).
  * 2. Surface velocity u(x, 0): in 24 bins along x, a linear fit of the
@@ -21,8 +22,9 @@
  *    (-0.9 delta(x) < z < -r, r the grain's radius, -0.6 R0 < x < 0.1 R0, so they stay
  *    where the layer is thick within the lags), with dz' the displacement
  *    minus the mean displacement of grains that started in the same
- *    (x, z / delta(x)) bin (removes the mean flow w and its gradient).  For
- *    lags tau_1..tau_K, D is half the slope of a weighted line through
+ *    (x, z / delta(x)) bin, over the frame pairs of one duration (removes
+ *    the mean flow w and its gradient); each pair at its own time apart.
+ *    For lags tau_1..tau_K, D is half the slope of a weighted line through
  *    MSD(tau) (its intercept absorbs the short ballistic part), or MSD/(2 tau)
  *    from a single lag.
  */

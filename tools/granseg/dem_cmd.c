@@ -7,8 +7,8 @@
 
 static const char *dem_help =
     "usage: granseg dem init DIR [options]      write a LIGGGHTS deck (granseg dem init --help)\n"
-    "       granseg dem info DIR|FILE           frames, grains and composition of a dump\n"
-    "       granseg dem calibrate DIR [options] delta0, D, ... from DIR/dump.drum\n"
+    "       granseg dem info DIR|DUMP...        frames, grains and composition of dumps\n"
+    "       granseg dem calibrate DIR [options] delta0, D, ... from DIR/dump.drum or --dump\n"
     "       granseg dem compare DIR [options]   the model against the DEM\n"
     "Run the deck with: liggghts -in DIR/in.drum (docs/validation.md).\n";
 

@@ -28,6 +28,7 @@ pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl) # granseg dem: eq. 2.3 fit
+find_package(ZLIB REQUIRED)                         # granseg dem: gzip dumps
 find_library(GIF_LIBRARY gif REQUIRED)
 find_path(GIF_INCLUDE_DIR gif_lib.h REQUIRED)
 
@@ -106,7 +107,8 @@ target_link_libraries(granseg_draw PUBLIC granseg PkgConfig::CAIRO ${GIF_LIBRARY
 add_library(granseg_dem STATIC tools/granseg/dem_dump.c tools/granseg/dem_calib.c
                                tools/granseg/json.c)
 target_include_directories(granseg_dem PUBLIC tools/granseg)
-target_link_libraries(granseg_dem PUBLIC granseg_draw granseg PkgConfig::GSL PkgConfig::CJSON)
+target_link_libraries(granseg_dem PUBLIC granseg_draw granseg PkgConfig::GSL PkgConfig::CJSON
+                                         ZLIB::ZLIB)
 
 # the commands of the tool (all but main.c), shared with the fuzzers
 add_library(granseg_cli_lib STATIC tools/granseg/run_opts.c tools/granseg/run_cmd.c

@@ -4,11 +4,11 @@
 set -euo pipefail
 # libopenmpi-dev/openmpi-bin: granseg sweep under mpirun; bc: sweep-bench;
 # clang/libclang-rt: make fuzz; valgrind: make valgrind; hdf5-tools: tests;
-# cairo, giflib, fonts: pictures; libgsl-dev: granseg dem fits; liggghts: DEM
-# runs (make validate, the smoke test)
+# cairo, giflib, fonts: pictures; libgsl-dev: granseg dem fits; zlib1g-dev: gzip
+# dumps; liggghts: DEM runs (make validate, the smoke test)
 pkgs=(gcc make cmake pkg-config libhdf5-dev hdf5-tools libcjson-dev libopenmpi-dev openmpi-bin bc
       clang libclang-rt-14-dev valgrind libcairo2-dev libgif-dev fonts-dejavu-core
-      libgsl-dev liggghts)
+      libgsl-dev zlib1g-dev liggghts)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")

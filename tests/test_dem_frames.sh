@@ -214,6 +214,34 @@ cal "$tmp/ref" --surface phi:0.6 --out "$tmp/x.json" 2>"$tmp/err"; rc=$?
 [ $rc -eq 1 ] && grep -q "solid fraction reaches 0.6 in only 0" "$tmp/err" && [ ! -e "$tmp/x.json" ] &&
   ok "phi:0.6 above the packing: exit 1, $(cat "$tmp/err")" || bad "phi:0.6: exit $rc, $(cat "$tmp/err")"
 
+# ---- gzip-compressed dumps, a diameter column
+mkdir -p "$tmp/gz" && cp "$tmp/ref/dem.json" "$tmp/gz/" && gzip -c "$tmp/ref/dump.drum" >"$tmp/gz/dump.drum.gz"
+cal "$tmp/gz" && same "$tmp/gz/calibration.json" "gzip-compressed dump (DIR's dump* files)" || bad "gzip: exit $?"
+mkdir -p "$tmp/gzs" && cp "$tmp/split/dem.json" "$tmp/gzs/" && for f in "$tmp/split"/dump.*; do gzip -c "$f" >"$tmp/gzs/$(basename "$f").gz"; done
+cal "$tmp/gzs" --dump "$tmp/gzs/dump.*.gz" && same "$tmp/gzs/calibration.json" "split gzip files by glob" || bad "gzip split: exit $?"
+mkdir -p "$tmp/diam" && cp "$tmp/ref/dem.json" "$tmp/diam/"
+awk '/^ITEM: ATOMS/ { sub(/radius/, "diameter"); print; a = 1; next } /^ITEM/ { a = 0 }
+     a && NF == 9 { $9 = sprintf("%.9g", 2 * $9) } { print }' "$tmp/ref/dump.drum" >"$tmp/diam/dump.drum"
+cal "$tmp/diam" && same "$tmp/diam/calibration.json" "a diameter column instead of radius" || bad "diameter: exit $?"
+
+# ---- bad dumps: exit 2 and a message naming file, line and value
+mkdir -p "$tmp/bad" && cp "$tmp/ref/dem.json" "$tmp/bad/"
+sed '0,/ITEM: ATOMS/s/ vz / wz /' "$tmp/ref/dump.drum" >"$tmp/bad/dump.drum"
+cal "$tmp/bad" 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "dump.drum:9: the ATOMS line lacks column 'vz'" "$tmp/err" && ok "a missing column: exit 2, $(cat "$tmp/err")" ||
+  bad "missing column: exit $rc, $(cat "$tmp/err")"
+awk -v n=$((n + 9)) 'NR != n + 20' "$tmp/ref/dump.drum" >"$tmp/bad/dump.drum" # frame 2 one atom short
+cal "$tmp/bad" 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "expected 'ITEM: TIMESTEP'" "$tmp/err" && ok "a frame one atom short, mid-file: exit 2, $(cat "$tmp/err")" ||
+  bad "short frame: exit $rc, $(cat "$tmp/err")"
+awk -v n=$((n + 9)) 'NR == n + 20 { $3 = "nan" } { print }' "$tmp/ref/dump.drum" >"$tmp/bad/dump.drum"
+cal "$tmp/bad" 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "column 'x' is nan" "$tmp/err" && ok "a NaN position: exit 2, $(cat "$tmp/err")" || bad "NaN: exit $rc, $(cat "$tmp/err")"
+head -c -2000 "$tmp/ref/dump.drum" >"$tmp/bad/dump.drum"
+cal "$tmp/bad" --out "$tmp/tr.json" 2>"$tmp/err"; rc=$?
+[ $rc -eq 0 ] && grep -q "ends in an incomplete frame; using its 3 complete ones" "$tmp/err" &&
+  ok "a truncated last frame (a run still going): dropped with a warning" || bad "truncated end: exit $rc, $(cat "$tmp/err")"
+
 # ---- dem --help is the dem help
 "$bin" dem --help | head -1 | grep -q "granseg dem init" && ok "dem --help prints the dem help" || bad "dem --help"
 finish

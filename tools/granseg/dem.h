@@ -68,9 +68,10 @@ typedef struct {
 } dem_frame;
 
 typedef struct {
-    FILE *fp;
+    struct gzFile_s *fp; /* zlib: plain text or gzip */
     char path[4096];
     long line;
+    int diameter;        /* the last header had `diameter`, not `radius` */
 } dem_dump;
 
 /* The largest grain id a dump may hold: the calibration indexes arrays by id. */

@@ -19,6 +19,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <zlib.h>
 
 #include "cli.h"
 #include "dem.h"
@@ -28,7 +29,8 @@ int dem_dump_open(dem_dump *d, const char *path)
 {
     memset(d, 0, sizeof *d);
     snprintf(d->path, sizeof d->path, "%s", path);
-    d->fp = fopen(path, "r");
+    d->fp = gzopen(path, "rb"); /* gzip or plain text alike */
+    if (d->fp) gzbuffer(d->fp, 1 << 18);
     if (!d->fp) {
         cli_msg("cannot read the dump %s: %s", path, strerror(errno));
         return -1;
@@ -38,7 +40,7 @@ int dem_dump_open(dem_dump *d, const char *path)
 
 void dem_dump_close(dem_dump *d)
 {
-    if (d->fp) fclose(d->fp);
+    if (d->fp) gzclose(d->fp);
     d->fp = NULL;
 }
 
@@ -89,7 +91,7 @@ int dem_frame_copy(dem_frame *dst, const dem_frame *src)
 
 static int get_line(dem_dump *d, char *buf, int len)
 {
-    if (!fgets(buf, len, d->fp)) return 0;
+    if (!gzgets(d->fp, buf, len)) return 0;
     d->line++;
     return 1;
 }
@@ -127,17 +129,22 @@ static int read_header(dem_dump *d, long *step, long *nout, int *col, int *nc_ou
         if (!get_line(d, buf, sizeof buf)) return bad_dump(d, "truncated box bounds");
     if (!get_line(d, buf, sizeof buf) || strncmp(buf, "ITEM: ATOMS", 11) != 0)
         return bad_dump(d, "expected 'ITEM: ATOMS'");
-    int nc = 0;
+    int nc = 0, dcol = -1;
     for (int k = 0; k < 9; k++) col[k] = -1;
     for (char *sv = NULL, *tok = strtok_r(buf + 11, " \t\r\n", &sv); tok;
-         tok = strtok_r(NULL, " \t\r\n", &sv), nc++)
+         tok = strtok_r(NULL, " \t\r\n", &sv), nc++) {
         for (int k = 0; k < 9; k++)
             if (strcmp(tok, wanted[k]) == 0) col[k] = nc;
+        if (strcmp(tok, "diameter") == 0) dcol = nc;
+    }
+    d->diameter = col[2] < 0 && dcol >= 0; /* radius, else diameter / 2 */
+    if (d->diameter) col[2] = dcol;
+    if (nc > 64) return bad_dump(d, "more than 64 columns in the ATOMS line");
     for (int k = 0; k < 9; k++)
-        if (col[k] < 0 || nc > 64) {
-            char m[128];
-            snprintf(m, sizeof m, "the ATOMS line lacks column '%s' (need id type radius x y z vx vy vz)",
-                     wanted[k]);
+        if (col[k] < 0) {
+            char m[160];
+            snprintf(m, sizeof m, "the ATOMS line lacks column '%s' (need id type radius|diameter "
+                     "x y z vx vy vz)", wanted[k]);
             return bad_dump(d, m);
         }
     *nout = n;
@@ -154,10 +161,10 @@ int dem_dump_skip(dem_dump *d, long *step, long *n)
     for (long i = 0; i < *n; i++) {
         size_t len;
         do { /* a whole line, however long */
-            if (!fgets(buf, sizeof buf, d->fp))
+            if (!gzgets(d->fp, buf, sizeof buf))
                 return bad_dump(d, "truncated frame (fewer atoms than announced)");
             len = strlen(buf);
-        } while (len > 0 && buf[len - 1] != '\n' && !feof(d->fp));
+        } while (len > 0 && buf[len - 1] != '\n' && !gzeof(d->fp));
         d->line++;
     }
     return 1;
@@ -203,6 +210,7 @@ int dem_dump_next(dem_dump *d, dem_frame *f)
         f->id[i] = (long)gid;
         f->type[i] = (int)gty;
         for (int q = 2; q < 9; q++) dst[q][i] = v[col[q]];
+        if (d->diameter) f->r[i] *= 0.5;
     }
     return 1;
 }
@@ -378,7 +386,7 @@ int dem_set_index(dem_set *s)
         long prev = -1;
         int rc, here = 0;
         for (;;) {
-            long off = ftell(d.fp), line = d.line, step, n;
+            long off = (long)gztell(d.fp), line = d.line, step, n;
             rc = dem_dump_skip(&d, &step, &n);
             if (rc != 1) break;
             if (s->n == cap) {
@@ -392,7 +400,7 @@ int dem_set_index(dem_set *s)
             prev = step;
             here++;
         }
-        int eof = feof(d.fp);
+        int eof = gzeof(d.fp);
         dem_dump_close(&d);
         if (rc < 0) {
             if (!(eof && here > 0)) return -1;
@@ -422,8 +430,8 @@ int dem_set_read(dem_set *s, int k, dem_frame *f)
         if (dem_dump_open(&s->cur, s->paths[r->file]) != 0) return -1;
         s->curfile = r->file;
     }
-    if (fseek(s->cur.fp, r->offset, SEEK_SET) != 0) {
-        cli_msg("cannot seek in %s: %s", s->paths[r->file], strerror(errno));
+    if (gzseek(s->cur.fp, r->offset, SEEK_SET) != r->offset) {
+        cli_msg("cannot seek in %s", s->paths[r->file]);
         return -1;
     }
     s->cur.line = r->line;

@@ -242,6 +242,32 @@ cal "$tmp/bad" --out "$tmp/tr.json" 2>"$tmp/err"; rc=$?
 [ $rc -eq 0 ] && grep -q "ends in an incomplete frame; using its 3 complete ones" "$tmp/err" &&
   ok "a truncated last frame (a run still going): dropped with a warning" || bad "truncated end: exit $rc, $(cat "$tmp/err")"
 
+# ---- someone else's run: no dem.json, its own frame, split unpadded files
+mkdir -p "$tmp/theirs" && "$synth" "$tmp/theirs" --steps $steps --start-step 8000 --no-json --files 2 --shuffle \
+  --axis 0,0,1 --gravity 0,-1,0 --center 0.1,0.2,0.3 --sense ccw
+"$bin" dem calibrate "$tmp/theirs" --radius 50mm --omega 1 --timestep 1e-5 --start-step 8000 --ds 1mm --dl 2mm \
+  --axis z --gravity 0,-1,0 --center 0.1,0.2,0.3 --sense ccw --from 0 --to 100 --quiet &&
+  same "$tmp/theirs/calibration.json" "no dem.json (--radius --omega --timestep --ds --dl), own frame, split shuffled files" 1e-6 ||
+  bad "no dem.json: exit $?"
+"$bin" dem compare "$tmp/theirs" --no-figures --quiet && [ -s "$tmp/theirs/compare/compare.json" ] &&
+  ok "compare without dem.json (the case and window from calibration.json)" || bad "compare without dem.json: exit $?"
+rm "$tmp/theirs/calibration.json"
+"$bin" dem calibrate "$tmp/theirs" --radius 50mm --omega 1 --timestep 1e-5 --axis z --gravity 0,-1,0 \
+  --center 0.1,0.2,0.3 --sense ccw --quiet || bad "no dem.json, sizes from the dump: exit $?"
+python3 - "$tmp/theirs/calibration.json" <<'PY' && ok "sizes from the dump (median diameters), start at the first frame, window its second half" || bad "auto case"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert 0 < j["ds"] < j["dl"] < 0.001, (j["ds"], j["dl"])  # the synthetic grains' split volumes
+assert j["start_step"] == 9000 and j["frames"] == 2 and abs(j["window_from_s"] - 0.02) < 1e-12, j
+PY
+"$bin" dem calibrate "$tmp/theirs" --radius 50mm --omega 1 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "has no dem.json: give --radius, --omega and --timestep" "$tmp/err" &&
+  ok "no dem.json, no --timestep: exit 2" || bad "no dem.json without --timestep: exit $rc, $(cat "$tmp/err")"
+"$bin" dem calibrate "$tmp/theirs" --radius 50mm --omega 1 --timestep 1e-5 --ds 2mm --dl 1mm 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "need --ds < --dl" "$tmp/err" && ok "--ds > --dl: exit 2" || bad "ds > dl: exit $rc"
+"$bin" dem calibrate "$tmp/theirs" --radius 0 --omega 1 --timestep 1e-5 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "radius = 0 is out of range" "$tmp/err" && ok "--radius 0: exit 2" || bad "--radius 0: exit $rc, $(cat "$tmp/err")"
+
 # ---- dem --help is the dem help
 "$bin" dem --help | head -1 | grep -q "granseg dem init" && ok "dem --help prints the dem help" || bad "dem --help"
 finish

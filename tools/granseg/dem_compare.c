@@ -8,6 +8,7 @@
  * t = 0, the DEM from its state after settling (rained in at random).
  */
 #include <cjson/cJSON.h>
+#include <gsl/gsl_sort.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -284,7 +285,9 @@ static int write_text(const char *dir, const char *name, const char *txt)
 
 static const char *calib_usage =
     "usage: granseg dem calibrate DIR [--from ROT] [--to ROT] [--lags K] [--dump DUMP]...\n"
-    "         [--msd-dump DUMP]... [--timestep S] [--start-step N] [--out FILE.json]\n"
+    "         [--msd-dump DUMP]... [--timestep S] [--start-step N] [--radius L] [--omega W]\n"
+    "         [--ds L] [--dl L] [--axis A] [--gravity G] [--center C] [--sense cw|ccw]\n"
+    "         [--surface top|phi:X] [--sensitivity] [--out FILE.json]\n"
     "         [--quiet] [--json] [--progress|--no-progress]\n"
     "Measures, from the frames with from <= rotation <= to (default the last rotation),\n"
     "the free-surface angle, u(x, 0) and delta0 (fit of eq. 2.3), the shear rate and D\n"
@@ -297,6 +300,11 @@ static const char *calib_usage =
     "  --msd-dump DUMP     a second frame set (e.g. dense in time) for D alone; the\n"
     "                      surface and delta0 come from --dump\n"
     "  --timestep S        seconds per step [dem.json dt]\n"
+    "  --radius L, --omega W, --ds L, --dl L\n"
+    "                      the drum and grains [dem.json's]; without dem.json --radius,\n"
+    "                      --omega and --timestep are needed, ds and dl are the dump's\n"
+    "                      median diameters of types 1 and 2, the start step the first\n"
+    "                      frame's and the window the frames' last rotation\n"
     "  --axis A            the drum axis: x, y, z, -x, -y, -z or AX,AY,AZ\n"
     "  --gravity GX,GY,GZ  gravity's direction (within 11.5 deg of square to the axis)\n"
     "  --center X,Y,Z      a point on the axis (m)\n"
@@ -328,6 +336,9 @@ typedef struct {
     double from, to, T;
     int lags, quiet, json, progress, tgiven;
     char path[4200]; /* the dump set's name */
+    int nojson;        /* DIR has no dem.json: the case from flags and the dump */
+    unsigned cgiven;   /* --radius 1, --omega 2, --ds 4, --dl 8 */
+    int window_given;  /* --from 1, --to 2 */
     dem_geom g;        /* the drum's frame in the lab */
     unsigned ggiven;   /* flags given: 1 axis, 2 gravity, 4 centre, 8 sense */
     char gfrom[4300];  /* where the frame came from */
@@ -466,6 +477,32 @@ static int surface_flag(const char *v, double *phi)
     return 0;
 }
 
+/* --radius, --omega, --ds, --dl (with units): 1 when argv[*i] is one of them. */
+static int case_flag(int argc, char **argv, int *i, dem_case *c, unsigned *given, int *rc)
+{
+    static const struct { const char *flag; int kind; size_t off; double lo, hi; } f[] = {
+        {"--radius", Q_LENGTH, offsetof(dem_case, radius), 1e-3, 10},
+        {"--omega", Q_RATE, offsetof(dem_case, omega), 1e-3, 100},
+        {"--ds", Q_LENGTH, offsetof(dem_case, ds), 1e-5, 0.1},
+        {"--dl", Q_LENGTH, offsetof(dem_case, dl), 1e-5, 0.1},
+    };
+    for (unsigned q = 0; q < 4; q++) {
+        const char *v = cli_opt_value(argc, argv, i, f[q].flag);
+        if (!v) continue;
+        double x;
+        *rc = cli_quantity(f[q].flag, v, f[q].kind, &x);
+        if (!*rc && !(x >= f[q].lo && x <= f[q].hi)) {
+            cli_msg("%s = %g is out of range: accepted %g to %g (SI units)", f[q].flag, x,
+                    f[q].lo, f[q].hi);
+            *rc = -1;
+        }
+        if (!*rc) *(double *)((char *)c + f[q].off) = x;
+        *given |= 1u << q;
+        return 1;
+    }
+    return 0;
+}
+
 static int calib_args(calib_opts *o, int argc, char **argv)
 {
     if (argc < 4 || strncmp(argv[3], "--", 2) == 0) {
@@ -473,23 +510,27 @@ static int calib_args(calib_opts *o, int argc, char **argv)
         return EXIT_USAGE;
     }
     o->dir = argv[3];
-    if (dem_case_load(o->dir, &o->c) != 0) return EXIT_USAGE;
-    o->T = 2 * CLI_PI / o->c.omega;
-    default_window(&o->c, &o->from, &o->to);
+    char jp[4200];
+    struct stat st;
+    snprintf(jp, sizeof jp, "%s/dem.json", o->dir);
+    o->nojson = stat(jp, &st) != 0;
+    if (o->nojson) dem_case_default(&o->c);
+    else if (dem_case_load(o->dir, &o->c) != 0) return EXIT_USAGE;
+    double from_r = NAN, to_r = NAN;
     o->lags = 2;
     dem_geom_default(&o->g);
     for (int i = 4; i < argc; i++) {
         const char *v;
         int rc = 0;
-        double r;
-        if ((v = cli_opt_value(argc, argv, &i, "--from"))) { rc = cli_real("--from", v, &r); o->from = r * o->T; }
-        else if ((v = cli_opt_value(argc, argv, &i, "--to"))) { rc = cli_real("--to", v, &r); o->to = r * o->T; }
+        if ((v = cli_opt_value(argc, argv, &i, "--from"))) rc = cli_real("--from", v, &from_r);
+        else if ((v = cli_opt_value(argc, argv, &i, "--to"))) rc = cli_real("--to", v, &to_r);
         else if ((v = cli_opt_value(argc, argv, &i, "--lags"))) rc = cli_int("--lags", v, &o->lags);
         else if ((v = cli_opt_value(argc, argv, &i, "--dump"))) rc = add_spec(o->spec, &o->nspec, v, "--dump");
         else if ((v = cli_opt_value(argc, argv, &i, "--msd-dump"))) rc = add_spec(o->mspec, &o->nmspec, v, "--msd-dump");
         else if ((v = cli_opt_value(argc, argv, &i, "--out"))) o->outf = v;
         else if (time_flag(argc, argv, &i, &o->c, &rc, &o->tgiven)) v = NULL;
         else if (geom_flag(argc, argv, &i, &o->g, &o->ggiven, &rc)) v = NULL;
+        else if (case_flag(argc, argv, &i, &o->c, &o->cgiven, &rc)) v = NULL;
         else if ((v = cli_opt_value(argc, argv, &i, "--surface"))) rc = surface_flag(v, &o->phi);
         else if (strcmp(argv[i], "--sensitivity") == 0) o->sensitivity = 1;
         else if (strcmp(argv[i], "--quiet") == 0) o->quiet = 1;
@@ -501,6 +542,25 @@ static int calib_args(calib_opts *o, int argc, char **argv)
         }
         if (rc || cli_missing(v)) return EXIT_USAGE;
     }
+    if (o->nojson && ((o->cgiven & 3) != 3 || !(o->tgiven & 1))) {
+        cli_msg("%s has no dem.json: give --radius, --omega and --timestep (--ds and --dl are "
+                "measured from the dump unless given, --start-step is the first frame's)", o->dir);
+        return EXIT_USAGE;
+    }
+    if ((o->cgiven & 12) == 12 && !(o->c.ds < o->c.dl)) {
+        cli_msg("need --ds < --dl (ds = %g, dl = %g m)", o->c.ds, o->c.dl);
+        return EXIT_USAGE;
+    }
+    o->T = 2 * CLI_PI / o->c.omega;
+    if (o->nojson) {
+        o->from = -HUGE_VAL; /* the window is set from the frames (calib_frames) */
+        o->to = HUGE_VAL;
+    } else {
+        default_window(&o->c, &o->from, &o->to);
+    }
+    o->window_given = (isnan(from_r) ? 0 : 1) | (isnan(to_r) ? 0 : 2);
+    if (!isnan(from_r)) o->from = from_r * o->T;
+    if (!isnan(to_r)) o->to = to_r * o->T;
     if (o->lags < 1 || o->lags > 16 || !(o->to > o->from)) {
         cli_msg("need 1 <= --lags <= 16 and --to > --from (--lags %d, --from %g, --to %g "
                 "rotations)", o->lags, o->from / o->T, o->to / o->T);
@@ -509,13 +569,59 @@ static int calib_args(calib_opts *o, int argc, char **argv)
     return calib_geom(o) != 0 ? EXIT_USAGE : 0;
 }
 
+/* The median diameter of the grains of a type in a frame (NAN if none). */
+static double type_diameter(const dem_frame *f, int type)
+{
+    double *d = malloc((size_t)(f->n > 0 ? f->n : 1) * sizeof *d);
+    if (!d) return NAN;
+    long n = 0;
+    for (long i = 0; i < f->n; i++)
+        if (f->type[i] == type) d[n++] = 2 * f->r[i];
+    double med = NAN;
+    if (n > 0) {
+        gsl_sort(d, 1, (size_t)n);
+        med = n % 2 ? d[n / 2] : 0.5 * (d[n / 2 - 1] + d[n / 2]);
+    }
+    free(d);
+    return med;
+}
+
+/* Without dem.json: the start step (the first frame's), the window (the
+ * last rotation of the frames, or their second half), and the sizes. */
+static int calib_auto(calib_opts *o, const dem_set *set)
+{
+    if (!o->nojson || set->n == 0) return 0;
+    dem_case *c = &o->c;
+    if (!(o->tgiven & 2)) c->settle_steps = set->fr[0].step;
+    double tl = frame_time(c, set->fr[set->n - 1].step), t0 = frame_time(c, set->fr[0].step);
+    double span = tl - t0;
+    if (!(o->window_given & 2)) o->to = tl;
+    if (!(o->window_given & 1)) o->from = span >= 1.5 * o->T ? tl - o->T : t0 + span / 2;
+    return 0;
+}
+
+static int calib_sizes(calib_opts *o, const dem_frame *f)
+{
+    if (!o->nojson) return 0;
+    dem_case *c = &o->c;
+    if (!(o->cgiven & 4)) c->ds = type_diameter(f, 1);
+    if (!(o->cgiven & 8)) c->dl = type_diameter(f, 2);
+    if (!(c->ds > 0 && c->dl > c->ds)) {
+        cli_msg("the dump's median diameters, %g m (type 1) and %g m (type 2), are not a small "
+                "and a large grain: give --ds and --dl", c->ds, c->dl);
+        return -1;
+    }
+    return 0;
+}
+
 /* The frames of a set in the window; an exit code. */
-static int calib_frames(const calib_opts *o, const char **spec, int nspec, const char *what,
+static int calib_frames(calib_opts *o, const char **spec, int nspec, const char *what,
                         dem_frame ***fr, double **t, int *nf, char *name, size_t len)
 {
     dem_set set;
     if (open_set(&set, o->dir, spec, nspec) != 0) return EXIT_USAGE;
     set_name(&set, name, len);
+    if (spec == o->spec) calib_auto(o, &set);
     if (set.out_of_order > 0 && !o->quiet)
         cli_msg("note: %d frames of %s were out of time-step order; taken sorted by step",
                 set.out_of_order, name);
@@ -698,6 +804,11 @@ static int calib_measure(calib_opts *o, dem_calib *k)
         return rc;
     }
     cli_progress_tick(&pg, 1, 0);
+    if (calib_sizes(o, fr[0]) != 0) {
+        free_frames(fr, t, nf);
+        if (frm) free_frames(frm, tm, nm);
+        return EXIT_USAGE;
+    }
     const dem_geom *g = &o->g;
     double spin = 0;
     for (int f = 0; f < nf; f++) spin += dem_frame_spin(fr[f], c->radius) / nf;
@@ -1117,6 +1228,8 @@ typedef struct {
     const char *dir, *calf, *outd;
     const char *spec[MAXSPEC];
     int nspec, tgiven; /* tgiven: --timestep 1, --start-step 2 */
+    int nojson;        /* DIR has no dem.json: the case from calibration.json */
+    double from_r;     /* --from in rotations, NAN if not given */
     int figures, quiet, json;
     dem_case c;
     double from, to, T;
@@ -1157,15 +1270,18 @@ static int compare_args(cmp_state *w, int argc, char **argv)
     }
     w->dir = argv[3];
     w->figures = 1;
-    if (dem_case_load(w->dir, &w->c) != 0) return EXIT_USAGE;
-    w->T = 2 * CLI_PI / w->c.omega;
-    default_window(&w->c, &w->from, &w->to);
+    char jp[4200];
+    struct stat st;
+    snprintf(jp, sizeof jp, "%s/dem.json", w->dir);
+    w->nojson = stat(jp, &st) != 0; /* then the case comes from calibration.json */
+    if (w->nojson) dem_case_default(&w->c);
+    else if (dem_case_load(w->dir, &w->c) != 0) return EXIT_USAGE;
+    w->from_r = NAN;
     for (int i = 4; i < argc; i++) {
         const char *v;
         int rc = 0;
-        double r;
         if ((v = cli_opt_value(argc, argv, &i, "--calibration"))) w->calf = v;
-        else if ((v = cli_opt_value(argc, argv, &i, "--from"))) { rc = cli_real("--from", v, &r); w->from = r * w->T; }
+        else if ((v = cli_opt_value(argc, argv, &i, "--from"))) rc = cli_real("--from", v, &w->from_r);
         else if ((v = cli_opt_value(argc, argv, &i, "--dump"))) rc = add_spec(w->spec, &w->nspec, v, "--dump");
         else if ((v = cli_opt_value(argc, argv, &i, "--out"))) w->outd = v;
         else if (time_flag(argc, argv, &i, &w->c, &rc, &w->tgiven)) v = NULL;
@@ -1196,6 +1312,17 @@ static int compare_model(cmp_state *w)
     cJSON_Delete(cj);
     if (dem_calibration_load(w->cpath, &ph, &w->cbar, &hasS) != 0) return EXIT_USAGE;
     read_json_file(w->cpath, &cj);
+    if (w->nojson) { /* the case the calibration used */
+        w->c.ds = ph.ds;
+        w->c.dl = ph.dl;
+        w->c.radius = ph.radius;
+        w->c.omega = ph.omega;
+    }
+    w->T = 2 * CLI_PI / w->c.omega;
+    default_window(&w->c, &w->from, &w->to);
+    double wf = getn(cj, "window_from_s");
+    if (w->nojson && isfinite(wf)) w->from = wf; /* the calibration's window */
+    if (!isnan(w->from_r)) w->from = w->from_r * w->T;
     dem_map m = {getn(cj, "alpha"), getn(cj, "surface_offset"), w->c.radius};
     w->m = m;
     /* the times the calibration used, unless given here */

@@ -16,7 +16,9 @@
  *
  * usage: dem_synth DIR [--steps S1,S2,...] [--files K] [--shuffle]
  *          [--axis AX,AY,AZ] [--gravity GX,GY,GZ] [--center CX,CY,CZ]
- *          [--sense cw|ccw] [--dt DT] [--start-step N] [--no-json]
+ *          [--sense cw|ccw] [--dt DT] [--start-step N] [--S S] [--no-json]
+ * --S gives the small grains a percolation velocity -S gamma_dot (1 - c)
+ * relative to the mixture (plus the diffusive -(D/c) dc/dz, always).
  * writes DIR/dump.drum (or DIR/dump.<step> for K > 1 files, frames dealt
  * round-robin, names without zero padding) and DIR/dem.json.
  */
@@ -77,7 +79,7 @@ int main(int argc, char **argv)
     long steps[64] = {101000, 102000, 103000};
     int nst = 3, files = 1, shuffle = 0, json = 1;
     double ax[3] = {0, 1, 0}, g[3] = {0, 0, -1}, cen[3] = {0, 0, 0}, dt = 1e-5;
-    double sgn = 1;
+    double sgn = 1, strue = 0;
     long start = 100000;
     for (int i = 2; i < argc; i++) {
         const char *v = i + 1 < argc ? argv[i + 1] : "";
@@ -93,6 +95,7 @@ int main(int argc, char **argv)
         else if (strcmp(argv[i], "--center") == 0) vec(v, cen), i++;
         else if (strcmp(argv[i], "--sense") == 0) sgn = strcmp(v, "ccw") == 0 ? -1 : 1, i++;
         else if (strcmp(argv[i], "--dt") == 0) dt = atof(v), i++;
+        else if (strcmp(argv[i], "--S") == 0) strue = atof(v), i++;
         else if (strcmp(argv[i], "--start-step") == 0) start = atol(v), i++;
         else {
             fprintf(stderr, "dem_synth: unknown option %s\n", argv[i]);
@@ -139,6 +142,16 @@ int main(int argc, char **argv)
             w *= R;
             vx[q] = u + VNOISE * gauss();
             vz[q] = w + VNOISE * gauss();
+            /* segregation: the small grains' normal velocity relative to the
+             * mixture, -S gamma_dot (1 - c) - (D / c) dc/dz at the site, the
+             * large grains' such that the volume-weighted mean is w */
+            double cc = sc[i / 2], xs = sx[i / 2], zs = sz[i / 2], hh = 1e-5, u1, u2, wd;
+            gs_flow_velocity(DELTA0 / R, x / R, (z + hh) / R, &u1, &wd);
+            gs_flow_velocity(DELTA0 / R, x / R, (z - hh) / R, &u2, &wd);
+            double gd = (u1 - u2) * R / (2 * hh), rr = sqrt(xs * xs + zs * zs);
+            double dcdz = rr > 0 ? -0.4 * PI * sin(PI * rr / R) * zs / (R * rr) : 0;
+            double wsr = -strue * gd * (1 - cc) - DTRUE / cc * dcdz;
+            vz[q] += i % 2 == 0 ? wsr : -cc / (1 - cc) * wsr;
             if (f + 1 < nst) { /* the next frame's offset */
                 double tau = (double)(steps[f + 1] - steps[f]) * dt;
                 px[q + m] = px[q] + u * tau;

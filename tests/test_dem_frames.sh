@@ -29,12 +29,12 @@ same() {
   msg=$(python3 - "$1" "$R" "${3:-1e-9}" <<'PY'
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:3])
-bad = [f"{k} = {a[k]}, reference {b[k]}" for k in ("D", "delta0", "alpha_deg", "gamma_dot")
+bad = [f"{k} = {a[k]}, reference {b[k]}" for k in ("D", "delta0", "alpha_deg", "gamma_dot", "S_measured")
        if abs(a[k] / b[k] - 1) > float(sys.argv[3])]
 print("; ".join(bad))
 PY
 ) || msg="cannot read $1"
-  [ -z "$msg" ] && ok "$2: D, delta0, alpha, shear rate as the reference" || bad "$2: $msg"
+  [ -z "$msg" ] && ok "$2: D, delta0, alpha, shear rate, S as the reference" || bad "$2: $msg"
 }
 
 # ---- frames out of order in one file (was: D < 0, exit 0)
@@ -192,7 +192,7 @@ assert names == ["phi:0.196", "top", "phi:0.3"], names
 assert j["surface_definitions"][0]["delta0"] == j["delta0"]
 assert j["surface_definitions"][1]["delta0"] < j["delta0"] < j["surface_definitions"][2]["delta0"]
 assert j["surface_spread"]["Lambda"] > 0 and j["surface_spread"]["Id_model_steady"] is None
-assert "not measured" in j["S_source"]
+assert "closure" in j["S_source"] and j["S_measured"] is not None
 PY
 python3 -c "import json; j=json.load(open('$R')); assert j['surface']=='top' and [d['surface'] for d in j['surface_definitions']]==['top','phi:0.3']" &&
   ok "default: top, with phi:0.3 beside it" || bad "default surface record"
@@ -204,8 +204,8 @@ ids = [d["Id_model_steady"] for d in j["surface_definitions"]]
 assert all(0 < i < 1 for i in ids), ids
 assert abs(j["surface_spread"]["Id_model_steady"] - (max(ids) / min(ids) - 1)) < 1e-12
 PY
-"$bin" dem calibrate "$tmp/ref" --from 0 --to 100 --out "$tmp/o.json" | grep -q "S is not measured from the DEM" &&
-  ok "the output says S comes from the closure" || bad "S statement"
+"$bin" dem calibrate "$tmp/ref" --from 0 --to 100 --out "$tmp/o.json" | grep -q "S .* measured .* the model uses the closure" &&
+  ok "the output gives the measured S and says the model uses the closure" || bad "S statement"
 for sv in phi:0.9 phi:0 phi: bottom; do
   cal "$tmp/ref" --surface $sv 2>"$tmp/err"; rc=$?
   [ $rc -eq 2 ] && grep -q "accepted top" "$tmp/err" && ok "--surface $sv: exit 2" || bad "--surface $sv: exit $rc, $(cat "$tmp/err")"
@@ -267,6 +267,25 @@ PY
 [ $rc -eq 2 ] && grep -q "need --ds < --dl" "$tmp/err" && ok "--ds > --dl: exit 2" || bad "ds > dl: exit $rc"
 "$bin" dem calibrate "$tmp/theirs" --radius 0 --omega 1 --timestep 1e-5 2>"$tmp/err"; rc=$?
 [ $rc -eq 2 ] && grep -q "radius = 0 is out of range" "$tmp/err" && ok "--radius 0: exit 2" || bad "--radius 0: exit $rc, $(cat "$tmp/err")"
+
+# ---- S measured: w_s - w_bar + (D/c) dc/dz = -S gamma_dot (1 - c)
+for S in 0 0.5e-3 2e-3; do
+  mkdir -p "$tmp/S$S" && "$synth" "$tmp/S$S" --steps $steps --start-step 8000 --S $S
+  cal "$tmp/S$S" || bad "S = $S: exit $?"
+  python3 - "$tmp/S$S/calibration.json" $S <<'PY' && ok "synthetic S = $S m: measured $(val "$tmp/S$S/calibration.json" S_measured) m" ||
+import json, sys
+j, S = json.load(open(sys.argv[1])), float(sys.argv[2])
+m = j["S_measured"]
+assert (abs(m) < 1e-4) if S == 0 else (abs(m / S - 1) < 0.15), (m, S)
+assert "S" not in j and "closure" in j["S_source"], j["S_source"]
+PY
+    bad "S = $S: measured $(val "$tmp/S$S/calibration.json" S_measured)"
+done
+cal "$tmp/S2e-3" --use-measured-s --out "$tmp/S.json" || bad "--use-measured-s: exit $?"
+python3 -c "import json; j=json.load(open('$tmp/S.json')); assert j['S']==j['S_measured']>0 and j['S_source'].startswith('measured')" &&
+  ok "--use-measured-s: S in calibration.json" || bad "--use-measured-s record"
+"$bin" run --calibration "$tmp/S.json" --rotations 0.05 --no-figures --no-error-estimate --quiet --out "$tmp/Srun" &&
+  grep -q '"S_from_closure":[[:space:]]*false' "$tmp/Srun/run.json" && ok "run --calibration takes the measured S" || bad "run with measured S"
 
 # ---- dem --help is the dem help
 "$bin" dem --help | head -1 | grep -q "granseg dem init" && ok "dem --help prints the dem help" || bad "dem --help"

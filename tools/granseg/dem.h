@@ -181,7 +181,9 @@ typedef struct {
     int D_lags;
     long D_samples;
     double msd[16], msd_err[16], msd_tau[16]; /* <dz'^2>(tau) per lag [m^2, s] */
-    double S, S_err;                 /* percolation length, 0 if not measured */
+    double S, S_err;                 /* percolation length the model uses, 0: closure */
+    double S_meas, S_meas_err;       /* measured (dem_fit_percolation), NAN if not */
+    int S_slabs;
     double mean;                     /* small-grain volume fraction          */
     double t_from, t_to;             /* window used [s of rotation]          */
     int frames;
@@ -206,6 +208,11 @@ int dem_fit_shear(dem_frame *const *fr, int nf, const dem_map *m, double delta0,
                   dem_calib *out);
 int dem_fit_diffusion(dem_frame *const *fr, int nf, const double *t, const dem_map *m,
                       double delta0, int maxlag, dem_calib *out);
+/* S from the small grains' normal velocity relative to the mixture,
+ * corrected for the diffusive flux (dem_calib.c, 5.): out->S_meas, its
+ * error; -1 (S_meas NAN) when too few mixed slabs. */
+int dem_fit_percolation(dem_frame *const *fr, int nf, const dem_map *m, double delta0, double dl,
+                        double D, double gamma_dot, dem_calib *out);
 void dem_calib_free(dem_calib *c);
 
 /* Read delta0, D, (S), ds, dl, radius, omega, mean from a calibration.json

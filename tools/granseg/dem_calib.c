@@ -468,3 +468,71 @@ int dem_calibration_load(const char *path, gs_physical *ph, double *mean_out, in
     cJSON_Delete(j);
     return 0;
 }
+
+/*
+ * 5. S: the percolation velocity of the small grains relative to the
+ *    mixture, corrected for the diffusive flux,
+ *        w_s - w_bar + (D / c) dc/dz = -S gamma_dot (1 - c),
+ *    in MSD_SZ slabs across the layer at |x| < 0.25 R0 between -0.75 delta0
+ *    and -0.5 dl (where the shear rate is measured): per slab the small
+ *    grains' volume fraction c, their volume-weighted mean normal velocity
+ *    w_s and the mixture's w_bar, summed over the frames; dc/dz by central
+ *    differences between slabs.  Slabs with 0.05 < c < 0.95 each give an S;
+ *    S is their mean weighted by the grains in them and (1 - c)^2 (the
+ *    signal's strength), the error from their scatter.
+ */
+enum { S_NZ = 8 };
+int dem_fit_percolation(dem_frame *const *fr, int nf, const dem_map *m, double delta0, double dl,
+                        double D, double gamma_dot, dem_calib *out)
+{
+    out->S_meas = out->S_meas_err = NAN;
+    out->S_slabs = 0;
+    if (!(gamma_dot > 0) || !(D >= 0) || !(delta0 > dl)) return -1;
+    double z0 = -0.75 * delta0, z1 = -0.5 * dl, hz = (z1 - z0) / S_NZ;
+    if (!(hz > 0)) return -1;
+    double vs[S_NZ] = {0}, vt[S_NZ] = {0}, ws[S_NZ] = {0}, wt[S_NZ] = {0}, n[S_NZ] = {0};
+    for (int f = 0; f < nf; f++)
+        for (long i = 0; i < fr[f]->n; i++) {
+            int ty = fr[f]->type[i];
+            if (ty != 1 && ty != 2) continue;
+            double x, z, u, w;
+            dem_to_model(m, fr[f]->x[i], fr[f]->z[i], &x, &z);
+            if (fabs(x) >= 0.25 * m->radius || z <= z0 || z >= z1) continue;
+            int b = (int)((z - z0) / hz);
+            if (b < 0 || b >= S_NZ) continue;
+            dem_vel_to_model(m, fr[f]->vx[i], fr[f]->vz[i], &u, &w);
+            double r = fr[f]->r[i], v = r * r * r;
+            vt[b] += v;
+            wt[b] += v * w;
+            n[b] += 1;
+            if (ty == 1) {
+                vs[b] += v;
+                ws[b] += v * w;
+            }
+        }
+    double c[S_NZ], sb[S_NZ], wb[S_NZ];
+    for (int b = 0; b < S_NZ; b++) c[b] = vt[b] > 0 ? vs[b] / vt[b] : NAN;
+    double sw = 0, sws = 0, sws2 = 0;
+    int ns = 0;
+    for (int b = 0; b < S_NZ; b++) {
+        sb[b] = wb[b] = NAN;
+        if (!(c[b] > 0.05 && c[b] < 0.95) || vs[b] <= 0 || n[b] < 20) continue;
+        int lo = b > 0 && isfinite(c[b - 1]) ? b - 1 : b, hi = b + 1 < S_NZ && isfinite(c[b + 1]) ? b + 1 : b;
+        if (hi == lo) continue;
+        double dcdz = (c[hi] - c[lo]) / ((hi - lo) * hz);
+        double rel = ws[b] / vs[b] - wt[b] / vt[b];
+        sb[b] = -(rel + D / c[b] * dcdz) / (gamma_dot * (1 - c[b]));
+        wb[b] = n[b] * (1 - c[b]) * (1 - c[b]);
+        sw += wb[b];
+        sws += wb[b] * sb[b];
+        ns++;
+    }
+    if (ns < 2) return -1;
+    double mean = sws / sw;
+    for (int b = 0; b < S_NZ; b++)
+        if (isfinite(sb[b])) sws2 += wb[b] * (sb[b] - mean) * (sb[b] - mean);
+    out->S_meas = mean;
+    out->S_meas_err = sqrt(sws2 / sw / (ns - 1));
+    out->S_slabs = ns;
+    return 0;
+}

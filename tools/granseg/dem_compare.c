@@ -250,6 +250,13 @@ static cJSON *calib_json(const dem_case *c, const dem_calib *k, const char *src,
         cJSON_AddNumberToObject(j, "S", k->S);
         cJSON_AddNumberToObject(j, "S_err", k->S_err);
     }
+    if (isfinite(k->S_meas)) {
+        cJSON_AddNumberToObject(j, "S_measured", k->S_meas);
+        cJSON_AddNumberToObject(j, "S_measured_err", k->S_meas_err);
+        cJSON_AddNumberToObject(j, "S_measured_slabs", k->S_slabs);
+    } else {
+        cJSON_AddNullToObject(j, "S_measured");
+    }
     cJSON_AddNumberToObject(j, "bed_spin", k->spin);
     cJSON_AddItemToObject(j, "frame", geom_json(g, gfrom));
     cJSON *ms = cJSON_CreateObject(), *mt = cJSON_CreateArray(), *mv = cJSON_CreateArray();
@@ -287,7 +294,7 @@ static const char *calib_usage =
     "usage: granseg dem calibrate DIR [--from ROT] [--to ROT] [--lags K] [--dump DUMP]...\n"
     "         [--msd-dump DUMP]... [--timestep S] [--start-step N] [--radius L] [--omega W]\n"
     "         [--ds L] [--dl L] [--axis A] [--gravity G] [--center C] [--sense cw|ccw]\n"
-    "         [--surface top|phi:X] [--sensitivity] [--out FILE.json]\n"
+    "         [--surface top|phi:X] [--sensitivity] [--use-measured-s] [--out FILE.json]\n"
     "         [--quiet] [--json] [--progress|--no-progress]\n"
     "Measures, from the frames with from <= rotation <= to (default the last rotation),\n"
     "the free-surface angle, u(x, 0) and delta0 (fit of eq. 2.3), the shear rate and D\n"
@@ -315,6 +322,8 @@ static const char *calib_usage =
     "                      column) [top] or phi:X (where the solid fraction reaches X);\n"
     "                      the other definitions are reported beside it\n"
     "  --sensitivity       also run the model to steady state for each definition (Id)\n"
+    "  --use-measured-s    put the measured S (always reported) into calibration.json as S,\n"
+    "                      which run --calibration and compare then use [the closure]\n"
     "  --start-step N      the step at which the drum starts turning [dem.json settle_steps]\n"
     "  --quiet             print nothing on success\n"
     "  --json              print the result (calibration.json's object) on stdout\n"
@@ -344,6 +353,7 @@ typedef struct {
     char gfrom[4300];  /* where the frame came from */
     double phi;        /* --surface: 0 top grains, else the solid fraction */
     int sensitivity;   /* --sensitivity: the model's steady Id per definition */
+    int use_s;         /* --use-measured-s: S in calibration.json (run, compare use it) */
     calib_alt alt[3];  /* the surface definitions side by side */
     int nalt;
 } calib_opts;
@@ -533,6 +543,7 @@ static int calib_args(calib_opts *o, int argc, char **argv)
         else if (case_flag(argc, argv, &i, &o->c, &o->cgiven, &rc)) v = NULL;
         else if ((v = cli_opt_value(argc, argv, &i, "--surface"))) rc = surface_flag(v, &o->phi);
         else if (strcmp(argv[i], "--sensitivity") == 0) o->sensitivity = 1;
+        else if (strcmp(argv[i], "--use-measured-s") == 0) o->use_s = 1;
         else if (strcmp(argv[i], "--quiet") == 0) o->quiet = 1;
         else if (strcmp(argv[i], "--json") == 0) o->json = 1;
         else if (cli_progress_flag(argv[i], &o->progress)) continue;
@@ -684,6 +695,8 @@ static int calib_fit(const calib_opts *o, double phi, dem_frame **fr, int nf, co
         cli_msg("warning: no shear rate (too few grains near x = 0)");
     if (!rc) rc = frm ? dem_fit_diffusion(frm, nm, tm, &m, k->delta0, o->lags, k)
                       : dem_fit_diffusion(fr, nf, t, &m, k->delta0, o->lags, k);
+    if (!rc && k->D > 0 && isfinite(k->gamma_dot))
+        dem_fit_percolation(fr, nf, &m, k->delta0, c->dl, k->D, k->gamma_dot, k);
     if (!rc && !(k->D > 0)) {
         cli_msg("D = %.4g m^2/s is not positive: the normal mean square displacement does not "
                 "grow with the lag (%.4g m^2 at %.4g s, %.4g m^2 at %.4g s); no calibration "
@@ -832,6 +845,16 @@ static int calib_measure(calib_opts *o, dem_calib *k)
     }
     rc = calib_fit(o, o->phi, fr, nf, t, frm, nm, tm, k);
     if (!rc) lag_warning(c, k);
+    if (!rc && o->use_s) {
+        if (!(k->S_meas > 0)) {
+            cli_msg("--use-measured-s: S was not measured or is not positive (%g m); no "
+                    "calibration written", k->S_meas);
+            rc = EXIT_RUNTIME;
+        } else {
+            k->S = k->S_meas;
+            k->S_err = k->S_meas_err;
+        }
+    }
     k->mean = dem_frame_mean(fr[nf - 1]);
     cli_progress_tick(&pg, 3, 0);
     if (!rc) calib_definitions(o, k, fr, nf, t, frm, nm, tm);
@@ -852,7 +875,9 @@ static cJSON *calib_json_full(const calib_opts *o, const dem_calib *k)
 {
     cJSON *j = calib_json(&o->c, k, o->path, &o->g, o->gfrom);
     cJSON_AddStringToObject(j, "surface", o->nalt ? o->alt[0].name : "top");
-    cJSON_AddStringToObject(j, "S_source", "closure 0.26 ds ln(dl/ds) (S is not measured from the DEM)");
+    cJSON_AddStringToObject(j, "S_source", k->S > 0 ? "measured (S_measured, --use-measured-s)"
+                                                    : "closure 0.26 ds ln(dl/ds); S_measured is "
+                                                      "reported, not used (--use-measured-s)");
     cJSON *arr = cJSON_CreateArray();
     for (int q = 0; q < o->nalt; q++) {
         const calib_alt *a = &o->alt[q];
@@ -942,9 +967,14 @@ static void calib_print(const calib_opts *o, const dem_calib *k)
         printf("  MSD normal to the flow at tau = %.3g s: %.4g +- %.2g mm^2 (2 D tau with "
                "this D: %.4g)\n", k->msd_tau[q], k->msd[q] * 1e6, k->msd_err[q] * 1e6,
                2 * k->D * k->msd_tau[q] * 1e6);
-    printf("percolation length S       = %.3g mm (from the closure 0.26 ds ln(dl/ds); S is not "
-           "measured from the DEM)\n",
-           S0 * 1e3);
+    if (isfinite(k->S_meas))
+        printf("percolation length S       = %.3g +- %.2g mm measured (w_s - w_bar + (D/c) dc/dz "
+               "= -S gamma_dot (1 - c), %d slabs); closure 0.26 ds ln(dl/ds) = %.3g mm; the "
+               "model uses the %s\n", k->S_meas * 1e3, k->S_meas_err * 1e3, k->S_slabs, S0 * 1e3,
+               k->S > 0 ? "measured S (--use-measured-s)" : "closure (--use-measured-s for the measured)");
+    else
+        printf("percolation length S       = %.3g mm from the closure 0.26 ds ln(dl/ds) (S could "
+               "not be measured: too few mixed slabs or no shear rate)\n", S0 * 1e3);
     printf("small-grain volume fraction = %.4f\n", k->mean);
     printf("surface definitions (the first is the one used; --surface):\n"
            "  %-9s %8s %10s %11s %8s %8s %8s\n", "surface", "alpha", "delta0", "D", "Lambda",

@@ -287,6 +287,17 @@ python3 -c "import json; j=json.load(open('$tmp/S.json')); assert j['S']==j['S_m
 "$bin" run --calibration "$tmp/S.json" --rotations 0.05 --no-figures --no-error-estimate --quiet --out "$tmp/Srun" &&
   grep -q '"S_from_closure":[[:space:]]*false' "$tmp/Srun/run.json" && ok "run --calibration takes the measured S" || bad "run with measured S"
 
+# ---- uncertainties from blocks in time
+mkdir -p "$tmp/b8" && "$synth" "$tmp/b8" --steps 9000,10000,11000,12000,13000,14000,15000,16000 --start-step 8000
+cal "$tmp/b8" || bad "8 frames: exit $?"
+python3 - "$tmp/b8/calibration.json" "$R" <<'PY' && ok "8 frames: 4 blocks, errors of delta0, D and alpha from their scatter" || bad "blocks"
+import json, sys
+j, r = (json.load(open(p)) for p in sys.argv[1:3])
+assert j["blocks"] == 4 and r["blocks"] == 2, (j["blocks"], r["blocks"])
+for k in ("alpha_block_err", "delta0_block_err", "D_block_err"):
+    assert 0 < j[k] < 0.2 * abs(j[k.replace("_block_err", "")]), (k, j[k])
+PY
+
 # ---- dem --help is the dem help
 "$bin" dem --help | head -1 | grep -q "granseg dem init" && ok "dem --help prints the dem help" || bad "dem --help"
 finish

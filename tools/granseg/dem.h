@@ -184,6 +184,8 @@ typedef struct {
     double S, S_err;                 /* percolation length the model uses, 0: closure */
     double S_meas, S_meas_err;       /* measured (dem_fit_percolation), NAN if not */
     int S_slabs;
+    int blocks;                      /* blocks in time behind the *_block_err */
+    double alpha_block_err, delta0_block_err, D_block_err;
     double mean;                     /* small-grain volume fraction          */
     double t_from, t_to;             /* window used [s of rotation]          */
     int frames;

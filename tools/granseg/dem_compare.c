@@ -258,6 +258,14 @@ static cJSON *calib_json(const dem_case *c, const dem_calib *k, const char *src,
         cJSON_AddNullToObject(j, "S_measured");
     }
     cJSON_AddNumberToObject(j, "bed_spin", k->spin);
+    cJSON_AddNumberToObject(j, "blocks", k->blocks);
+    const struct { const char *k; double v; } be[] = {
+        {"alpha_block_err", k->alpha_block_err}, {"delta0_block_err", k->delta0_block_err},
+        {"D_block_err", k->D_block_err},
+    };
+    for (size_t q = 0; q < 3; q++)
+        if (isfinite(be[q].v)) cJSON_AddNumberToObject(j, be[q].k, be[q].v);
+        else cJSON_AddNullToObject(j, be[q].k);
     cJSON_AddItemToObject(j, "frame", geom_json(g, gfrom));
     cJSON *ms = cJSON_CreateObject(), *mt = cJSON_CreateArray(), *mv = cJSON_CreateArray();
     for (int q = 0; q < k->D_lags; q++) {
@@ -799,6 +807,44 @@ static double spread(const calib_opts *o, size_t off)
     return n >= 2 && lo > 0 ? hi / lo - 1 : NAN;
 }
 
+/* Uncertainties from blocks in time: the window's frames (and the
+ * --msd-dump set's) cut into 4 contiguous blocks (2 with fewer than 8
+ * frames, none with fewer than 4), every fit repeated per block, the
+ * standard error of the block means into k->*_block_err. */
+static void calib_blocks(const calib_opts *o, dem_frame **fr, int nf, const double *t,
+                         dem_frame **frm, int nm, const double *tm, dem_calib *k)
+{
+    int K = nf >= 8 ? 4 : nf >= 4 ? 2 : 0, nd = frm ? nm : nf;
+    k->blocks = 0;
+    k->alpha_block_err = k->delta0_block_err = k->D_block_err = NAN;
+    if (K == 0 || nd < 2 * K) return;
+    double va[4], vd[4], vD[4];
+    int n = 0;
+    for (int b = 0; b < K; b++) {
+        int f0 = b * nf / K, f1 = (b + 1) * nf / K, m0 = b * nd / K, m1 = (b + 1) * nd / K;
+        dem_calib kk;
+        memset(&kk, 0, sizeof kk);
+        int rc = frm ? calib_fit(o, o->phi, fr + f0, f1 - f0, t + f0, frm + m0, m1 - m0, tm + m0, &kk)
+                     : calib_fit(o, o->phi, fr + f0, f1 - f0, t + f0, NULL, 0, NULL, &kk);
+        if (rc == 0) {
+            va[n] = kk.alpha;
+            vd[n] = kk.delta0;
+            vD[n] = kk.D;
+            n++;
+        }
+        dem_calib_free(&kk);
+    }
+    if (n < 2) return;
+    double *v[3] = {va, vd, vD}, *e[3] = {&k->alpha_block_err, &k->delta0_block_err, &k->D_block_err};
+    for (int q = 0; q < 3; q++) {
+        double m = 0, ss = 0;
+        for (int b = 0; b < n; b++) m += v[q][b] / n;
+        for (int b = 0; b < n; b++) ss += (v[q][b] - m) * (v[q][b] - m);
+        *e[q] = sqrt(ss / (n - 1) / n);
+    }
+    k->blocks = n;
+}
+
 /* The frames of the window and every fit of dem_calib.c; an exit code. */
 static int calib_measure(calib_opts *o, dem_calib *k)
 {
@@ -858,6 +904,7 @@ static int calib_measure(calib_opts *o, dem_calib *k)
     k->mean = dem_frame_mean(fr[nf - 1]);
     cli_progress_tick(&pg, 3, 0);
     if (!rc) calib_definitions(o, k, fr, nf, t, frm, nm, tm);
+    if (!rc) calib_blocks(o, fr, nf, t, frm, nm, tm, k);
     pg.done = 5;
     if (!rc) cli_progress_end(&pg);
     k->t_from = t[0];
@@ -976,6 +1023,10 @@ static void calib_print(const calib_opts *o, const dem_calib *k)
         printf("percolation length S       = %.3g mm from the closure 0.26 ds ln(dl/ds) (S could "
                "not be measured: too few mixed slabs or no shear rate)\n", S0 * 1e3);
     printf("small-grain volume fraction = %.4f\n", k->mean);
+    if (k->blocks >= 2)
+        printf("from %d blocks in time (standard error of their means): alpha +- %.2g deg, "
+               "delta0 +- %.3g mm, D +- %.2g mm^2/s\n", k->blocks, k->alpha_block_err * 180 / CLI_PI,
+               k->delta0_block_err * 1e3, k->D_block_err * 1e6);
     printf("surface definitions (the first is the one used; --surface):\n"
            "  %-9s %8s %10s %11s %8s %8s %8s\n", "surface", "alpha", "delta0", "D", "Lambda",
            "Pe", "Id_steady");

@@ -298,6 +298,20 @@ for k in ("alpha_block_err", "delta0_block_err", "D_block_err"):
     assert 0 < j[k] < 0.2 * abs(j[k.replace("_block_err", "")]), (k, j[k])
 PY
 
+# ---- compare's prediction band: the model at the ends of delta0's and D's uncertainty
+cal "$tmp/b8" && "$bin" dem compare "$tmp/b8" --from 0 --no-figures --quiet --out "$tmp/b8c" || bad "compare b8: exit $?"
+python3 - "$tmp/b8c" <<'PY' && ok "compare: a band of 5 model runs (4 corners of delta0 +- e, D +- e; phi:0.3) around the model's Id" || bad "band"
+import csv, json, sys
+j = json.load(open(sys.argv[1] + "/compare.json"))
+assert j["band_members"] == 5, j["band_members"]
+rows = list(csv.DictReader(open(sys.argv[1] + "/id.csv")))
+for r in rows:
+    lo, m, hi = (float(r[k]) for k in ("Id_model_band_lo", "Id_model", "Id_model_band_hi"))
+    assert lo <= m <= hi, (lo, m, hi)
+assert float(rows[-1]["Id_model_band_hi"]) > float(rows[-1]["Id_model_band_lo"])
+assert j["Id_model_band_lo_last"] <= j["Id_model_last"] <= j["Id_model_band_hi_last"]
+PY
+
 # ---- dem --help is the dem help
 "$bin" dem --help | head -1 | grep -q "granseg dem init" && ok "dem --help prints the dem help" || bad "dem --help"
 finish

@@ -1085,7 +1085,7 @@ int dem_calibrate(int argc, char **argv)
 
 /* Id per frame: time, DEM, model on the DEM grid, model, DEM noise floor,
  * and the same three on squares of side 2 dl. */
-enum { C_T, C_DEM, C_CG, C_MODEL, C_NOISE, C_SQDEM, C_SQNOISE, C_SQMODEL, NCOL };
+enum { C_T, C_DEM, C_CG, C_MODEL, C_NOISE, C_SQDEM, C_SQNOISE, C_SQMODEL, C_BLO, C_BHI, NCOL };
 typedef struct {
     double *v[NCOL];
     int n, cap;
@@ -1259,20 +1259,22 @@ static int draw_compare(const char *dir, const idrows *r, double T, const double
     double *rot = malloc((size_t)r->n * sizeof *rot);
     if (!rot) { page_close(&pg); return -1; }
     for (int k = 0; k < r->n; k++) rot[k] = r->v[C_T][k] / T;
-    plot_series se[6] = {
+    plot_series se[8] = {
         {rot, r->v[C_DEM], r->n, {0.85, 0.2, 0.15}, 0, 0, "DEM, streamline cells"},
         {rot, r->v[C_NOISE], r->n, {0.85, 0.2, 0.15}, 2, 0, "its noise floor (random labels)"},
         {rot, r->v[C_CG], r->n, {0.1, 0.3, 0.8}, 0, 0, "model, same cells"},
         {rot, r->v[C_SQDEM], r->n, {0.95, 0.6, 0.1}, 0, 0, "DEM, 2 dl squares"},
         {rot, r->v[C_SQNOISE], r->n, {0.95, 0.6, 0.1}, 2, 0, "its noise floor"},
         {rot, r->v[C_SQMODEL], r->n, {0.2, 0.65, 0.3}, 0, 0, "model, 2 dl squares"},
+        {rot, r->v[C_BLO], r->n, {0.4, 0.4, 0.4}, 2, 0, "model's band (own grid)"},
+        {rot, r->v[C_BHI], r->n, {0.4, 0.4, 0.4}, 2, 0, NULL},
     };
     plot_chart ch;
     plot_chart_init(&ch);
     ch.title = "Id against rotations";
     ch.xlabel = "rotations";
     ch.ylabel = "Id";
-    ch.s = se; ch.ns = 6; ch.legend = 1; ch.font = 11;
+    ch.s = se; ch.ns = 8; ch.legend = 1; ch.font = 11;
     plot_chart_draw(pg.cr, &ch, 0, 0, 560, 480);
     plot_series sp[2] = {
         {cd, zs, nz, {0.85, 0.2, 0.15}, 0, 0, "DEM"},
@@ -1304,7 +1306,7 @@ static const char *compare_usage =
     "  --json              print the result (compare.json's object) on stdout\n";
 
 /* Everything `dem compare` works with. */
-enum { NZMAX = 200 };
+enum { NZMAX = 200, NBAND = 8 };
 typedef struct {
     const char *dir, *calf, *outd;
     const char *spec[MAXSPEC];
@@ -1320,6 +1322,9 @@ typedef struct {
     double cbar;
     dem_map m;
     dem_geom geom;                       /* the drum frame calibration.json records */
+    gs_sim *band[NBAND];                 /* the prediction band's model runs */
+    double band_delta0[NBAND], band_D[NBAND];
+    int nband;
     gs_sim *s, *g;
     size_t nf, ng;
     long *map;                           /* model cell -> coarse cell */
@@ -1378,6 +1383,34 @@ static int compare_args(cmp_state *w, int argc, char **argv)
     return 0;
 }
 
+/* The prediction band's members: delta0 and D at the ends of their
+ * uncertainty (the larger of the fit's and the blocks' standard error; the
+ * four corners), and each other surface definition's delta0 and D. */
+static void band_members(cmp_state *w, const cJSON *cj, const gs_physical *ph)
+{
+    double ed = fmax(getn(cj, "delta0_err"), getn(cj, "delta0_block_err"));
+    double eD = fmax(getn(cj, "D_err"), getn(cj, "D_block_err"));
+    w->nband = 0;
+    if (isfinite(ed) && isfinite(eD) && ed > 0 && eD >= 0)
+        for (int a = -1; a <= 1; a += 2)
+            for (int b = -1; b <= 1; b += 2)
+                if (ph->delta0 + a * ed > 0 && ph->diffusivity + b * eD > 0) {
+                    w->band_delta0[w->nband] = ph->delta0 + a * ed;
+                    w->band_D[w->nband] = ph->diffusivity + b * eD;
+                    w->nband++;
+                }
+    const cJSON *defs = cJSON_GetObjectItemCaseSensitive(cj, "surface_definitions");
+    for (int q = 1; q < cJSON_GetArraySize(defs) && w->nband < NBAND; q++) {
+        const cJSON *d = cJSON_GetArrayItem(defs, q);
+        double d0 = getn(d, "delta0"), D = getn(d, "D");
+        if (d0 > 0 && D > 0) {
+            w->band_delta0[w->nband] = d0;
+            w->band_D[w->nband] = D;
+            w->nband++;
+        }
+    }
+}
+
 /* The calibration, the model parameters it gives, the model and the coarse
  * grid; an exit code. */
 static int compare_model(cmp_state *w)
@@ -1416,6 +1449,7 @@ static int compare_model(cmp_state *w)
         cJSON_Delete(cj);
         return EXIT_USAGE;
     }
+    band_members(w, cj, &ph);
     cJSON_Delete(cj);
     if (!isfinite(m.alpha) || !isfinite(m.h)) {
         cli_msg("%s lacks alpha and surface_offset", w->cpath);
@@ -1437,6 +1471,18 @@ static int compare_model(cmp_state *w)
         cli_msg("cannot set up the model (eps = %g, Lambda = %g, Pe = %g)", w->dv.eps,
                 w->dv.lambda, w->dv.pe);
         return EXIT_RUNTIME;
+    }
+    for (int q = 0; q < w->nband; q++) {
+        gs_physical bp = ph;
+        bp.delta0 = w->band_delta0[q];
+        bp.diffusivity = w->band_D[q];
+        gs_derived bd;
+        gs_params pb = p;
+        if (gs_physical_derive(&bp, &bd, msg, sizeof msg) != GS_OK) continue;
+        pb.lambda = bd.lambda;
+        pb.pe = bd.pe;
+        pb.eps = bd.eps;
+        if (gs_sim_new(&pb, &w->band[q]) != GS_OK) w->band[q] = NULL;
     }
     return 0;
 }
@@ -1501,17 +1547,29 @@ static int compare_frame(cmp_state *w, const dem_frame *f, double t)
         cli_msg("the model run failed");
         return EXIT_RUNTIME;
     }
-    w->tmodel += cli_now() - t0;
     project(w->s, w->map, ng, w->cm, w->wa);
     gs_diag dg;
     gs_sim_diag(w->s, &dg);
     for (int k = 0; k < w->nsq; k++) w->qs[k] = w->ql[k] = w->qsn[k] = w->qln[k] = 0;
     sq_add(&w->sq, f, m, w->qs, w->ql);
     sq_add(&w->sq, &w->sh, m, w->qsn, w->qln);
+    double lo = dg.id, hi = dg.id; /* the band: the model's Id over its members */
+    for (int q = 0; q < w->nband; q++) {
+        if (!w->band[q]) continue;
+        if (gs_sim_run_to(w->band[q], t * w->c.omega) != GS_OK) {
+            cli_msg("a model run of the prediction band failed");
+            return EXIT_RUNTIME;
+        }
+        gs_diag bd;
+        gs_sim_diag(w->band[q], &bd);
+        lo = fmin(lo, bd.id);
+        hi = fmax(hi, bd.id);
+    }
+    w->tmodel += cli_now() - t0;
     double row[NCOL] = {t, idd, id_of(w->g, w->cm, w->cbar), dg.id, idn,
                         sq_id(&w->sq, w->qs, w->ql, w->cbar, NULL),
                         sq_id(&w->sq, w->qsn, w->qln, w->cbar, NULL),
-                        sq_model(&w->sq, w->s, w->cbar, NULL)};
+                        sq_model(&w->sq, w->s, w->cbar, NULL), lo, hi};
     if (idrow_add(&w->rows, row) != 0) return EXIT_RUNTIME;
     w->sumocc += (double)nin / (f->n > 0 ? (double)f->n : 1);
     w->nocc++;
@@ -1627,7 +1685,7 @@ static int compare_csv(const cmp_state *w)
     atomic_file af;
     if (afile_open(&af, odir, "id.csv") != 0) return EXIT_RUNTIME;
     fputs("time_s,rotation,Id_dem,Id_model_dem_grid,Id_model,Id_dem_noise,Id_sq_dem,"
-          "Id_sq_noise,Id_sq_model\n", af.fp);
+          "Id_sq_noise,Id_sq_model,Id_model_band_lo,Id_model_band_hi\n", af.fp);
     for (int k = 0; k < rows->n; k++) {
         fprintf(af.fp, "%.6g,%.6g", rows->v[C_T][k], rows->v[C_T][k] / w->T);
         for (int q = 1; q < NCOL; q++) fprintf(af.fp, ",%.6g", rows->v[q][k]);
@@ -1670,6 +1728,9 @@ static cJSON *compare_obj(const cmp_state *w)
         {"Id_dem_first", rows->n ? rows->v[C_DEM][0] : NAN},
         {"Id_dem_last", rows->n ? rows->v[C_DEM][rows->n - 1] : NAN},
         {"Id_model_last", rows->n ? rows->v[C_MODEL][rows->n - 1] : NAN},
+        {"Id_model_band_lo_last", rows->n ? rows->v[C_BLO][rows->n - 1] : NAN},
+        {"Id_model_band_hi_last", rows->n ? rows->v[C_BHI][rows->n - 1] : NAN},
+        {"band_members", w->nband},
         {"rms_field", w->rms}, {"rms_slice", w->slice_rms},
         {"grid_cells", (double)w->ng}, {"grains_located", w->nocc ? w->sumocc / (double)w->nocc : NAN},
         {"model_seconds", w->tmodel}, {"wall_seconds", cli_now() - w->tw},
@@ -1701,8 +1762,10 @@ static void compare_print(const cmp_state *w)
            dv->S_from_closure ? "closure" : "measured", dv->D * 1e6);
     int e = rows->n - 1;
     printf("Id: DEM %.4f at t = 0 and %.4f at the end (noise floor %.4f); model %.4f at the end "
-           "(%.4f on the DEM grid)\n", rows->v[C_DEM][0], rows->v[C_DEM][e], rows->v[C_NOISE][e],
-           rows->v[C_MODEL][e], rows->v[C_CG][e]);
+           "(%.4f on the DEM grid; band %.4f to %.4f over %d runs at the ends of delta0's and D's "
+           "uncertainty and the other surface definitions)\n", rows->v[C_DEM][0],
+           rows->v[C_DEM][e], rows->v[C_NOISE][e], rows->v[C_MODEL][e], rows->v[C_CG][e],
+           rows->v[C_BLO][e], rows->v[C_BHI][e], w->nband);
     printf("on %.3g mm squares, window mean: Id DEM %.4f (noise floor %.4f), model %.4f\n",
            w->sq.b * w->c.radius * 1e3, wm[C_SQDEM], wm[C_SQNOISE], wm[C_SQMODEL]);
     printf("window (%d frames from %.3g rotations), per frame: Id DEM %.4f (noise floor of a "
@@ -1725,6 +1788,7 @@ static void compare_free(cmp_state *w)
     dem_frame_free(&w->sh);
     gs_sim_free(w->s);
     gs_sim_free(w->g);
+    for (int q = 0; q < w->nband; q++) gs_sim_free(w->band[q]);
 }
 
 int dem_compare(int argc, char **argv)

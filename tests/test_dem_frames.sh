@@ -131,9 +131,15 @@ rm "$tmp/labz/calibration.json"
   bad "deck frame: exit $?"
 grep -q "from $tmp/labz/in.drum" "$tmp/out" && ok "and it says so: $(grep "drum frame" "$tmp/out")" || bad "deck frame not reported"
 # dumps that contradict the frame
-cal "$tmp/ccw" 2>"$tmp/err"; rc=$?
+cal "$tmp/ccw" --sense cw 2>"$tmp/err"; rc=$?
 [ $rc -eq 2 ] && grep -q "bed turns the other way" "$tmp/err" && grep -q "give --sense ccw" "$tmp/err" &&
-  ok "reversed dump, default sense: exit 2, $(cat "$tmp/err")" || bad "reversed: exit $rc, $(cat "$tmp/err")"
+  ok "reversed dump, --sense cw: exit 2, $(cat "$tmp/err")" || bad "reversed: exit $rc, $(cat "$tmp/err")"
+rm "$tmp/ccw/calibration.json"
+"$bin" dem calibrate "$tmp/ccw" --from 0 --to 100 >"$tmp/out" && same "$tmp/ccw/calibration.json" "reversed dump, no --sense: the bed's sense" 1e-6 ||
+  bad "sense detection: exit $?"
+grep -q "turning ccw (from granseg's default; the sense from the bed's rotation)" "$tmp/out" &&
+  python3 -c "import json; assert json.load(open('$tmp/ccw/calibration.json'))['frame']['sense'] == 'ccw'" &&
+  ok "and says so: $(grep "drum frame" "$tmp/out")" || bad "sense detection not reported: $(grep "drum frame" "$tmp/out")"
 cal "$tmp/labz" --axis z --gravity 0,0,-1 2>"$tmp/err"; rc=$?
 [ $rc -eq 2 ] && grep -q "is at 180 deg to the drum axis" "$tmp/err" && ok "gravity along the axis: exit 2, $(head -1 "$tmp/err")" ||
   bad "parallel gravity: exit $rc, $(cat "$tmp/err")"

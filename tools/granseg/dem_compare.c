@@ -325,7 +325,8 @@ static const char *calib_usage =
     "  --center X,Y,Z      a point on the axis (m)\n"
     "  --sense cw|ccw      cw: the drum turns right-handed about +axis (clockwise seen\n"
     "                      looking along it); the frame not given comes from DIR/in.drum's\n"
-    "                      gravity and move/mesh rotate lines, else axis y, gravity -z, cw\n"
+    "                      gravity and move/mesh rotate lines, else axis y, gravity -z and\n"
+    "                      the sense the bed turns\n"
     "  --surface DEF       the free surface: top (mean of the three highest grain tops per\n"
     "                      column) [top] or phi:X (where the solid fraction reaches X);\n"
     "                      the other definitions are reported beside it\n"
@@ -359,6 +360,7 @@ typedef struct {
     dem_geom g;        /* the drum's frame in the lab */
     unsigned ggiven;   /* flags given: 1 axis, 2 gravity, 4 centre, 8 sense */
     char gfrom[4300];  /* where the frame came from */
+    int sense_default; /* no flag or deck gave the sense: the bed's is taken */
     double phi;        /* --surface: 0 top grains, else the solid fraction */
     int sensitivity;   /* --sensitivity: the model's steady Id per definition */
     int use_s;         /* --use-measured-s: S in calibration.json (run, compare use it) */
@@ -423,6 +425,7 @@ static int calib_geom(calib_opts *o)
     if ((found & DEM_DECK_AXIS) && !(gv & 1)) memcpy(o->g.axis, deck.axis, sizeof deck.axis);
     if ((found & DEM_DECK_AXIS) && !(gv & 4)) memcpy(o->g.center, deck.center, sizeof deck.center);
     if ((found & DEM_DECK_AXIS) && !(gv & 8)) o->g.sense = deck.sense;
+    o->sense_default = !(gv & 8) && !(found & DEM_DECK_AXIS);
     int from_deck = ((found & DEM_DECK_GRAVITY) && !(gv & 2)) ||
                     ((found & DEM_DECK_AXIS) && (gv & 13) != 13);
     int from_def = (!(found & DEM_DECK_GRAVITY) && !(gv & 2)) ||
@@ -879,6 +882,27 @@ static int calib_measure(calib_opts *o, dem_calib *k)
         free_frames(fr, t, nf);
         if (frm) free_frames(frm, tm, nm);
         return EXIT_USAGE;
+    }
+    if (spin < 0 && o->sense_default) {
+        /* nothing said which way the drum turns: the bed's way.  The other
+         * sense is the drum frame turned by pi about Z: X, Y -> -X, -Y. */
+        dem_frame **sets[2] = {fr, frm};
+        int ns[2] = {nf, frm ? nm : 0};
+        for (int q = 0; q < 2; q++)
+            for (int f = 0; f < ns[q]; f++) {
+                dem_frame *a = sets[q][f];
+                for (long i = 0; i < a->n; i++) {
+                    a->x[i] = -a->x[i];
+                    a->y[i] = -a->y[i];
+                    a->vx[i] = -a->vx[i];
+                    a->vy[i] = -a->vy[i];
+                }
+            }
+        o->g.sense = -o->g.sense;
+        dem_geom_setup(&o->g);
+        size_t l = strlen(o->gfrom);
+        snprintf(o->gfrom + l, sizeof o->gfrom - l, "; the sense from the bed's rotation");
+        spin = k->spin = -spin;
     }
     if (!(spin > 0)) {
         cli_msg("the bed turns the other way: its mean angular velocity about the axis (%g, %g, "

@@ -269,6 +269,12 @@ PY
 "$bin" dem calibrate "$tmp/theirs" --radius 50mm --omega 1 2>"$tmp/err"; rc=$?
 [ $rc -eq 2 ] && grep -q "has no dem.json: give --radius, --omega and --timestep" "$tmp/err" &&
   ok "no dem.json, no --timestep: exit 2" || bad "no dem.json without --timestep: exit $rc, $(cat "$tmp/err")"
+printf 'units si\ntimestep 2e-5   # the deck\n' >"$tmp/theirs/in.drum"
+"$bin" dem calibrate "$tmp/theirs" --radius 50mm --omega 1 --start-step 8500 --axis z --gravity 0,-1,0 \
+  --center 0.1,0.2,0.3 --sense ccw --from 0 --to 100 --ds 1mm --dl 2mm --quiet &&
+  python3 -c "import json; j=json.load(open('$tmp/theirs/calibration.json')); assert j['dt']==2e-5 and abs(j['window_from_s']-0.01)<1e-12" &&
+  ok "no dem.json, no --timestep: the deck's timestep line" || bad "deck timestep"
+rm "$tmp/theirs/in.drum"
 "$bin" dem calibrate "$tmp/theirs" --radius 50mm --omega 1 --timestep 1e-5 --ds 2mm --dl 1mm 2>"$tmp/err"; rc=$?
 [ $rc -eq 2 ] && grep -q "need --ds < --dl" "$tmp/err" && ok "--ds > --dl: exit 2" || bad "ds > dl: exit $rc"
 "$bin" dem calibrate "$tmp/theirs" --radius 0 --omega 1 --timestep 1e-5 2>"$tmp/err"; rc=$?

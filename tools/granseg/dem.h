@@ -124,6 +124,7 @@ int dem_frame_copy(dem_frame *dst, const dem_frame *src);
 typedef struct {
     double axis[3], gravity[3], center[3];
     int sense;                     /* +1: right-handed about +axis ("cw" looking along it) */
+    double timestep;               /* the deck's `timestep` (dem_deck_geometry), 0 if none */
     double ex[3], ey[3], ez[3];    /* set by dem_geom_setup */
     int identity;
 } dem_geom;
@@ -142,7 +143,7 @@ double dem_frame_spin(const dem_frame *f, double radius);
 /* Gravity (`fix ... gravity G vector GX GY GZ`) and the rotation (`fix ...
  * move/mesh ... rotate origin O axis A period P`) from a LIGGGHTS input
  * deck, into *g; *found says which: -1 when the file cannot be read. */
-enum { DEM_DECK_GRAVITY = 1, DEM_DECK_AXIS = 2 };
+enum { DEM_DECK_GRAVITY = 1, DEM_DECK_AXIS = 2, DEM_DECK_TIMESTEP = 4 }; /* + `timestep DT` */
 int dem_deck_geometry(const char *path, dem_geom *g, unsigned *found);
 
 /* Lab -> model frame. */

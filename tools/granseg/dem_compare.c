@@ -314,7 +314,7 @@ static const char *calib_usage =
     "                      error [DIR/dump.drum, else DIR's dump* files]\n"
     "  --msd-dump DUMP     a second frame set (e.g. dense in time) for D alone; the\n"
     "                      surface and delta0 come from --dump\n"
-    "  --timestep S        seconds per step [dem.json dt]\n"
+    "  --timestep S        seconds per step [dem.json dt, else DIR/in.drum's timestep]\n"
     "  --radius L, --omega W, --ds L, --dl L\n"
     "                      the drum and grains [dem.json's]; without dem.json --radius,\n"
     "                      --omega and --timestep are needed, ds and dl are the dump's\n"
@@ -564,9 +564,20 @@ static int calib_args(calib_opts *o, int argc, char **argv)
         }
         if (rc || cli_missing(v)) return EXIT_USAGE;
     }
+    if (o->nojson && !(o->tgiven & 1)) { /* the deck's `timestep` line, if any */
+        dem_geom dk = o->g;
+        unsigned found = 0;
+        char dp[4200];
+        snprintf(dp, sizeof dp, "%s/in.drum", o->dir);
+        if (dem_deck_geometry(dp, &dk, &found) == 0 && (found & DEM_DECK_TIMESTEP)) {
+            o->c.dt = dk.timestep;
+            o->tgiven |= 1;
+        }
+    }
     if (o->nojson && ((o->cgiven & 3) != 3 || !(o->tgiven & 1))) {
-        cli_msg("%s has no dem.json: give --radius, --omega and --timestep (--ds and --dl are "
-                "measured from the dump unless given, --start-step is the first frame's)", o->dir);
+        cli_msg("%s has no dem.json: give --radius, --omega and --timestep (or a `timestep` line "
+                "in DIR/in.drum; --ds and --dl are measured from the dump unless given, "
+                "--start-step is the first frame's)", o->dir);
         return EXIT_USAGE;
     }
     if ((o->cgiven & 12) == 12 && !(o->c.ds < o->c.dl)) {

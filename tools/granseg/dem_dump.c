@@ -566,6 +566,13 @@ int dem_deck_geometry(const char *path, dem_geom *g, unsigned *found)
         int nt = 0;
         for (char *t = strtok_r(buf, " \t\r\n", &sv); t && nt < 64; t = strtok_r(NULL, " \t\r\n", &sv))
             tok[nt++] = t;
+        double ts;
+        char *end;
+        if (!(*found & DEM_DECK_TIMESTEP) && nt == 2 && strcmp(tok[0], "timestep") == 0 &&
+            (ts = strtod(tok[1], &end), !*end) && ts > 0 && isfinite(ts)) {
+            g->timestep = ts;
+            *found |= DEM_DECK_TIMESTEP;
+        }
         if (nt < 4 || strcmp(tok[0], "fix") != 0) continue;
         double v[3], mag;
         /* fix ID group gravity MAG vector GX GY GZ */

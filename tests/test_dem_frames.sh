@@ -323,6 +323,14 @@ for r in rows:
 assert float(rows[-1]["Id_model_band_hi"]) > float(rows[-1]["Id_model_band_lo"])
 assert j["Id_model_band_lo_last"] <= j["Id_model_last"] <= j["Id_model_band_hi_last"]
 PY
+"$bin" dem compare "$tmp/b8" --from 0 --no-figures --quiet --fit-s --out "$tmp/b8f" 2>"$tmp/err" || bad "compare --fit-s: exit $?"
+python3 - "$tmp/b8f/compare.json" "$tmp/b8c/compare.json" <<'PY' && ok "compare --fit-s: the best Lambda fits at least as well as the calibration's" || bad "--fit-s"
+import json, sys
+j, c = (json.load(open(p)) for p in sys.argv[1:3])
+assert j["fit_evaluations"] == 17 and j["rms_field_fit"] <= j["rms_field"] + 1e-12, j
+assert j["rms_field"] == c["rms_field"] and c["Lambda_fit"] is None
+assert abs(j["S_fit"] / j["S"] - j["Lambda_fit"] / j["Lambda"]) < 1e-9
+PY
 
 # ---- dem --help is the dem help
 "$bin" dem --help | head -1 | grep -q "granseg dem init" && ok "dem --help prints the dem help" || bad "dem --help"

@@ -61,4 +61,13 @@ a, b = (json.load(open(p)) for p in sys.argv[1:3])
 for k in ("alpha_deg", "delta0", "D", "gamma_dot", "S_measured"):
     assert abs(a[k] / b[k] - 1) < 1e-9, (k, a[k], b[k])
 PY
+"$bin" dem compare "$d" --from 0.2 --fit-s --no-figures --quiet && python3 - "$d/compare/compare.json" <<'PY' &&
+import json, sys
+j = json.load(open(sys.argv[1]))
+print("     Id DEM %.3f, model %.3f (band %.3f to %.3f); S fitted to the field %.3g mm (RMS %.3f, %.3f at S used)" %
+      (j["Id_dem_steady"], j["Id_model_steady_dem_grid"], j["Id_model_band_lo_last"], j["Id_model_band_hi_last"],
+       j["S_fit"] * 1e3, j["rms_field_fit"], j["rms_field"]))
+assert j["rms_field_fit"] <= j["rms_field"] and j["S_fit"] > 0 and j["band_members"] >= 4
+PY
+  ok "dem compare --fit-s on the LIGGGHTS dump" || bad "compare --fit-s"
 finish

@@ -1330,13 +1330,16 @@ static int draw_compare(const char *dir, const idrows *r, double T, const double
 
 static const char *compare_usage =
     "usage: granseg dem compare DIR [--calibration FILE] [--from ROT] [--dump DUMP]...\n"
-    "         [--timestep S] [--start-step N] [--out ODIR] [--no-figures] [--quiet] [--json]\n"
+    "         [--timestep S] [--start-step N] [--out ODIR] [--fit-s] [--no-figures] [--quiet]\n"
+    "         [--json]\n"
     "Runs the model with the calibrated delta0 and D (and S, measured or from the\n"
     "closure) from a mixed start and writes ODIR [DIR/compare]/{id.csv,slice.csv,field.csv,\n"
     "compare.json,compare.png}: Id(t) of both, c along x = 0 and the RMS difference\n"
     "of the steady fields (time-averaged over the window, default the last rotation).\n"
     "--dump as for dem calibrate; --timestep and --start-step default to the ones\n"
     "calibration.json records, else dem.json's.\n"
+    "  --fit-s             also find the S (Lambda) whose model fits the DEM's\n"
+    "                      time-averaged field best (about 17 more model runs)\n"
     "  --quiet             print nothing on success\n"
     "  --json              print the result (compare.json's object) on stdout\n";
 
@@ -1358,6 +1361,10 @@ typedef struct {
     dem_map m;
     dem_geom geom;                       /* the drum frame calibration.json records */
     gs_sim *band[NBAND];                 /* the prediction band's model runs */
+    gs_params p0;                        /* the central model's parameters */
+    int fit_s;                           /* --fit-s: the S whose model fits the steady field */
+    double lambda_fit, S_fit, rms_fit;
+    int fit_evals;
     double band_delta0[NBAND], band_D[NBAND];
     int nband;
     gs_sim *s, *g;
@@ -1407,6 +1414,7 @@ static int compare_args(cmp_state *w, int argc, char **argv)
         else if ((v = cli_opt_value(argc, argv, &i, "--out"))) w->outd = v;
         else if (time_flag(argc, argv, &i, &w->c, &rc, &w->tgiven)) v = NULL;
         else if (strcmp(argv[i], "--no-figures") == 0) w->figures = 0;
+        else if (strcmp(argv[i], "--fit-s") == 0) w->fit_s = 1;
         else if (strcmp(argv[i], "--quiet") == 0) w->quiet = 1;
         else if (strcmp(argv[i], "--json") == 0) w->json = 1;
         else {
@@ -1502,6 +1510,7 @@ static int compare_model(cmp_state *w)
     p.pe = w->dv.pe;
     p.eps = w->dv.eps;
     p.mean = w->cbar;
+    w->p0 = p;
     if (gs_sim_new(&p, &w->s) != GS_OK || dem_grid_new(w->dv.eps, w->c.radius, w->c.dl, &w->g) != GS_OK) {
         cli_msg("cannot set up the model (eps = %g, Lambda = %g, Pe = %g)", w->dv.eps,
                 w->dv.lambda, w->dv.pe);
@@ -1712,6 +1721,99 @@ static void compare_steady(cmp_state *w)
     for (int q = 0; q < NCOL; q++) w->wm[q] = nm ? w->wm[q] / nm : NAN;
 }
 
+/* The area-weighted RMS of c_DEM - c_model over the window's time-averaged
+ * fields, with the model at Lambda (the other parameters the central run's);
+ * NAN if the model fails. */
+static double lambda_rms(const cmp_state *w, double lambda, double *out, double *wa, double *acc)
+{
+    gs_params p = w->p0;
+    p.lambda = lambda;
+    gs_sim *s;
+    if (gs_sim_new(&p, &s) != GS_OK) return NAN;
+    if (gs_sim_ncells(s) != w->nf) {
+        gs_sim_free(s);
+        return NAN;
+    }
+    size_t ng = w->ng;
+    for (size_t k = 0; k < ng; k++) acc[k] = 0;
+    int n = 0;
+    for (int r = 0; r < w->rows.n; r++) {
+        double t = w->rows.v[C_T][r];
+        if (t < w->from - 1e-9) continue;
+        if (gs_sim_run_to(s, t * w->c.omega) != GS_OK) {
+            gs_sim_free(s);
+            return NAN;
+        }
+        project(s, w->map, ng, out, wa);
+        for (size_t k = 0; k < ng; k++) acc[k] += isfinite(out[k]) ? out[k] : 0;
+        n++;
+    }
+    gs_sim_free(s);
+    const double *a = gs_sim_area(w->g);
+    double num = 0, den = 0;
+    for (size_t k = 0; n > 0 && k < ng; k++)
+        if (isfinite(w->cdem[k])) {
+            double d = w->cdem[k] - acc[k] / n;
+            num += a[k] * d * d;
+            den += a[k];
+        }
+    return den > 0 ? sqrt(num / den) : NAN;
+}
+
+/* --fit-s: the Lambda (so S = S_model Lambda / Lambda_model, Lambda being
+ * proportional to S) whose model best fits the DEM's time-averaged field,
+ * golden-section search on ln Lambda over a factor 10 either way, the
+ * central run's Lambda among the points tried; an exit code. */
+static int compare_fit_s(cmp_state *w)
+{
+    w->lambda_fit = w->S_fit = w->rms_fit = NAN;
+    w->fit_evals = 0;
+    if (!w->fit_s) return 0;
+    size_t ng = w->ng;
+    double *out = malloc(ng * sizeof *out), *wa = malloc(ng * sizeof *wa), *acc = malloc(ng * sizeof *acc);
+    if (!out || !wa || !acc) {
+        free(out); free(wa); free(acc);
+        return EXIT_RUNTIME;
+    }
+    double l0 = w->dv.lambda, best = lambda_rms(w, l0, out, wa, acc), bl = l0;
+    int ne = 1;
+    const double gr = 0.5 * (sqrt(5.0) - 1);
+    double a = log(l0) - log(10.0), b = log(l0) + log(10.0);
+    double x1 = b - gr * (b - a), x2 = a + gr * (b - a);
+    double f1 = lambda_rms(w, exp(x1), out, wa, acc), f2 = lambda_rms(w, exp(x2), out, wa, acc);
+    ne += 2;
+    for (int it = 0; it < 14 && isfinite(f1) && isfinite(f2); it++) {
+        if (f1 < best) best = f1, bl = exp(x1);
+        if (f2 < best) best = f2, bl = exp(x2);
+        if (f1 < f2) {
+            b = x2; x2 = x1; f2 = f1;
+            x1 = b - gr * (b - a);
+            f1 = lambda_rms(w, exp(x1), out, wa, acc);
+        } else {
+            a = x1; x1 = x2; f1 = f2;
+            x2 = a + gr * (b - a);
+            f2 = lambda_rms(w, exp(x2), out, wa, acc);
+        }
+        ne++;
+    }
+    if (isfinite(f1) && f1 < best) best = f1, bl = exp(x1);
+    if (isfinite(f2) && f2 < best) best = f2, bl = exp(x2);
+    free(out); free(wa); free(acc);
+    if (!isfinite(best)) {
+        cli_msg("--fit-s: the model runs failed");
+        return EXIT_RUNTIME;
+    }
+    w->lambda_fit = bl;
+    w->S_fit = w->dv.S * bl / l0;
+    w->rms_fit = best;
+    w->fit_evals = ne;
+    if (bl <= l0 / 9.5 || bl >= l0 * 9.5)
+        cli_msg("warning: --fit-s: the best Lambda, %.4g, is at the end of the range searched "
+                "(%.4g to %.4g): the DEM's field is not the model's steady state at any S "
+                "nearby (too short a run?)", bl, l0 / 10, l0 * 10);
+    return 0;
+}
+
 /* DIR/compare/{id.csv,slice.csv,field.csv}; an exit code. */
 static int compare_csv(const cmp_state *w)
 {
@@ -1766,6 +1868,8 @@ static cJSON *compare_obj(const cmp_state *w)
         {"Id_model_band_lo_last", rows->n ? rows->v[C_BLO][rows->n - 1] : NAN},
         {"Id_model_band_hi_last", rows->n ? rows->v[C_BHI][rows->n - 1] : NAN},
         {"band_members", w->nband},
+        {"Lambda_fit", w->lambda_fit}, {"S_fit", w->S_fit}, {"rms_field_fit", w->rms_fit},
+        {"fit_evaluations", w->fit_evals},
         {"rms_field", w->rms}, {"rms_slice", w->slice_rms},
         {"grid_cells", (double)w->ng}, {"grains_located", w->nocc ? w->sumocc / (double)w->nocc : NAN},
         {"model_seconds", w->tmodel}, {"wall_seconds", cli_now() - w->tw},
@@ -1809,6 +1913,11 @@ static void compare_print(const cmp_state *w)
     printf("time-averaged fields on %zu cells: Id DEM %.4f (noise floor %.4f), model %.4f; RMS "
            "difference of c %.4f (field), %.4f (x = 0 slice)\n", w->ng, w->id_dem_steady,
            w->id_noise_steady, w->id_mod_steady, w->rms, w->slice_rms);
+    if (w->fit_s)
+        printf("--fit-s: Lambda = %.4g (S = %.3g mm, against %.3g mm used) fits the DEM's "
+               "time-averaged field best, RMS difference of c %.4f (%.4f at the calibration's "
+               "S; %d model runs)\n", w->lambda_fit, w->S_fit * 1e3, dv->S * 1e3, w->rms_fit,
+               w->rms, w->fit_evals);
     printf("granseg: wrote %s/{id.csv,slice.csv,field.csv,compare.json%s}\n", w->odir,
            w->figures ? ",compare.png" : "");
 }
@@ -1841,6 +1950,9 @@ int dem_compare(int argc, char **argv)
     if (!rc) rc = compare_frames(&w);
     if (!rc) {
         compare_steady(&w);
+        rc = compare_fit_s(&w);
+    }
+    if (!rc) {
         if (w.outd) snprintf(w.odir, sizeof w.odir, "%s", w.outd);
         else snprintf(w.odir, sizeof w.odir, "%s/compare", w.dir);
         if (ensure_dir(w.odir) != 0) rc = EXIT_RUNTIME;

@@ -131,6 +131,9 @@ rm "$tmp/labz/calibration.json"
   bad "deck frame: exit $?"
 grep -q "from $tmp/labz/in.drum" "$tmp/out" && ok "and it says so: $(grep "drum frame" "$tmp/out")" || bad "deck frame not reported"
 # dumps that contradict the frame
+cal "$tmp/ccw" --omega -1 --out "$tmp/om.json" && same "$tmp/om.json" "--omega -1: ccw" 1e-6 || bad "--omega -1: exit $?"
+cal "$tmp/ccw" --omega -1 --sense cw 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "contradicts --sense cw" "$tmp/err" && ok "--omega -1 --sense cw: exit 2" || bad "--omega -1 --sense cw: exit $rc"
 cal "$tmp/ccw" --sense cw 2>"$tmp/err"; rc=$?
 [ $rc -eq 2 ] && grep -q "bed turns the other way" "$tmp/err" && grep -q "give --sense ccw" "$tmp/err" &&
   ok "reversed dump, --sense cw: exit 2, $(cat "$tmp/err")" || bad "reversed: exit $rc, $(cat "$tmp/err")"

@@ -317,7 +317,8 @@ static const char *calib_usage =
     "  --timestep S        seconds per step [dem.json dt, else DIR/in.drum's timestep]\n"
     "  --start-step N      the step at which the drum starts turning [dem.json settle_steps]\n"
     "  --radius L, --omega W, --ds L, --dl L\n"
-    "                      the drum and grains [dem.json's]; without dem.json --radius,\n"
+    "                      the drum and grains [dem.json's] (--omega < 0: --sense ccw);\n"
+    "                      without dem.json --radius,\n"
     "                      --omega and --timestep are needed, ds and dl are the dump's\n"
     "                      median diameters of types 1 and 2, the start step the first\n"
     "                      frame's and the window the frames' last rotation\n"
@@ -358,7 +359,7 @@ typedef struct {
     unsigned cgiven;   /* --radius 1, --omega 2, --ds 4, --dl 8 */
     int window_given;  /* --from 1, --to 2 */
     dem_geom g;        /* the drum's frame in the lab */
-    unsigned ggiven;   /* flags given: 1 axis, 2 gravity, 4 centre, 8 sense */
+    unsigned ggiven;   /* flags given: 1 axis, 2 gravity, 4 centre, 8 sense (16: --omega < 0) */
     char gfrom[4300];  /* where the frame came from */
     int sense_default; /* no flag or deck gave the sense: the bed's is taken */
     double phi;        /* --surface: 0 top grains, else the solid fraction */
@@ -499,7 +500,8 @@ static int surface_flag(const char *v, double *phi)
 }
 
 /* --radius, --omega, --ds, --dl (with units): 1 when argv[*i] is one of them. */
-static int case_flag(int argc, char **argv, int *i, dem_case *c, unsigned *given, int *rc)
+static int case_flag(int argc, char **argv, int *i, dem_case *c, unsigned *given, int *rc,
+                     unsigned *ggiven)
 {
     static const struct { const char *flag; int kind; size_t off; double lo, hi; } f[] = {
         {"--radius", Q_LENGTH, offsetof(dem_case, radius), 1e-3, 10},
@@ -512,6 +514,10 @@ static int case_flag(int argc, char **argv, int *i, dem_case *c, unsigned *given
         if (!v) continue;
         double x;
         *rc = cli_quantity(f[q].flag, v, f[q].kind, &x);
+        if (!*rc && q == 1 && x < 0) { /* a negative --omega: the drum turns ccw */
+            x = -x;
+            *ggiven |= 16;
+        }
         if (!*rc && !(x >= f[q].lo && x <= f[q].hi)) {
             cli_msg("%s = %g is out of range: accepted %g to %g (SI units)", f[q].flag, x,
                     f[q].lo, f[q].hi);
@@ -551,7 +557,7 @@ static int calib_args(calib_opts *o, int argc, char **argv)
         else if ((v = cli_opt_value(argc, argv, &i, "--out"))) o->outf = v;
         else if (time_flag(argc, argv, &i, &o->c, &rc, &o->tgiven)) v = NULL;
         else if (geom_flag(argc, argv, &i, &o->g, &o->ggiven, &rc)) v = NULL;
-        else if (case_flag(argc, argv, &i, &o->c, &o->cgiven, &rc)) v = NULL;
+        else if (case_flag(argc, argv, &i, &o->c, &o->cgiven, &rc, &o->ggiven)) v = NULL;
         else if ((v = cli_opt_value(argc, argv, &i, "--surface"))) rc = surface_flag(v, &o->phi);
         else if (strcmp(argv[i], "--sensitivity") == 0) o->sensitivity = 1;
         else if (strcmp(argv[i], "--use-measured-s") == 0) o->use_s = 1;
@@ -563,6 +569,14 @@ static int calib_args(calib_opts *o, int argc, char **argv)
             return EXIT_USAGE;
         }
         if (rc || cli_missing(v)) return EXIT_USAGE;
+    }
+    if (o->ggiven & 16) { /* --omega < 0 */
+        if ((o->ggiven & 8) && o->g.sense > 0) {
+            cli_msg("a negative --omega (the drum turning ccw) contradicts --sense cw");
+            return EXIT_USAGE;
+        }
+        o->g.sense = -1;
+        o->ggiven = (o->ggiven & ~16u) | 8;
     }
     if (o->nojson && !(o->tgiven & 1)) { /* the deck's `timestep` line, if any */
         dem_geom dk = o->g;

@@ -130,6 +130,8 @@ rm "$tmp/labz/calibration.json"
 "$bin" dem calibrate "$tmp/labz" --from 0 --to 100 >"$tmp/out" && same "$tmp/labz/calibration.json" "frame read from DIR/in.drum" 1e-6 ||
   bad "deck frame: exit $?"
 grep -q "from $tmp/labz/in.drum" "$tmp/out" && ok "and it says so: $(grep "drum frame" "$tmp/out")" || bad "deck frame not reported"
+cal "$tmp/labz" --axis z --out "$tmp/lz.json" && same "$tmp/lz.json" "--axis z with the deck's axis -z and period < 0: the sense carried over" 1e-6 ||
+  bad "deck sense with --axis: exit $?"
 # dumps that contradict the frame
 cal "$tmp/ccw" --omega -1 --out "$tmp/om.json" && same "$tmp/om.json" "--omega -1: ccw" 1e-6 || bad "--omega -1: exit $?"
 cal "$tmp/ccw" --omega -1 --sense cw 2>"$tmp/err"; rc=$?

@@ -425,8 +425,19 @@ static int calib_geom(calib_opts *o)
     if ((found & DEM_DECK_GRAVITY) && !(gv & 2)) memcpy(o->g.gravity, deck.gravity, sizeof deck.gravity);
     if ((found & DEM_DECK_AXIS) && !(gv & 1)) memcpy(o->g.axis, deck.axis, sizeof deck.axis);
     if ((found & DEM_DECK_AXIS) && !(gv & 4)) memcpy(o->g.center, deck.center, sizeof deck.center);
-    if ((found & DEM_DECK_AXIS) && !(gv & 8)) o->g.sense = deck.sense;
     o->sense_default = !(gv & 8) && !(found & DEM_DECK_AXIS);
+    if ((found & DEM_DECK_AXIS) && !(gv & 8)) {
+        /* the deck's sense is about its own axis: carried over to --axis */
+        double dot = 0, na = 0, nd = 0;
+        for (int k = 0; k < 3; k++) {
+            dot += o->g.axis[k] * deck.axis[k];
+            na += o->g.axis[k] * o->g.axis[k];
+            nd += deck.axis[k] * deck.axis[k];
+        }
+        double cs = na > 0 && nd > 0 ? dot / sqrt(na * nd) : 0;
+        if (fabs(cs) > 0.9) o->g.sense = cs > 0 ? deck.sense : -deck.sense;
+        else o->sense_default = 1; /* another axis: the bed's sense */
+    }
     int from_deck = ((found & DEM_DECK_GRAVITY) && !(gv & 2)) ||
                     ((found & DEM_DECK_AXIS) && (gv & 13) != 13);
     int from_def = (!(found & DEM_DECK_GRAVITY) && !(gv & 2)) ||

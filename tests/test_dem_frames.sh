@@ -243,7 +243,8 @@ cal "$tmp/bad" 2>"$tmp/err"; rc=$?
   bad "missing column: exit $rc, $(cat "$tmp/err")"
 awk -v n=$((n + 9)) 'NR != n + 20' "$tmp/ref/dump.drum" >"$tmp/bad/dump.drum" # frame 2 one atom short
 cal "$tmp/bad" 2>"$tmp/err"; rc=$?
-[ $rc -eq 2 ] && grep -q "expected 'ITEM: TIMESTEP'" "$tmp/err" && ok "a frame one atom short, mid-file: exit 2, $(cat "$tmp/err")" ||
+[ $rc -eq 2 ] && grep -q "the frame of step 10000 has $((n - 1)) atom lines, not the $n it announces" "$tmp/err" &&
+  ok "a frame one atom short, mid-file: exit 2, $(cat "$tmp/err")" ||
   bad "short frame: exit $rc, $(cat "$tmp/err")"
 awk -v n=$((n + 9)) 'NR == n + 20 { $3 = "nan" } { print }' "$tmp/ref/dump.drum" >"$tmp/bad/dump.drum"
 cal "$tmp/bad" 2>"$tmp/err"; rc=$?

@@ -160,9 +160,18 @@ int dem_dump_skip(dem_dump *d, long *step, long *n)
     char buf[4096];
     for (long i = 0; i < *n; i++) {
         size_t len;
+        int first = 1;
         do { /* a whole line, however long */
             if (!gzgets(d->fp, buf, sizeof buf))
                 return bad_dump(d, "truncated frame (fewer atoms than announced)");
+            if (first && strncmp(buf, "ITEM:", 5) == 0) {
+                d->line++;
+                char m[160];
+                snprintf(m, sizeof m, "the frame of step %ld has %ld atom lines, not the %ld it "
+                         "announces", *step, i, *n);
+                return bad_dump(d, m);
+            }
+            first = 0;
             len = strlen(buf);
         } while (len > 0 && buf[len - 1] != '\n' && !gzeof(d->fp));
         d->line++;

@@ -130,6 +130,13 @@ rm "$tmp/labz/calibration.json"
 "$bin" dem calibrate "$tmp/labz" --from 0 --to 100 >"$tmp/out" && same "$tmp/labz/calibration.json" "frame read from DIR/in.drum" 1e-6 ||
   bad "deck frame: exit $?"
 grep -q "from $tmp/labz/in.drum" "$tmp/out" && ok "and it says so: $(grep "drum frame" "$tmp/out")" || bad "deck frame not reported"
+mv "$tmp/labz/in.drum" "$tmp/labz/in.lab"
+cal "$tmp/labz" --out "$tmp/lz2.json" && same "$tmp/lz2.json" "the deck as DIR/in.lab (DIR's first in.*)" 1e-6 || bad "in.lab: exit $?"
+mv "$tmp/labz/in.lab" "$tmp/deck.in"
+cal "$tmp/labz" --deck "$tmp/deck.in" --out "$tmp/lz3.json" && same "$tmp/lz3.json" "--deck FILE" 1e-6 || bad "--deck: exit $?"
+cal "$tmp/labz" --deck "$tmp/nodeck.in" 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "cannot read the deck" "$tmp/err" && ok "--deck missing: exit 2" || bad "--deck missing: exit $rc, $(cat "$tmp/err")"
+cp "$tmp/deck.in" "$tmp/labz/in.drum"
 cal "$tmp/labz" --axis z --out "$tmp/lz.json" && same "$tmp/lz.json" "--axis z with the deck's axis -z and period < 0: the sense carried over" 1e-6 ||
   bad "deck sense with --axis: exit $?"
 # dumps that contradict the frame

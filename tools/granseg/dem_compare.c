@@ -9,11 +9,13 @@
  */
 #include <cjson/cJSON.h>
 #include <gsl/gsl_sort.h>
+#include <errno.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
 #include <sys/stat.h>
 
 #include "cli.h"
@@ -302,7 +304,8 @@ static const char *calib_usage =
     "usage: granseg dem calibrate DIR [--from ROT] [--to ROT] [--lags K] [--dump DUMP]...\n"
     "         [--msd-dump DUMP]... [--timestep S] [--start-step N] [--radius L] [--omega W]\n"
     "         [--ds L] [--dl L] [--axis A] [--gravity G] [--center C] [--sense cw|ccw]\n"
-    "         [--surface top|phi:X] [--sensitivity] [--use-measured-s] [--out FILE.json]\n"
+    "         [--deck FILE] [--surface top|phi:X] [--sensitivity] [--use-measured-s]\n"
+    "         [--out FILE.json]\n"
     "         [--quiet] [--json] [--progress|--no-progress]\n"
     "Measures, from the frames with from <= rotation <= to (default the last rotation),\n"
     "the free-surface angle, u(x, 0) and delta0 (fit of eq. 2.3), the shear rate and D\n"
@@ -314,7 +317,7 @@ static const char *calib_usage =
     "                      twice is an error [DIR/dump.drum, else DIR's dump* files]\n"
     "  --msd-dump DUMP     a second frame set (e.g. dense in time) for D alone; the\n"
     "                      surface and delta0 come from --dump\n"
-    "  --timestep S        seconds per step [dem.json dt, else DIR/in.drum's timestep]\n"
+    "  --timestep S        seconds per step [dem.json dt, else the deck's timestep]\n"
     "  --start-step N      the step at which the drum starts turning [dem.json settle_steps]\n"
     "  --radius L, --omega W, --ds L, --dl L\n"
     "                      the drum and grains [dem.json's] (--omega < 0: --sense ccw);\n"
@@ -326,9 +329,10 @@ static const char *calib_usage =
     "  --gravity GX,GY,GZ  gravity's direction (within 11.5 deg of square to the axis)\n"
     "  --center X,Y,Z      a point on the axis (m)\n"
     "  --sense cw|ccw      cw: the drum turns right-handed about +axis (clockwise seen\n"
-    "                      looking along it); the frame not given comes from DIR/in.drum's\n"
+    "                      looking along it); the frame not given comes from the deck's\n"
     "                      gravity and move/mesh rotate lines, else axis y, gravity -z and\n"
     "                      the sense the bed turns\n"
+    "  --deck FILE         the LIGGGHTS input deck [DIR/in.drum, else DIR's first in.*]\n"
     "  --surface DEF       the free surface: top (mean of the three highest grain tops per\n"
     "                      column) [top] or phi:X (where the solid fraction reaches X);\n"
     "                      the other definitions are reported beside it\n"
@@ -348,7 +352,7 @@ typedef struct {
     double alpha, h, delta0, D, eps, lambda, pe, id;
 } calib_alt;
 typedef struct {
-    const char *dir, *outf;
+    const char *dir, *outf, *deck;
     const char *spec[MAXSPEC], *mspec[MAXSPEC]; /* --dump, --msd-dump */
     int nspec, nmspec;
     dem_case c;
@@ -412,6 +416,30 @@ static int geom_flag(int argc, char **argv, int *i, dem_geom *g, unsigned *given
     return 1;
 }
 
+/* The LIGGGHTS input deck: --deck, else DIR/in.drum, else the first (by
+ * name) of DIR's files named in.*; "" if none. */
+static void deck_path(const calib_opts *o, char *buf, size_t len)
+{
+    struct stat st;
+    buf[0] = 0;
+    if (o->deck) {
+        snprintf(buf, len, "%s", o->deck);
+        return;
+    }
+    snprintf(buf, len, "%s/in.drum", o->dir);
+    if (stat(buf, &st) == 0) return;
+    buf[0] = 0;
+    DIR *dd = opendir(o->dir);
+    if (!dd) return;
+    char best[1024] = "";
+    for (struct dirent *e; (e = readdir(dd));)
+        if (strncmp(e->d_name, "in.", 3) == 0 && strlen(e->d_name) < sizeof best &&
+            (!best[0] || strcmp(e->d_name, best) < 0))
+            snprintf(best, sizeof best, "%s", e->d_name);
+    closedir(dd);
+    if (best[0]) snprintf(buf, len, "%s/%s", o->dir, best);
+}
+
 /* The drum frame: flags, else the deck DIR/in.drum, else granseg's own
  * (axis +y, gravity -z, cw); -1 with a message. */
 static int calib_geom(calib_opts *o)
@@ -419,8 +447,11 @@ static int calib_geom(calib_opts *o)
     dem_geom deck = o->g;
     unsigned found = 0;
     char path[4200];
-    snprintf(path, sizeof path, "%s/in.drum", o->dir);
-    dem_deck_geometry(path, &deck, &found);
+    deck_path(o, path, sizeof path);
+    if (path[0] && dem_deck_geometry(path, &deck, &found) != 0 && o->deck) {
+        cli_msg("cannot read the deck %s (--deck): %s", o->deck, strerror(errno));
+        return -1;
+    }
     unsigned gv = o->ggiven;
     if ((found & DEM_DECK_GRAVITY) && !(gv & 2)) memcpy(o->g.gravity, deck.gravity, sizeof deck.gravity);
     if ((found & DEM_DECK_AXIS) && !(gv & 1)) memcpy(o->g.axis, deck.axis, sizeof deck.axis);
@@ -566,6 +597,7 @@ static int calib_args(calib_opts *o, int argc, char **argv)
         else if ((v = cli_opt_value(argc, argv, &i, "--dump"))) rc = add_spec(o->spec, &o->nspec, v, "--dump");
         else if ((v = cli_opt_value(argc, argv, &i, "--msd-dump"))) rc = add_spec(o->mspec, &o->nmspec, v, "--msd-dump");
         else if ((v = cli_opt_value(argc, argv, &i, "--out"))) o->outf = v;
+        else if ((v = cli_opt_value(argc, argv, &i, "--deck"))) o->deck = v;
         else if (time_flag(argc, argv, &i, &o->c, &rc, &o->tgiven)) v = NULL;
         else if (geom_flag(argc, argv, &i, &o->g, &o->ggiven, &rc)) v = NULL;
         else if (case_flag(argc, argv, &i, &o->c, &o->cgiven, &rc, &o->ggiven)) v = NULL;
@@ -593,8 +625,8 @@ static int calib_args(calib_opts *o, int argc, char **argv)
         dem_geom dk = o->g;
         unsigned found = 0;
         char dp[4200];
-        snprintf(dp, sizeof dp, "%s/in.drum", o->dir);
-        if (dem_deck_geometry(dp, &dk, &found) == 0 && (found & DEM_DECK_TIMESTEP)) {
+        deck_path(o, dp, sizeof dp);
+        if (dp[0] && dem_deck_geometry(dp, &dk, &found) == 0 && (found & DEM_DECK_TIMESTEP)) {
             o->c.dt = dk.timestep;
             o->tgiven |= 1;
         }

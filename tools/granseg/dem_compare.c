@@ -8,57 +8,84 @@
  * t = 0, the DEM from its state after settling (rained in at random).
  */
 #include <cjson/cJSON.h>
+#include <gsl/gsl_sort.h>
+#include <errno.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
+#include <sys/stat.h>
 
 #include "cli.h"
 #include "dem.h"
 #include "plot.h"
 
 
-static void dump_path(char *buf, size_t len, const char *dir, const char *file)
+/* The frames named by specs (files, globs, directories; dem_set_add), or by
+ * default DIR/dump.drum, or DIR's dump* files when there is no dump.drum;
+ * indexed in time order.  -1 with a message. */
+static int open_set(dem_set *s, const char *dir, const char **specs, int nspecs)
 {
-    if (file) snprintf(buf, len, "%s", file);
-    else snprintf(buf, len, "%s/dump.drum", dir);
+    memset(s, 0, sizeof *s);
+    int rc = 0;
+    if (nspecs == 0) {
+        char p[4200];
+        snprintf(p, sizeof p, "%s/dump.drum", dir);
+        FILE *fp = fopen(p, "r");
+        if (fp) fclose(fp);
+        rc = dem_set_add(s, fp ? p : dir);
+    }
+    for (int k = 0; !rc && k < nspecs; k++) rc = dem_set_add(s, specs[k]);
+    if (!rc) rc = dem_set_index(s);
+    if (rc) dem_set_free(s);
+    return rc;
 }
 
-/* Frames with from <= t <= to (seconds of rotation), copied into *out. */
-static int load_frames(const char *path, const dem_case *c, double from, double to,
-                       dem_frame ***out, double **tout, int *nout)
+/* The name of a set for messages and calibration.json's "source". */
+static void set_name(const dem_set *s, char *buf, size_t len)
 {
-    dem_dump d;
-    if (dem_dump_open(&d, path) != 0) return -1;
-    dem_frame f = {0}, **fr = NULL;
+    if (s->nfiles == 1) snprintf(buf, len, "%s", s->paths[0]);
+    else snprintf(buf, len, "%s and %d more files", s->nfiles ? s->paths[0] : "", s->nfiles - 1);
+}
+
+/* Seconds of rotation of a frame at step `step`. */
+static double frame_time(const dem_case *c, long step)
+{
+    return (double)(step - c->settle_steps) * c->dt;
+}
+
+/* Frames of the set with from <= t <= to (seconds of rotation), in time
+ * order, copied into *out. */
+static int load_frames(dem_set *set, const dem_case *c, const dem_geom *g, double from,
+                       double to, dem_frame ***out, double **tout, int *nout)
+{
+    dem_frame **fr = NULL;
     double *t = NULL;
-    int n = 0, cap = 0, rc;
-    while ((rc = dem_dump_next(&d, &f)) == 1) {
-        double tt = (double)(f.step - c->settle_steps) * c->dt;
+    int n = 0, rc = 0;
+    if (set->n > 0) {
+        fr = calloc((size_t)set->n, sizeof *fr);
+        t = malloc((size_t)set->n * sizeof *t);
+        if (!fr || !t) rc = -1;
+    }
+    for (int k = 0; !rc && k < set->n; k++) {
+        double tt = frame_time(c, set->fr[k].step);
         if (tt < from - 1e-9 || tt > to + 1e-9) continue;
-        if (n == cap) {
-            cap = cap ? 2 * cap : 64;
-            dem_frame **nf = realloc(fr, (size_t)cap * sizeof *nf);
-            double *nt = realloc(t, (size_t)cap * sizeof *nt);
-            if (nf) fr = nf;
-            if (nt) t = nt;
-            if (!nf || !nt) { rc = -1; break; }
-        }
         fr[n] = calloc(1, sizeof(dem_frame));
-        if (!fr[n] || dem_frame_copy(fr[n], &f) != 0) { free(fr[n]); rc = -1; break; }
+        if (!fr[n] || dem_set_read(set, k, fr[n]) != 0) {
+            if (fr[n]) dem_frame_free(fr[n]);
+            free(fr[n]);
+            rc = -1;
+            break;
+        }
+        dem_frame_to_drum(g, fr[n]);
         t[n++] = tt;
     }
-    if (rc < 0 && n > 0 && feof(d.fp)) {
-        /* a dump still being written ends in a partial frame: use the others */
-        cli_msg("warning: %s ends in an incomplete frame; using the %d complete ones", path, n);
-        rc = 0;
-    }
-    dem_frame_free(&f);
-    dem_dump_close(&d);
     *out = fr;
     *tout = t;
     *nout = n;
-    return rc < 0 ? -1 : 0;
+    return rc;
 }
 
 static void free_frames(dem_frame **fr, double *t, int n)
@@ -82,55 +109,46 @@ static void default_window(const dem_case *c, double *from, double *to)
 int dem_info(int argc, char **argv)
 {
     if (argc >= 4 && cli_is_help(argv[3])) {
-        fputs("usage: granseg dem info DIR|DUMPFILE [--json] [--quiet]\n"
-              "The frames, grains and composition of a LIGGGHTS dump (DIR/dump.drum, or\n"
-              "the file given), and the case of DIR/dem.json (docs/validation.md).\n"
+        fputs("usage: granseg dem info DIR|DUMP... [--json] [--quiet]\n"
+              "The frames, grains and composition of LIGGGHTS/LAMMPS text dumps: DIR/dump.drum\n"
+              "(or DIR's dump* files), or the files, globs ('dump.*') and directories given,\n"
+              "their frames taken in time-step order (docs/validation.md).\n"
               "--json prints them as one JSON object; --quiet prints nothing.\n", stdout);
         return 0;
     }
-    int json = 0, quiet = 0;
-    for (int i = 4; i < argc; i++) {
+    int json = 0, quiet = 0, nspec = 0;
+    const char **spec = calloc((size_t)argc, sizeof *spec);
+    if (!spec) return EXIT_RUNTIME;
+    for (int i = 3; i < argc; i++) {
         if (strcmp(argv[i], "--json") == 0) json = 1;
         else if (strcmp(argv[i], "--quiet") == 0) quiet = 1;
-        else {
+        else if (strncmp(argv[i], "--", 2) == 0) {
             cli_msg("unknown option '%s' for dem info (see granseg dem info --help)", argv[i]);
+            free(spec);
             return EXIT_USAGE;
-        }
+        } else spec[nspec++] = argv[i];
     }
-    if (argc < 4 || strncmp(argv[3], "--", 2) == 0) {
-        cli_msg("usage: granseg dem info DIR|DUMPFILE (see granseg dem info --help)");
+    if (nspec == 0) {
+        cli_msg("usage: granseg dem info DIR|DUMP... (see granseg dem info --help)");
+        free(spec);
         return EXIT_USAGE;
     }
-    char path[4200];
-    dem_case c;
-    FILE *probe = fopen(argv[3], "r");
-    int isdir = 0;
-    if (probe) {
-        char b[16] = "";
-        isdir = !fgets(b, sizeof b, probe); /* reading a directory fails */
-        fclose(probe);
-    }
-    if (isdir || !probe) {
-        if (dem_case_load(argv[3], &c) != 0) return EXIT_USAGE;
-        dump_path(path, sizeof path, argv[3], NULL);
-    } else {
-        snprintf(path, sizeof path, "%s", argv[3]);
-        dem_case_default(&c);
-        dem_case_derive(&c);
-    }
-    dem_dump d;
-    if (dem_dump_open(&d, path) != 0) return EXIT_USAGE;
+    struct stat st;
+    int onedir = nspec == 1 && stat(spec[0], &st) == 0 && S_ISDIR(st.st_mode);
+    dem_set set;
+    int rc = onedir ? open_set(&set, spec[0], NULL, 0) : open_set(&set, NULL, spec, nspec);
+    free(spec);
+    if (rc) return EXIT_USAGE;
     dem_frame f = {0};
-    long nfr = 0, first = -1, last = -1, nlast = 0;
+    long nfr = set.n, first = -1, last = -1, nlast = 0;
     double mean = NAN, zmax = -1e30, zmin = 1e30, vmax = 0;
-    int rc;
-    while ((rc = dem_dump_next(&d, &f)) == 1) {
-        if (first < 0) first = f.step;
-        last = f.step;
-        nlast = f.n;
-        nfr++;
+    if (nfr > 0) {
+        first = set.fr[0].step;
+        last = set.fr[nfr - 1].step;
+        rc = dem_set_read(&set, (int)nfr - 1, &f);
     }
-    if (rc == 0 && nlast > 0) {
+    if (rc == 0 && nfr > 0) {
+        nlast = f.n;
         mean = dem_frame_mean(&f);
         for (long i = 0; i < f.n; i++) {
             if (f.z[i] > zmax) zmax = f.z[i];
@@ -140,8 +158,9 @@ int dem_info(int argc, char **argv)
         }
     }
     dem_frame_free(&f);
-    dem_dump_close(&d);
-    if (rc < 0) return EXIT_RUNTIME;
+    int nfiles = set.nfiles, ooo = set.out_of_order;
+    dem_set_free(&set);
+    if (rc < 0) return EXIT_USAGE;
     if (quiet) {
         /* nothing on stdout */
     } else if (json) {
@@ -149,7 +168,7 @@ int dem_info(int argc, char **argv)
         const struct { const char *k; double v; } fl[] = {
             {"frames", (double)nfr}, {"first_step", (double)first}, {"last_step", (double)last},
             {"grains", (double)nlast}, {"mean", mean}, {"z_min", zmin}, {"z_max", zmax},
-            {"v_max", vmax},
+            {"v_max", vmax}, {"files", nfiles}, {"frames_out_of_order", ooo},
         };
         for (size_t q = 0; j && q < sizeof fl / sizeof fl[0]; q++) {
             if (nlast > 0 && isfinite(fl[q].v)) cJSON_AddNumberToObject(j, fl[q].k, fl[q].v);
@@ -157,14 +176,57 @@ int dem_info(int argc, char **argv)
         }
         if (cli_json_print(j) != 0) rc = -1;
         cJSON_Delete(j);
-    } else
+    } else {
         printf("frames %ld, steps %ld to %ld, grains in the last frame %ld, small-grain volume "
                "fraction %.4f, z from %.4g to %.4g m, fastest grain %.4g m/s\n", nfr, first, last,
                nlast, mean, zmin, zmax, vmax);
+        if (nfiles > 1 || ooo > 0)
+            printf("from %d files; %d frames were out of time-step order and are taken sorted\n",
+                   nfiles, ooo);
+    }
     return rc < 0 ? EXIT_RUNTIME : nfr > 0 ? 0 : EXIT_RUNTIME;
 }
 
-static cJSON *calib_json(const dem_case *c, const dem_calib *k, const char *src)
+static cJSON *vec_json(const double *v)
+{
+    return cJSON_CreateDoubleArray(v, 3);
+}
+
+/* The drum frame as calibration.json's "frame" object. */
+static cJSON *geom_json(const dem_geom *g, const char *from)
+{
+    cJSON *f = cJSON_CreateObject();
+    cJSON_AddItemToObject(f, "axis", vec_json(g->axis));
+    cJSON_AddItemToObject(f, "gravity", vec_json(g->gravity));
+    cJSON_AddItemToObject(f, "center", vec_json(g->center));
+    cJSON_AddStringToObject(f, "sense", g->sense < 0 ? "ccw" : "cw");
+    cJSON_AddStringToObject(f, "from", from);
+    return f;
+}
+
+/* ... and back; 0, or -1 when absent or malformed (the default frame is kept). */
+static int geom_from_json(const cJSON *j, dem_geom *g)
+{
+    const cJSON *f = cJSON_GetObjectItemCaseSensitive(j, "frame");
+    if (!cJSON_IsObject(f)) return -1;
+    const char *key[3] = {"axis", "gravity", "center"};
+    double *dst[3] = {g->axis, g->gravity, g->center};
+    for (int q = 0; q < 3; q++) {
+        const cJSON *a = cJSON_GetObjectItemCaseSensitive(f, key[q]);
+        if (!cJSON_IsArray(a) || cJSON_GetArraySize(a) != 3) return -1;
+        for (int k = 0; k < 3; k++) {
+            const cJSON *v = cJSON_GetArrayItem(a, k);
+            if (!cJSON_IsNumber(v)) return -1;
+            dst[q][k] = v->valuedouble;
+        }
+    }
+    const cJSON *sn = cJSON_GetObjectItemCaseSensitive(f, "sense");
+    g->sense = cJSON_IsString(sn) && strcmp(sn->valuestring, "ccw") == 0 ? -1 : 1;
+    return 0;
+}
+
+static cJSON *calib_json(const dem_case *c, const dem_calib *k, const char *src,
+                         const dem_geom *g, const char *gfrom)
 {
     cJSON *j = cJSON_CreateObject();
     cJSON_AddStringToObject(j, "granseg_version", gs_version());
@@ -183,12 +245,30 @@ static cJSON *calib_json(const dem_case *c, const dem_calib *k, const char *src)
         {"fit_rms", k->fit_rms}, {"fit_points", k->fit_points},
         {"D_lags", k->D_lags}, {"D_samples", (double)k->D_samples},
         {"window_from_s", k->t_from}, {"window_to_s", k->t_to}, {"frames", k->frames},
+        {"msd_frames", k->msd_frames}, {"dt", c->dt}, {"start_step", (double)c->settle_steps},
     };
     for (size_t q = 0; q < sizeof f / sizeof f[0]; q++) cJSON_AddNumberToObject(j, f[q].k, f[q].v);
     if (k->S > 0) {
         cJSON_AddNumberToObject(j, "S", k->S);
         cJSON_AddNumberToObject(j, "S_err", k->S_err);
     }
+    if (isfinite(k->S_meas)) {
+        cJSON_AddNumberToObject(j, "S_measured", k->S_meas);
+        cJSON_AddNumberToObject(j, "S_measured_err", k->S_meas_err);
+        cJSON_AddNumberToObject(j, "S_measured_slabs", k->S_slabs);
+    } else {
+        cJSON_AddNullToObject(j, "S_measured");
+    }
+    cJSON_AddNumberToObject(j, "bed_spin", k->spin);
+    cJSON_AddNumberToObject(j, "blocks", k->blocks);
+    const struct { const char *k; double v; } be[] = {
+        {"alpha_block_err", k->alpha_block_err}, {"delta0_block_err", k->delta0_block_err},
+        {"D_block_err", k->D_block_err},
+    };
+    for (size_t q = 0; q < 3; q++)
+        if (isfinite(be[q].v)) cJSON_AddNumberToObject(j, be[q].k, be[q].v);
+        else cJSON_AddNullToObject(j, be[q].k);
+    cJSON_AddItemToObject(j, "frame", geom_json(g, gfrom));
     cJSON *ms = cJSON_CreateObject(), *mt = cJSON_CreateArray(), *mv = cJSON_CreateArray();
     for (int q = 0; q < k->D_lags; q++) {
         cJSON_AddItemToArray(mt, cJSON_CreateNumber(k->msd_tau[q]));
@@ -221,23 +301,276 @@ static int write_text(const char *dir, const char *name, const char *txt)
 }
 
 static const char *calib_usage =
-    "usage: granseg dem calibrate DIR [--from ROT] [--to ROT] [--lags K] [--dump FILE]\n"
-    "         [--out FILE.json] [--quiet] [--json] [--progress|--no-progress]\n"
+    "usage: granseg dem calibrate DIR [--from ROT] [--to ROT] [--lags K] [--dump DUMP]...\n"
+    "         [--msd-dump DUMP]... [--timestep S] [--start-step N] [--radius L] [--omega W]\n"
+    "         [--ds L] [--dl L] [--axis A] [--gravity G] [--center C] [--sense cw|ccw]\n"
+    "         [--deck FILE] [--surface top|phi:X] [--sensitivity] [--use-measured-s]\n"
+    "         [--out FILE.json]\n"
+    "         [--quiet] [--json] [--progress|--no-progress]\n"
     "Measures, from the frames with from <= rotation <= to (default the last rotation),\n"
     "the free-surface angle, u(x, 0) and delta0 (fit of eq. 2.3), the shear rate and D\n"
     "(normal mean square displacement over K frame lags [2]); writes DIR/calibration.json.\n"
+    "A frame at step n is at t = (n - N) S seconds of rotation (S, N: dem.json's dt and\n"
+    "settle_steps unless given).\n"
+    "  --dump DUMP         a dump file (text or gzip), a glob ('run/dump.*') or a directory\n"
+    "                      (its dump* files); repeatable; frames sorted by step, a step\n"
+    "                      twice is an error [DIR/dump.drum, else DIR's dump* files]\n"
+    "  --msd-dump DUMP     a second frame set (e.g. dense in time) for D alone; the\n"
+    "                      surface and delta0 come from --dump\n"
+    "  --timestep S        seconds per step [dem.json dt, else the deck's timestep]\n"
+    "  --start-step N      the step at which the drum starts turning [dem.json settle_steps]\n"
+    "  --radius L, --omega W, --ds L, --dl L\n"
+    "                      the drum and grains [dem.json's] (--omega < 0: --sense ccw);\n"
+    "                      without dem.json --radius,\n"
+    "                      --omega and --timestep are needed, ds and dl are the dump's\n"
+    "                      median diameters of types 1 and 2, the start step the first\n"
+    "                      frame's and the window the frames' last rotation\n"
+    "  --axis A            the drum axis: x, y, z, -x, -y, -z or AX,AY,AZ\n"
+    "  --gravity GX,GY,GZ  gravity's direction (within 11.5 deg of square to the axis)\n"
+    "  --center X,Y,Z      a point on the axis (m)\n"
+    "  --sense cw|ccw      cw: the drum turns right-handed about +axis (clockwise seen\n"
+    "                      looking along it); the frame not given comes from the deck's\n"
+    "                      gravity and move/mesh rotate lines, else axis y, gravity -z and\n"
+    "                      the sense the bed turns\n"
+    "  --deck FILE         the LIGGGHTS input deck [DIR/in.drum, else DIR's first in.*]\n"
+    "  --surface DEF       the free surface: top (mean of the three highest grain tops per\n"
+    "                      column) [top] or phi:X (where the solid fraction reaches X);\n"
+    "                      the other definitions are reported beside it\n"
+    "  --sensitivity       also run the model to steady state for each definition (Id)\n"
+    "  --use-measured-s    put the measured S (always reported) into calibration.json as S,\n"
+    "                      which run --calibration and compare then use [the closure]\n"
     "  --quiet             print nothing on success\n"
     "  --json              print the result (calibration.json's object) on stdout\n"
     CLI_PROGRESS_HELP;
 
 /* The options of `dem calibrate`. */
+enum { MAXSPEC = 256 };
 typedef struct {
-    const char *dir, *dumpf, *outf;
+    char name[32];
+    double phi;
+    int ok;
+    double alpha, h, delta0, D, eps, lambda, pe, id;
+} calib_alt;
+typedef struct {
+    const char *dir, *outf, *deck;
+    const char *spec[MAXSPEC], *mspec[MAXSPEC]; /* --dump, --msd-dump */
+    int nspec, nmspec;
     dem_case c;
     double from, to, T;
-    int lags, quiet, json, progress;
-    char path[4200]; /* the dump */
+    int lags, quiet, json, progress, tgiven;
+    char path[4200]; /* the dump set's name */
+    int nojson;        /* DIR has no dem.json: the case from flags and the dump */
+    unsigned cgiven;   /* --radius 1, --omega 2, --ds 4, --dl 8 */
+    int window_given;  /* --from 1, --to 2 */
+    dem_geom g;        /* the drum's frame in the lab */
+    unsigned ggiven;   /* flags given: 1 axis, 2 gravity, 4 centre, 8 sense (16: --omega < 0) */
+    char gfrom[4300];  /* where the frame came from */
+    int sense_default; /* no flag or deck gave the sense: the bed's is taken */
+    double phi;        /* --surface: 0 top grains, else the solid fraction */
+    int sensitivity;   /* --sensitivity: the model's steady Id per definition */
+    int use_s;         /* --use-measured-s: S in calibration.json (run, compare use it) */
+    calib_alt alt[3];  /* the surface definitions side by side */
+    int nalt;
 } calib_opts;
+
+/* --axis x|y|z|-x|-y|-z|AX,AY,AZ, --gravity GX,GY,GZ, --center X,Y,Z,
+ * --sense cw|ccw: 1 when argv[*i] is one of them (*rc -1 on a bad value). */
+static int geom_flag(int argc, char **argv, int *i, dem_geom *g, unsigned *given, int *rc)
+{
+    const char *v;
+    int n = 0;
+    if ((v = cli_opt_value(argc, argv, i, "--axis"))) {
+        *given |= 1;
+        const char *nm = v + (v[0] == '-' || v[0] == '+');
+        if (!cli_missing(v) && strlen(nm) == 1 && strchr("xyz", nm[0])) {
+            for (int k = 0; k < 3; k++) g->axis[k] = 0;
+            g->axis[nm[0] - 'x'] = v[0] == '-' ? -1 : 1;
+        } else if (cli_list("--axis", v, g->axis, 3, &n) != 0 || n != 3) {
+            if (!cli_missing(v) && n != 3)
+                cli_msg("--axis '%s': accepted x, y, z, -x, -y, -z or a vector AX,AY,AZ", v);
+            *rc = -1;
+        }
+    } else if ((v = cli_opt_value(argc, argv, i, "--gravity"))) {
+        *given |= 2;
+        if (cli_list("--gravity", v, g->gravity, 3, &n) != 0 || n != 3) {
+            if (!cli_missing(v) && n != 3) cli_msg("--gravity '%s': accepted a vector GX,GY,GZ", v);
+            *rc = -1;
+        }
+    } else if ((v = cli_opt_value(argc, argv, i, "--center"))) {
+        *given |= 4;
+        if (cli_list("--center", v, g->center, 3, &n) != 0 || n != 3) {
+            if (!cli_missing(v) && n != 3) cli_msg("--center '%s': accepted a point X,Y,Z (m)", v);
+            *rc = -1;
+        }
+    } else if ((v = cli_opt_value(argc, argv, i, "--sense"))) {
+        *given |= 8;
+        if (!cli_missing(v) && strcmp(v, "cw") == 0) g->sense = 1;
+        else if (!cli_missing(v) && strcmp(v, "ccw") == 0) g->sense = -1;
+        else {
+            if (!cli_missing(v)) cli_msg("--sense '%s': accepted cw (right-handed about the axis) or ccw", v);
+            *rc = -1;
+        }
+    } else {
+        return 0;
+    }
+    return 1;
+}
+
+/* The LIGGGHTS input deck: --deck, else DIR/in.drum, else the first (by
+ * name) of DIR's files named in.*; "" if none. */
+static void deck_path(const calib_opts *o, char *buf, size_t len)
+{
+    struct stat st;
+    buf[0] = 0;
+    if (o->deck) {
+        snprintf(buf, len, "%s", o->deck);
+        return;
+    }
+    snprintf(buf, len, "%s/in.drum", o->dir);
+    if (stat(buf, &st) == 0) return;
+    buf[0] = 0;
+    DIR *dd = opendir(o->dir);
+    if (!dd) return;
+    char best[1024] = "";
+    for (struct dirent *e; (e = readdir(dd));)
+        if (strncmp(e->d_name, "in.", 3) == 0 && strlen(e->d_name) < sizeof best &&
+            (!best[0] || strcmp(e->d_name, best) < 0))
+            snprintf(best, sizeof best, "%s", e->d_name);
+    closedir(dd);
+    if (best[0]) snprintf(buf, len, "%s/%s", o->dir, best);
+}
+
+/* The drum frame: flags, else the deck DIR/in.drum, else granseg's own
+ * (axis +y, gravity -z, cw); -1 with a message. */
+static int calib_geom(calib_opts *o)
+{
+    dem_geom deck = o->g;
+    unsigned found = 0;
+    char path[4200];
+    deck_path(o, path, sizeof path);
+    if (path[0] && dem_deck_geometry(path, &deck, &found) != 0 && o->deck) {
+        cli_msg("cannot read the deck %s (--deck): %s", o->deck, strerror(errno));
+        return -1;
+    }
+    unsigned gv = o->ggiven;
+    if ((found & DEM_DECK_GRAVITY) && !(gv & 2)) memcpy(o->g.gravity, deck.gravity, sizeof deck.gravity);
+    if ((found & DEM_DECK_AXIS) && !(gv & 1)) memcpy(o->g.axis, deck.axis, sizeof deck.axis);
+    if ((found & DEM_DECK_AXIS) && !(gv & 4)) memcpy(o->g.center, deck.center, sizeof deck.center);
+    o->sense_default = !(gv & 8) && !(found & DEM_DECK_AXIS);
+    if ((found & DEM_DECK_AXIS) && !(gv & 8)) {
+        /* the deck's sense is about its own axis: carried over to --axis */
+        double dot = 0, na = 0, nd = 0;
+        for (int k = 0; k < 3; k++) {
+            dot += o->g.axis[k] * deck.axis[k];
+            na += o->g.axis[k] * o->g.axis[k];
+            nd += deck.axis[k] * deck.axis[k];
+        }
+        double cs = na > 0 && nd > 0 ? dot / sqrt(na * nd) : 0;
+        if (fabs(cs) > 0.9) o->g.sense = cs > 0 ? deck.sense : -deck.sense;
+        else o->sense_default = 1; /* another axis: the bed's sense */
+    }
+    int from_deck = ((found & DEM_DECK_GRAVITY) && !(gv & 2)) ||
+                    ((found & DEM_DECK_AXIS) && (gv & 13) != 13);
+    int from_def = (!(found & DEM_DECK_GRAVITY) && !(gv & 2)) ||
+                   (!(found & DEM_DECK_AXIS) && (gv & 13) != 13);
+    snprintf(o->gfrom, sizeof o->gfrom, "%s%s%s%s%s", gv ? "flags" : "",
+             gv && from_deck ? " + " : "", from_deck ? path : "",
+             (gv || from_deck) && from_def ? " + " : "", from_def ? "granseg's default" : "");
+    if (dem_geom_setup(&o->g) != 0) {
+        cli_msg("(the drum frame from %s)", o->gfrom);
+        return -1;
+    }
+    return 0;
+}
+
+/* --timestep S and --start-step N: how dump steps map to seconds of rotation. */
+static int time_flag(int argc, char **argv, int *i, dem_case *c, int *rc, int *given)
+{
+    const char *v;
+    double r;
+    if ((v = cli_opt_value(argc, argv, i, "--timestep"))) {
+        *rc = cli_real("--timestep", v, &r);
+        if (!*rc && !(r >= 1e-12 && r <= 1)) {
+            cli_msg("--timestep = %g is out of range: accepted 1e-12 to 1 s", r);
+            *rc = -1;
+        }
+        if (!*rc) c->dt = r;
+        *given |= 1;
+    } else if ((v = cli_opt_value(argc, argv, i, "--start-step"))) {
+        *rc = cli_real("--start-step", v, &r);
+        if (!*rc && !(r >= 0 && r <= 9e15 && r == floor(r))) {
+            cli_msg("--start-step = %g is out of range: accepted an integer 0 to 9e15", r);
+            *rc = -1;
+        }
+        if (!*rc) c->settle_steps = (long)r;
+        *given |= 2;
+    } else {
+        return 0;
+    }
+    if (cli_missing(v)) *rc = -1;
+    return 1;
+}
+
+static int add_spec(const char **list, int *n, const char *v, const char *flag)
+{
+    if (cli_missing(v)) return -1;
+    if (*n >= MAXSPEC) {
+        cli_msg("%s given more than %d times", flag, MAXSPEC);
+        return -1;
+    }
+    list[(*n)++] = v;
+    return 0;
+}
+
+/* --surface top|phi:X (0 < X < 0.74) into *phi (0: top). */
+static int surface_flag(const char *v, double *phi)
+{
+    if (cli_missing(v)) return -1;
+    if (strcmp(v, "top") == 0) {
+        *phi = 0;
+        return 0;
+    }
+    char *end;
+    double x = strncmp(v, "phi:", 4) == 0 ? strtod(v + 4, &end) : NAN;
+    if (!(x > 0 && x < 0.74) || *end) {
+        cli_msg("--surface '%s': accepted top (the three highest grain tops) or phi:X, the "
+                "solid fraction X, 0 < X < 0.74", v);
+        return -1;
+    }
+    *phi = x;
+    return 0;
+}
+
+/* --radius, --omega, --ds, --dl (with units): 1 when argv[*i] is one of them. */
+static int case_flag(int argc, char **argv, int *i, dem_case *c, unsigned *given, int *rc,
+                     unsigned *ggiven)
+{
+    static const struct { const char *flag; int kind; size_t off; double lo, hi; } f[] = {
+        {"--radius", Q_LENGTH, offsetof(dem_case, radius), 1e-3, 10},
+        {"--omega", Q_RATE, offsetof(dem_case, omega), 1e-3, 100},
+        {"--ds", Q_LENGTH, offsetof(dem_case, ds), 1e-5, 0.1},
+        {"--dl", Q_LENGTH, offsetof(dem_case, dl), 1e-5, 0.1},
+    };
+    for (unsigned q = 0; q < 4; q++) {
+        const char *v = cli_opt_value(argc, argv, i, f[q].flag);
+        if (!v) continue;
+        double x;
+        *rc = cli_quantity(f[q].flag, v, f[q].kind, &x);
+        if (!*rc && q == 1 && x < 0) { /* a negative --omega: the drum turns ccw */
+            x = -x;
+            *ggiven |= 16;
+        }
+        if (!*rc && !(x >= f[q].lo && x <= f[q].hi)) {
+            cli_msg("%s = %g is out of range: accepted %g to %g (SI units)", f[q].flag, x,
+                    f[q].lo, f[q].hi);
+            *rc = -1;
+        }
+        if (!*rc) *(double *)((char *)c + f[q].off) = x;
+        *given |= 1u << q;
+        return 1;
+    }
+    return 0;
+}
 
 static int calib_args(calib_opts *o, int argc, char **argv)
 {
@@ -246,19 +579,31 @@ static int calib_args(calib_opts *o, int argc, char **argv)
         return EXIT_USAGE;
     }
     o->dir = argv[3];
-    if (dem_case_load(o->dir, &o->c) != 0) return EXIT_USAGE;
-    o->T = 2 * CLI_PI / o->c.omega;
-    default_window(&o->c, &o->from, &o->to);
+    char jp[4200];
+    struct stat st;
+    snprintf(jp, sizeof jp, "%s/dem.json", o->dir);
+    o->nojson = stat(jp, &st) != 0;
+    if (o->nojson) dem_case_default(&o->c);
+    else if (dem_case_load(o->dir, &o->c) != 0) return EXIT_USAGE;
+    double from_r = NAN, to_r = NAN;
     o->lags = 2;
+    dem_geom_default(&o->g);
     for (int i = 4; i < argc; i++) {
         const char *v;
         int rc = 0;
-        double r;
-        if ((v = cli_opt_value(argc, argv, &i, "--from"))) { rc = cli_real("--from", v, &r); o->from = r * o->T; }
-        else if ((v = cli_opt_value(argc, argv, &i, "--to"))) { rc = cli_real("--to", v, &r); o->to = r * o->T; }
+        if ((v = cli_opt_value(argc, argv, &i, "--from"))) rc = cli_real("--from", v, &from_r);
+        else if ((v = cli_opt_value(argc, argv, &i, "--to"))) rc = cli_real("--to", v, &to_r);
         else if ((v = cli_opt_value(argc, argv, &i, "--lags"))) rc = cli_int("--lags", v, &o->lags);
-        else if ((v = cli_opt_value(argc, argv, &i, "--dump"))) o->dumpf = v;
+        else if ((v = cli_opt_value(argc, argv, &i, "--dump"))) rc = add_spec(o->spec, &o->nspec, v, "--dump");
+        else if ((v = cli_opt_value(argc, argv, &i, "--msd-dump"))) rc = add_spec(o->mspec, &o->nmspec, v, "--msd-dump");
         else if ((v = cli_opt_value(argc, argv, &i, "--out"))) o->outf = v;
+        else if ((v = cli_opt_value(argc, argv, &i, "--deck"))) o->deck = v;
+        else if (time_flag(argc, argv, &i, &o->c, &rc, &o->tgiven)) v = NULL;
+        else if (geom_flag(argc, argv, &i, &o->g, &o->ggiven, &rc)) v = NULL;
+        else if (case_flag(argc, argv, &i, &o->c, &o->cgiven, &rc, &o->ggiven)) v = NULL;
+        else if ((v = cli_opt_value(argc, argv, &i, "--surface"))) rc = surface_flag(v, &o->phi);
+        else if (strcmp(argv[i], "--sensitivity") == 0) o->sensitivity = 1;
+        else if (strcmp(argv[i], "--use-measured-s") == 0) o->use_s = 1;
         else if (strcmp(argv[i], "--quiet") == 0) o->quiet = 1;
         else if (strcmp(argv[i], "--json") == 0) o->json = 1;
         else if (cli_progress_flag(argv[i], &o->progress)) continue;
@@ -268,56 +613,445 @@ static int calib_args(calib_opts *o, int argc, char **argv)
         }
         if (rc || cli_missing(v)) return EXIT_USAGE;
     }
-    if (o->lags < 1 || o->lags > 16 || !(o->to > o->from)) {
-        cli_msg("need 1 <= --lags <= 16 and --to > --from");
+    if (o->ggiven & 16) { /* --omega < 0 */
+        if ((o->ggiven & 8) && o->g.sense > 0) {
+            cli_msg("a negative --omega (the drum turning ccw) contradicts --sense cw");
+            return EXIT_USAGE;
+        }
+        o->g.sense = -1;
+        o->ggiven = (o->ggiven & ~16u) | 8;
+    }
+    if (o->nojson && !(o->tgiven & 1)) { /* the deck's `timestep` line, if any */
+        dem_geom dk = o->g;
+        unsigned found = 0;
+        char dp[4200];
+        deck_path(o, dp, sizeof dp);
+        if (dp[0] && dem_deck_geometry(dp, &dk, &found) == 0 && (found & DEM_DECK_TIMESTEP)) {
+            o->c.dt = dk.timestep;
+            o->tgiven |= 1;
+        }
+    }
+    if (o->nojson && ((o->cgiven & 3) != 3 || !(o->tgiven & 1))) {
+        cli_msg("%s has no dem.json: give --radius, --omega and --timestep (or a `timestep` line "
+                "in DIR/in.drum; --ds and --dl are measured from the dump unless given, "
+                "--start-step is the first frame's)", o->dir);
         return EXIT_USAGE;
     }
-    dump_path(o->path, sizeof o->path, o->dir, o->dumpf);
+    if ((o->cgiven & 12) == 12 && !(o->c.ds < o->c.dl)) {
+        cli_msg("need --ds < --dl (ds = %g, dl = %g m)", o->c.ds, o->c.dl);
+        return EXIT_USAGE;
+    }
+    o->T = 2 * CLI_PI / o->c.omega;
+    if (o->nojson) {
+        o->from = -HUGE_VAL; /* the window is set from the frames (calib_frames) */
+        o->to = HUGE_VAL;
+    } else {
+        default_window(&o->c, &o->from, &o->to);
+    }
+    o->window_given = (isnan(from_r) ? 0 : 1) | (isnan(to_r) ? 0 : 2);
+    if (!isnan(from_r)) o->from = from_r * o->T;
+    if (!isnan(to_r)) o->to = to_r * o->T;
+    if (o->lags < 1 || o->lags > 16 || !(o->to > o->from)) {
+        cli_msg("need 1 <= --lags <= 16 and --to > --from (--lags %d, --from %g, --to %g "
+                "rotations)", o->lags, o->from / o->T, o->to / o->T);
+        return EXIT_USAGE;
+    }
+    return calib_geom(o) != 0 ? EXIT_USAGE : 0;
+}
+
+/* The median diameter of the grains of a type in a frame (NAN if none). */
+static double type_diameter(const dem_frame *f, int type)
+{
+    double *d = malloc((size_t)(f->n > 0 ? f->n : 1) * sizeof *d);
+    if (!d) return NAN;
+    long n = 0;
+    for (long i = 0; i < f->n; i++)
+        if (f->type[i] == type) d[n++] = 2 * f->r[i];
+    double med = NAN;
+    if (n > 0) {
+        gsl_sort(d, 1, (size_t)n);
+        med = n % 2 ? d[n / 2] : 0.5 * (d[n / 2 - 1] + d[n / 2]);
+    }
+    free(d);
+    return med;
+}
+
+/* Without dem.json: the start step (the first frame's), the window (the
+ * last rotation of the frames, or their second half), and the sizes. */
+static int calib_auto(calib_opts *o, const dem_set *set)
+{
+    if (!o->nojson || set->n == 0) return 0;
+    dem_case *c = &o->c;
+    if (!(o->tgiven & 2)) c->settle_steps = set->fr[0].step;
+    double tl = frame_time(c, set->fr[set->n - 1].step), t0 = frame_time(c, set->fr[0].step);
+    double span = tl - t0;
+    if (!(o->window_given & 2)) o->to = tl;
+    if (!(o->window_given & 1)) o->from = span >= 1.5 * o->T ? tl - o->T : t0 + span / 2;
     return 0;
 }
 
-/* The frames of the window and every fit of dem_calib.c; an exit code. */
-static int calib_measure(const calib_opts *o, dem_calib *k)
+static int calib_sizes(calib_opts *o, const dem_frame *f)
 {
-    const dem_case *c = &o->c;
-    dem_frame **fr;
-    double *t;
-    int nf;
-    cli_progress pg; /* the frames read, then the four fits */
-    cli_progress_init(&pg, o->progress, "dem calibrate", "steps", 5, 0);
-    if (load_frames(o->path, c, o->from, o->to, &fr, &t, &nf) != 0) return EXIT_RUNTIME;
-    cli_progress_tick(&pg, 1, 0);
-    if (nf < 2) {
-        cli_msg("%s holds %d frames between %.4g and %.4g s of rotation; need at least 2",
-                o->path, nf, o->from, o->to);
-        free_frames(fr, t, nf);
+    if (!o->nojson) return 0;
+    dem_case *c = &o->c;
+    if (!(o->cgiven & 4)) c->ds = type_diameter(f, 1);
+    if (!(o->cgiven & 8)) c->dl = type_diameter(f, 2);
+    if (!(c->ds > 0 && c->dl > c->ds)) {
+        cli_msg("the dump's median diameters, %g m (type 1) and %g m (type 2), are not a small "
+                "and a large grain: give --ds and --dl", c->ds, c->dl);
+        return -1;
+    }
+    return 0;
+}
+
+/* The frames of a set in the window; an exit code. */
+static int calib_frames(calib_opts *o, const char **spec, int nspec, const char *what,
+                        dem_frame ***fr, double **t, int *nf, char *name, size_t len)
+{
+    dem_set set;
+    if (open_set(&set, o->dir, spec, nspec) != 0) return EXIT_USAGE;
+    set_name(&set, name, len);
+    if (spec == o->spec) calib_auto(o, &set);
+    if (set.out_of_order > 0 && !o->quiet)
+        cli_msg("note: %d frames of %s were out of time-step order; taken sorted by step",
+                set.out_of_order, name);
+    int rc = load_frames(&set, &o->c, &o->g, o->from, o->to, fr, t, nf);
+    int total = set.n;
+    dem_set_free(&set);
+    if (rc != 0) {
+        free_frames(*fr, *t, *nf);
         return EXIT_USAGE;
     }
+    if (*nf < 2) {
+        cli_msg("%s holds %d frames (%d in all) between %.4g and %.4g s of rotation (%.4g to %.4g "
+                "rotations, with dt = %g s and the drum starting at step %ld); %s needs at "
+                "least 2", name, *nf, total, o->from, o->to, o->from / o->T, o->to / o->T,
+                o->c.dt, o->c.settle_steps, what);
+        free_frames(*fr, *t, *nf);
+        return EXIT_USAGE;
+    }
+    return 0;
+}
+
+/* Warn when the MSD's lags are long enough for the grains to leave the
+ * layer: rms normal displacement sqrt(2 D tau) over a quarter of delta0, or
+ * a surface-speed grain (half the surface speed, the layer's mean) travelling
+ * over half the measured stretch (0.35 R0). */
+static void lag_warning(const dem_case *c, const dem_calib *k)
+{
+    if (k->D_lags < 1 || !(k->D > 0)) return;
+    double tau = k->msd_tau[k->D_lags - 1];
+    double us = c->omega * (c->radius * c->radius / k->delta0 - k->delta0);
+    double t_diff = pow(0.25 * k->delta0, 2) / (2 * k->D), t_adv = 0.35 * c->radius / (0.5 * us);
+    if (tau > t_diff || tau > t_adv)
+        cli_msg("warning: the longest MSD lag, %.3g s, exceeds the time a grain takes to cross "
+                "the layer (diffusing a quarter of delta0: %.3g s; travelling 0.35 R0 at half "
+                "the surface speed: %.3g s): D is biased low; use fewer --lags or denser frames "
+                "(--msd-dump)", tau, t_diff, t_adv);
+}
+
+/* The surface (phi = 0: the three highest grain tops, else the solid
+ * fraction phi), delta0, the shear rate and D; an exit code. */
+static int calib_fit(const calib_opts *o, double phi, dem_frame **fr, int nf, const double *t,
+                     dem_frame **frm, int nm, const double *tm, dem_calib *k)
+{
+    const dem_case *c = &o->c;
+    const dem_geom *g = &o->g;
     dem_map m;
-    int rc = dem_fit_surface(fr, nf, c->radius, c->dl, &m, &k->alpha_err);
+    int rc = phi > 0 ? dem_fit_surface_phi(fr, nf, c->radius, c->dl, phi, &m, &k->alpha_err)
+                     : dem_fit_surface(fr, nf, c->radius, c->dl, &m, &k->alpha_err);
     k->alpha = m.alpha;
     k->h = m.h;
-    cli_progress_tick(&pg, 2, 0);
+    if (!rc && !(m.alpha > 0 && m.alpha < 75 * CLI_PI / 180)) {
+        cli_msg("the free surface found lies at %.3g deg, outside 0 to 75 deg: gravity (%g, %g, "
+                "%g) or the axis (%g, %g, %g) (from %s) do not match the dump; give --gravity "
+                "and --axis", m.alpha * 180 / CLI_PI, g->gravity[0], g->gravity[1],
+                g->gravity[2], g->axis[0], g->axis[1], g->axis[2], o->gfrom);
+        return EXIT_USAGE;
+    }
     if (!rc) rc = dem_fit_delta0(fr, nf, &m, c->omega, c->dl, k);
-    cli_progress_tick(&pg, 3, 0);
     if (!rc && dem_fit_shear(fr, nf, &m, k->delta0, c->dl, k) != 0)
         cli_msg("warning: no shear rate (too few grains near x = 0)");
-    cli_progress_tick(&pg, 4, 0);
-    if (!rc) rc = dem_fit_diffusion(fr, nf, t, &m, k->delta0, o->lags, k);
+    if (!rc) rc = frm ? dem_fit_diffusion(frm, nm, tm, &m, k->delta0, o->lags, k)
+                      : dem_fit_diffusion(fr, nf, t, &m, k->delta0, o->lags, k);
+    if (!rc && k->D > 0 && isfinite(k->gamma_dot))
+        dem_fit_percolation(fr, nf, &m, k->delta0, c->dl, k->D, k->gamma_dot, k);
+    if (!rc && !(k->D > 0)) {
+        cli_msg("D = %.4g m^2/s is not positive: the normal mean square displacement does not "
+                "grow with the lag (%.4g m^2 at %.4g s, %.4g m^2 at %.4g s); no calibration "
+                "written", k->D, k->msd[0], k->msd_tau[0], k->msd[k->D_lags - 1],
+                k->msd_tau[k->D_lags - 1]);
+        rc = -1;
+    }
+    return rc ? EXIT_RUNTIME : 0;
+}
+
+/* The model's Id at steady state (mean over the 9th rotation from mixed, 16
+ * samples) for eps, Lambda, Pe and the mean; NAN if the model fails. */
+static double steady_id(double eps, double lambda, double pe, double mean)
+{
+    gs_params p;
+    gs_params_default(&p);
+    p.eps = eps;
+    p.lambda = lambda;
+    p.pe = pe;
+    p.mean = mean;
+    p.threads = 1;
+    char why[512];
+    cli_auto_resolution(&p, 0, 0, why, sizeof why);
+    gs_sim *s;
+    if (gs_sim_new(&p, &s) != GS_OK) return NAN;
+    double sum = 0;
+    int n = 0;
+    for (int q = 0; q <= 16; q++) {
+        if (gs_sim_run_to(s, (8 + q / 16.0) * 2 * CLI_PI) != GS_OK) break;
+        gs_diag d;
+        gs_sim_diag(s, &d);
+        if (q > 0) sum += d.id, n++;
+    }
+    gs_sim_free(s);
+    return n == 16 ? sum / n : NAN;
+}
+
+/* Every surface definition (the chosen one first, then the three highest
+ * grain tops and phi = 0.3 if not chosen): alpha, delta0, D and the model's
+ * Lambda and Pe (and steady Id with --sensitivity), into o->alt. */
+static void calib_definitions(calib_opts *o, const dem_calib *k0, dem_frame **fr, int nf,
+                              const double *t, dem_frame **frm, int nm, const double *tm)
+{
+    double phis[3] = {o->phi, 0, 0.3};
+    o->nalt = 0;
+    for (int q = 0; q < 3; q++) {
+        int dup = 0;
+        for (int r = 0; r < q; r++) dup |= phis[r] == phis[q];
+        if (dup) continue;
+        calib_alt *a = &o->alt[o->nalt++];
+        memset(a, 0, sizeof *a);
+        a->phi = phis[q];
+        if (a->phi > 0) snprintf(a->name, sizeof a->name, "phi:%g", a->phi);
+        else snprintf(a->name, sizeof a->name, "top");
+        dem_calib kk, *k = &kk;
+        memset(&kk, 0, sizeof kk);
+        if (q == 0) k = (dem_calib *)k0;
+        else if (calib_fit(o, a->phi, fr, nf, t, frm, nm, tm, &kk) != 0) {
+            cli_msg("note: the surface definition %s failed (above); it is left out of the spread",
+                    a->name);
+            dem_calib_free(&kk);
+            a->ok = 0;
+            continue;
+        }
+        a->ok = 1;
+        a->alpha = k->alpha;
+        a->h = k->h;
+        a->delta0 = k->delta0;
+        a->D = k->D;
+        gs_physical ph;
+        gs_physical_default(&ph);
+        ph.ds = o->c.ds; ph.dl = o->c.dl; ph.radius = o->c.radius; ph.omega = o->c.omega;
+        ph.delta0 = k->delta0; ph.diffusivity = k->D; ph.mean = k0->mean;
+        gs_derived dv;
+        char msg[256];
+        if (gs_physical_derive(&ph, &dv, msg, sizeof msg) == GS_OK) {
+            a->eps = dv.eps;
+            a->lambda = dv.lambda;
+            a->pe = dv.pe;
+            a->id = o->sensitivity ? steady_id(dv.eps, dv.lambda, dv.pe, k0->mean) : NAN;
+        } else {
+            a->eps = a->lambda = a->pe = a->id = NAN;
+        }
+        if (k != k0) dem_calib_free(&kk);
+    }
+}
+
+/* max/min - 1 over the definitions that worked, NAN with fewer than two. */
+static double spread(const calib_opts *o, size_t off)
+{
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    int n = 0;
+    for (int q = 0; q < o->nalt; q++) {
+        double v = *(const double *)((const char *)&o->alt[q] + off);
+        if (!o->alt[q].ok || !isfinite(v)) continue;
+        lo = fmin(lo, v);
+        hi = fmax(hi, v);
+        n++;
+    }
+    return n >= 2 && lo > 0 ? hi / lo - 1 : NAN;
+}
+
+/* Uncertainties from blocks in time: the window's frames (and the
+ * --msd-dump set's) cut into 4 contiguous blocks (2 with fewer than 8
+ * frames, none with fewer than 4), every fit repeated per block, the
+ * standard error of the block means into k->*_block_err. */
+static void calib_blocks(const calib_opts *o, dem_frame **fr, int nf, const double *t,
+                         dem_frame **frm, int nm, const double *tm, dem_calib *k)
+{
+    int K = nf >= 8 ? 4 : nf >= 4 ? 2 : 0, nd = frm ? nm : nf;
+    k->blocks = 0;
+    k->alpha_block_err = k->delta0_block_err = k->D_block_err = NAN;
+    if (K == 0 || nd < 2 * K) return;
+    double va[4], vd[4], vD[4];
+    int n = 0;
+    for (int b = 0; b < K; b++) {
+        int f0 = b * nf / K, f1 = (b + 1) * nf / K, m0 = b * nd / K, m1 = (b + 1) * nd / K;
+        dem_calib kk;
+        memset(&kk, 0, sizeof kk);
+        int rc = frm ? calib_fit(o, o->phi, fr + f0, f1 - f0, t + f0, frm + m0, m1 - m0, tm + m0, &kk)
+                     : calib_fit(o, o->phi, fr + f0, f1 - f0, t + f0, NULL, 0, NULL, &kk);
+        if (rc == 0) {
+            va[n] = kk.alpha;
+            vd[n] = kk.delta0;
+            vD[n] = kk.D;
+            n++;
+        }
+        dem_calib_free(&kk);
+    }
+    if (n < 2) return;
+    double *v[3] = {va, vd, vD}, *e[3] = {&k->alpha_block_err, &k->delta0_block_err, &k->D_block_err};
+    for (int q = 0; q < 3; q++) {
+        double m = 0, ss = 0;
+        for (int b = 0; b < n; b++) m += v[q][b] / n;
+        for (int b = 0; b < n; b++) ss += (v[q][b] - m) * (v[q][b] - m);
+        *e[q] = sqrt(ss / (n - 1) / n);
+    }
+    k->blocks = n;
+}
+
+/* The frames of the window and every fit of dem_calib.c; an exit code. */
+static int calib_measure(calib_opts *o, dem_calib *k)
+{
+    const dem_case *c = &o->c;
+    dem_frame **fr, **frm = NULL;
+    double *t, *tm = NULL;
+    int nf, nm = 0;
+    char mname[4200];
+    cli_progress pg; /* the frames read, then the four fits */
+    cli_progress_init(&pg, o->progress, "dem calibrate", "steps", 5, 0);
+    int rc = calib_frames(o, o->spec, o->nspec, "delta0", &fr, &t, &nf, o->path, sizeof o->path);
+    if (rc) return rc;
+    if (o->nmspec > 0 && (rc = calib_frames(o, o->mspec, o->nmspec, "D", &frm, &tm, &nm, mname,
+                                            sizeof mname)) != 0) {
+        free_frames(fr, t, nf);
+        return rc;
+    }
+    cli_progress_tick(&pg, 1, 0);
+    if (calib_sizes(o, fr[0]) != 0) {
+        free_frames(fr, t, nf);
+        if (frm) free_frames(frm, tm, nm);
+        return EXIT_USAGE;
+    }
+    const dem_geom *g = &o->g;
+    double spin = 0;
+    for (int f = 0; f < nf; f++) spin += dem_frame_spin(fr[f], c->radius) / nf;
+    k->spin = spin;
+    if (isnan(spin)) {
+        cli_msg("no grains within the radius %g m of the drum centre (%g, %g, %g) in the drum "
+                "frame (from %s): give --center and --axis", c->radius, g->center[0],
+                g->center[1], g->center[2], o->gfrom);
+        free_frames(fr, t, nf);
+        if (frm) free_frames(frm, tm, nm);
+        return EXIT_USAGE;
+    }
+    if (spin < 0 && o->sense_default) {
+        /* nothing said which way the drum turns: the bed's way.  The other
+         * sense is the drum frame turned by pi about Z: X, Y -> -X, -Y. */
+        dem_frame **sets[2] = {fr, frm};
+        int ns[2] = {nf, frm ? nm : 0};
+        for (int q = 0; q < 2; q++)
+            for (int f = 0; f < ns[q]; f++) {
+                dem_frame *a = sets[q][f];
+                for (long i = 0; i < a->n; i++) {
+                    a->x[i] = -a->x[i];
+                    a->y[i] = -a->y[i];
+                    a->vx[i] = -a->vx[i];
+                    a->vy[i] = -a->vy[i];
+                }
+            }
+        o->g.sense = -o->g.sense;
+        dem_geom_setup(&o->g);
+        size_t l = strlen(o->gfrom);
+        snprintf(o->gfrom + l, sizeof o->gfrom - l, "; the sense from the bed's rotation");
+        spin = k->spin = -spin;
+    }
+    if (!(spin > 0)) {
+        cli_msg("the bed turns the other way: its mean angular velocity about the axis (%g, %g, "
+                "%g) is %.3g rad/s, with the drum turning %s (from %s); give --sense %s, or "
+                "check --axis", g->axis[0], g->axis[1], g->axis[2], spin,
+                g->sense < 0 ? "ccw" : "cw", o->gfrom, g->sense < 0 ? "cw" : "ccw");
+        free_frames(fr, t, nf);
+        if (frm) free_frames(frm, tm, nm);
+        return EXIT_USAGE;
+    }
+    rc = calib_fit(o, o->phi, fr, nf, t, frm, nm, tm, k);
+    if (!rc) lag_warning(c, k);
+    if (!rc && o->use_s) {
+        if (!(k->S_meas > 0)) {
+            cli_msg("--use-measured-s: S was not measured or is not positive (%g m); no "
+                    "calibration written", k->S_meas);
+            rc = EXIT_RUNTIME;
+        } else {
+            k->S = k->S_meas;
+            k->S_err = k->S_meas_err;
+        }
+    }
+    k->mean = dem_frame_mean(fr[nf - 1]);
+    cli_progress_tick(&pg, 3, 0);
+    if (!rc) calib_definitions(o, k, fr, nf, t, frm, nm, tm);
+    if (!rc) calib_blocks(o, fr, nf, t, frm, nm, tm, k);
     pg.done = 5;
     if (!rc) cli_progress_end(&pg);
-    k->mean = dem_frame_mean(fr[nf - 1]);
     k->t_from = t[0];
     k->t_to = t[nf - 1];
     k->frames = nf;
+    k->msd_frames = frm ? nm : nf;
     free_frames(fr, t, nf);
-    return rc ? EXIT_RUNTIME : 0;
+    if (frm) free_frames(frm, tm, nm);
+    return rc;
+}
+
+/* calibration.json's object: the measurements, the surface definitions side
+ * by side and their spread. */
+static cJSON *calib_json_full(const calib_opts *o, const dem_calib *k)
+{
+    cJSON *j = calib_json(&o->c, k, o->path, &o->g, o->gfrom);
+    cJSON_AddStringToObject(j, "surface", o->nalt ? o->alt[0].name : "top");
+    cJSON_AddStringToObject(j, "S_source", k->S > 0 ? "measured (S_measured, --use-measured-s)"
+                                                    : "closure 0.26 ds ln(dl/ds); S_measured is "
+                                                      "reported, not used (--use-measured-s)");
+    cJSON *arr = cJSON_CreateArray();
+    for (int q = 0; q < o->nalt; q++) {
+        const calib_alt *a = &o->alt[q];
+        cJSON *e = cJSON_CreateObject();
+        cJSON_AddStringToObject(e, "surface", a->name);
+        struct { const char *k; double v; } f[] = {
+            {"alpha_deg", a->alpha * 180 / CLI_PI}, {"surface_offset", a->h}, {"delta0", a->delta0},
+            {"D", a->D}, {"eps", a->eps}, {"Lambda", a->lambda}, {"Pe", a->pe},
+            {"Id_model_steady", a->id},
+        };
+        for (size_t r = 0; r < sizeof f / sizeof f[0]; r++)
+            if (a->ok && isfinite(f[r].v)) cJSON_AddNumberToObject(e, f[r].k, f[r].v);
+            else cJSON_AddNullToObject(e, f[r].k);
+        cJSON_AddItemToArray(arr, e);
+    }
+    cJSON_AddItemToObject(j, "surface_definitions", arr);
+    cJSON *sp = cJSON_CreateObject();
+    struct { const char *k; size_t off; } f[] = {
+        {"delta0", offsetof(calib_alt, delta0)}, {"D", offsetof(calib_alt, D)},
+        {"Lambda", offsetof(calib_alt, lambda)}, {"Pe", offsetof(calib_alt, pe)},
+        {"Id_model_steady", offsetof(calib_alt, id)},
+    };
+    for (size_t r = 0; r < sizeof f / sizeof f[0]; r++) {
+        double v = spread(o, f[r].off);
+        if (isfinite(v)) cJSON_AddNumberToObject(sp, f[r].k, v);
+        else cJSON_AddNullToObject(sp, f[r].k);
+    }
+    cJSON_AddItemToObject(j, "surface_spread", sp);
+    return j;
 }
 
 /* calibration.json in DIR, or --out FILE (written beside it atomically). */
 static int calib_write(const calib_opts *o, const dem_calib *k)
 {
-    cJSON *j = calib_json(&o->c, k, o->path);
+    cJSON *j = calib_json_full(o, k);
     char *txt = cJSON_Print(j);
     cJSON_Delete(j);
     int rc;
@@ -349,6 +1083,11 @@ static void calib_print(const calib_opts *o, const dem_calib *k)
     int okd = gs_physical_derive(&ph, &dv, msg, sizeof msg) == GS_OK;
     printf("frames %d, %.4g to %.4g s of rotation (%.3g to %.3g rotations)\n", k->frames,
            k->t_from, k->t_to, k->t_from / T, k->t_to / T);
+    const dem_geom *g = &o->g;
+    printf("drum frame         axis (%g, %g, %g), gravity (%g, %g, %g), centre (%g, %g, %g) m, "
+           "turning %s (from %s); the bed turns at %.3g rad/s (omega %.4g)\n", g->axis[0],
+           g->axis[1], g->axis[2], g->gravity[0], g->gravity[1], g->gravity[2], g->center[0],
+           g->center[1], g->center[2], g->sense < 0 ? "ccw" : "cw", o->gfrom, k->spin, c->omega);
     printf("free surface       alpha   = %.2f +- %.2g deg, offset %.3g mm from the centre\n",
            k->alpha * 180 / CLI_PI, k->alpha_err * 180 / CLI_PI, k->h * 1e3);
     printf("layer depth        delta0  = %.3f +- %.3f mm  (eq. 2.3 fit, %d bins, RMS "
@@ -367,9 +1106,36 @@ static void calib_print(const calib_opts *o, const dem_calib *k)
         printf("  MSD normal to the flow at tau = %.3g s: %.4g +- %.2g mm^2 (2 D tau with "
                "this D: %.4g)\n", k->msd_tau[q], k->msd[q] * 1e6, k->msd_err[q] * 1e6,
                2 * k->D * k->msd_tau[q] * 1e6);
-    printf("percolation length S       = %.3g mm (closure 0.26 ds ln(dl/ds); not measured)\n",
-           S0 * 1e3);
+    if (isfinite(k->S_meas))
+        printf("percolation length S       = %.3g +- %.2g mm measured (w_s - w_bar + (D/c) dc/dz "
+               "= -S gamma_dot (1 - c), %d slabs); closure 0.26 ds ln(dl/ds) = %.3g mm; the "
+               "model uses the %s\n", k->S_meas * 1e3, k->S_meas_err * 1e3, k->S_slabs, S0 * 1e3,
+               k->S > 0 ? "measured S (--use-measured-s)" : "closure (--use-measured-s for the measured)");
+    else
+        printf("percolation length S       = %.3g mm from the closure 0.26 ds ln(dl/ds) (S could "
+               "not be measured: too few mixed slabs or no shear rate)\n", S0 * 1e3);
     printf("small-grain volume fraction = %.4f\n", k->mean);
+    if (k->blocks >= 2)
+        printf("from %d blocks in time (standard error of their means): alpha +- %.2g deg, "
+               "delta0 +- %.3g mm, D +- %.2g mm^2/s\n", k->blocks, k->alpha_block_err * 180 / CLI_PI,
+               k->delta0_block_err * 1e3, k->D_block_err * 1e6);
+    printf("surface definitions (the first is the one used; --surface):\n"
+           "  %-9s %8s %10s %11s %8s %8s %8s\n", "surface", "alpha", "delta0", "D", "Lambda",
+           "Pe", "Id_steady");
+    for (int q = 0; q < o->nalt; q++) {
+        const calib_alt *a = &o->alt[q];
+        if (!a->ok) {
+            printf("  %-9s (failed)\n", a->name);
+            continue;
+        }
+        printf("  %-9s %6.2f deg %7.3f mm %6.3g mm2/s %8.4g %8.4g %8.4g\n", a->name,
+               a->alpha * 180 / CLI_PI, a->delta0 * 1e3, a->D * 1e6, a->lambda, a->pe, a->id);
+    }
+    printf("  spread (max/min - 1): delta0 %.1f%%, D %.1f%%, Lambda %.1f%%, Pe %.1f%%, steady Id "
+           "%.1f%%%s\n", 100 * spread(o, offsetof(calib_alt, delta0)),
+           100 * spread(o, offsetof(calib_alt, D)), 100 * spread(o, offsetof(calib_alt, lambda)),
+           100 * spread(o, offsetof(calib_alt, pe)), 100 * spread(o, offsetof(calib_alt, id)),
+           o->sensitivity ? "" : " (Id: with --sensitivity)");
     if (okd)
         printf("model: eps = %.4g, Lambda = %.4g, Pe = %.4g, Lambda Pe = %.4g\n", dv.eps,
                dv.lambda, dv.pe, dv.lambda_pe);
@@ -395,7 +1161,7 @@ int dem_calibrate(int argc, char **argv)
         if (o.quiet) {
             /* nothing on stdout */
         } else if (o.json) {
-            cJSON *j = calib_json(&o.c, &k, o.path);
+            cJSON *j = calib_json_full(&o, &k);
             if (cli_json_print(j) != 0) wr = -1;
             cJSON_Delete(j);
         } else {
@@ -411,7 +1177,7 @@ int dem_calibrate(int argc, char **argv)
 
 /* Id per frame: time, DEM, model on the DEM grid, model, DEM noise floor,
  * and the same three on squares of side 2 dl. */
-enum { C_T, C_DEM, C_CG, C_MODEL, C_NOISE, C_SQDEM, C_SQNOISE, C_SQMODEL, NCOL };
+enum { C_T, C_DEM, C_CG, C_MODEL, C_NOISE, C_SQDEM, C_SQNOISE, C_SQMODEL, C_BLO, C_BHI, NCOL };
 typedef struct {
     double *v[NCOL];
     int n, cap;
@@ -585,20 +1351,22 @@ static int draw_compare(const char *dir, const idrows *r, double T, const double
     double *rot = malloc((size_t)r->n * sizeof *rot);
     if (!rot) { page_close(&pg); return -1; }
     for (int k = 0; k < r->n; k++) rot[k] = r->v[C_T][k] / T;
-    plot_series se[6] = {
+    plot_series se[8] = {
         {rot, r->v[C_DEM], r->n, {0.85, 0.2, 0.15}, 0, 0, "DEM, streamline cells"},
         {rot, r->v[C_NOISE], r->n, {0.85, 0.2, 0.15}, 2, 0, "its noise floor (random labels)"},
         {rot, r->v[C_CG], r->n, {0.1, 0.3, 0.8}, 0, 0, "model, same cells"},
         {rot, r->v[C_SQDEM], r->n, {0.95, 0.6, 0.1}, 0, 0, "DEM, 2 dl squares"},
         {rot, r->v[C_SQNOISE], r->n, {0.95, 0.6, 0.1}, 2, 0, "its noise floor"},
         {rot, r->v[C_SQMODEL], r->n, {0.2, 0.65, 0.3}, 0, 0, "model, 2 dl squares"},
+        {rot, r->v[C_BLO], r->n, {0.4, 0.4, 0.4}, 2, 0, "model's band (own grid)"},
+        {rot, r->v[C_BHI], r->n, {0.4, 0.4, 0.4}, 2, 0, NULL},
     };
     plot_chart ch;
     plot_chart_init(&ch);
     ch.title = "Id against rotations";
     ch.xlabel = "rotations";
     ch.ylabel = "Id";
-    ch.s = se; ch.ns = 6; ch.legend = 1; ch.font = 11;
+    ch.s = se; ch.ns = 8; ch.legend = 1; ch.font = 11;
     plot_chart_draw(pg.cr, &ch, 0, 0, 560, 480);
     plot_series sp[2] = {
         {cd, zs, nz, {0.85, 0.2, 0.15}, 0, 0, "DEM"},
@@ -618,19 +1386,29 @@ static int draw_compare(const char *dir, const idrows *r, double T, const double
 }
 
 static const char *compare_usage =
-    "usage: granseg dem compare DIR [--calibration FILE] [--from ROT] [--dump FILE] [--no-figures]\n"
-    "         [--quiet] [--json]\n"
+    "usage: granseg dem compare DIR [--calibration FILE] [--from ROT] [--dump DUMP]...\n"
+    "         [--timestep S] [--start-step N] [--out ODIR] [--fit-s] [--no-figures] [--quiet]\n"
+    "         [--json]\n"
     "Runs the model with the calibrated delta0 and D (and S, measured or from the\n"
-    "closure) from a mixed start and writes DIR/compare/{id.csv,slice.csv,field.csv,\n"
+    "closure) from a mixed start and writes ODIR [DIR/compare]/{id.csv,slice.csv,field.csv,\n"
     "compare.json,compare.png}: Id(t) of both, c along x = 0 and the RMS difference\n"
-    "of the steady fields (time-averaged over the window, default the last rotation).\n"
+    "of the steady fields (time-averaged over the window, default the last rotation),\n"
+    "with a band of model runs at the ends of delta0's and D's uncertainty and at the\n"
+    "other surface definitions.  --dump as for dem calibrate; --timestep and\n"
+    "--start-step default to the ones calibration.json records, else dem.json's.\n"
+    "  --fit-s             also find the S (Lambda) whose model fits the DEM's\n"
+    "                      time-averaged field best (about 17 more model runs)\n"
     "  --quiet             print nothing on success\n"
     "  --json              print the result (compare.json's object) on stdout\n";
 
 /* Everything `dem compare` works with. */
-enum { NZMAX = 200 };
+enum { NZMAX = 200, NBAND = 8 };
 typedef struct {
-    const char *dir, *calf, *dumpf;
+    const char *dir, *calf, *outd;
+    const char *spec[MAXSPEC];
+    int nspec, tgiven; /* tgiven: --timestep 1, --start-step 2 */
+    int nojson;        /* DIR has no dem.json: the case from calibration.json */
+    double from_r;     /* --from in rotations, NAN if not given */
     int figures, quiet, json;
     dem_case c;
     double from, to, T;
@@ -639,6 +1417,14 @@ typedef struct {
     gs_derived dv;
     double cbar;
     dem_map m;
+    dem_geom geom;                       /* the drum frame calibration.json records */
+    gs_sim *band[NBAND];                 /* the prediction band's model runs */
+    gs_params p0;                        /* the central model's parameters */
+    int fit_s;                           /* --fit-s: the S whose model fits the steady field */
+    double lambda_fit, S_fit, rms_fit;
+    int fit_evals;
+    double band_delta0[NBAND], band_D[NBAND];
+    int nband;
     gs_sim *s, *g;
     size_t nf, ng;
     long *map;                           /* model cell -> coarse cell */
@@ -670,17 +1456,23 @@ static int compare_args(cmp_state *w, int argc, char **argv)
     }
     w->dir = argv[3];
     w->figures = 1;
-    if (dem_case_load(w->dir, &w->c) != 0) return EXIT_USAGE;
-    w->T = 2 * CLI_PI / w->c.omega;
-    default_window(&w->c, &w->from, &w->to);
+    char jp[4200];
+    struct stat st;
+    snprintf(jp, sizeof jp, "%s/dem.json", w->dir);
+    w->nojson = stat(jp, &st) != 0; /* then the case comes from calibration.json */
+    if (w->nojson) dem_case_default(&w->c);
+    else if (dem_case_load(w->dir, &w->c) != 0) return EXIT_USAGE;
+    w->from_r = NAN;
     for (int i = 4; i < argc; i++) {
         const char *v;
         int rc = 0;
-        double r;
         if ((v = cli_opt_value(argc, argv, &i, "--calibration"))) w->calf = v;
-        else if ((v = cli_opt_value(argc, argv, &i, "--from"))) { rc = cli_real("--from", v, &r); w->from = r * w->T; }
-        else if ((v = cli_opt_value(argc, argv, &i, "--dump"))) w->dumpf = v;
+        else if ((v = cli_opt_value(argc, argv, &i, "--from"))) rc = cli_real("--from", v, &w->from_r);
+        else if ((v = cli_opt_value(argc, argv, &i, "--dump"))) rc = add_spec(w->spec, &w->nspec, v, "--dump");
+        else if ((v = cli_opt_value(argc, argv, &i, "--out"))) w->outd = v;
+        else if (time_flag(argc, argv, &i, &w->c, &rc, &w->tgiven)) v = NULL;
         else if (strcmp(argv[i], "--no-figures") == 0) w->figures = 0;
+        else if (strcmp(argv[i], "--fit-s") == 0) w->fit_s = 1;
         else if (strcmp(argv[i], "--quiet") == 0) w->quiet = 1;
         else if (strcmp(argv[i], "--json") == 0) w->json = 1;
         else {
@@ -690,6 +1482,34 @@ static int compare_args(cmp_state *w, int argc, char **argv)
         if (rc || cli_missing(v)) return EXIT_USAGE;
     }
     return 0;
+}
+
+/* The prediction band's members: delta0 and D at the ends of their
+ * uncertainty (the larger of the fit's and the blocks' standard error; the
+ * four corners), and each other surface definition's delta0 and D. */
+static void band_members(cmp_state *w, const cJSON *cj, const gs_physical *ph)
+{
+    double ed = fmax(getn(cj, "delta0_err"), getn(cj, "delta0_block_err"));
+    double eD = fmax(getn(cj, "D_err"), getn(cj, "D_block_err"));
+    w->nband = 0;
+    if (isfinite(ed) && isfinite(eD) && ed > 0 && eD >= 0)
+        for (int a = -1; a <= 1; a += 2)
+            for (int b = -1; b <= 1; b += 2)
+                if (ph->delta0 + a * ed > 0 && ph->diffusivity + b * eD > 0) {
+                    w->band_delta0[w->nband] = ph->delta0 + a * ed;
+                    w->band_D[w->nband] = ph->diffusivity + b * eD;
+                    w->nband++;
+                }
+    const cJSON *defs = cJSON_GetObjectItemCaseSensitive(cj, "surface_definitions");
+    for (int q = 1; q < cJSON_GetArraySize(defs) && w->nband < NBAND; q++) {
+        const cJSON *d = cJSON_GetArrayItem(defs, q);
+        double d0 = getn(d, "delta0"), D = getn(d, "D");
+        if (d0 > 0 && D > 0) {
+            w->band_delta0[w->nband] = d0;
+            w->band_D[w->nband] = D;
+            w->nband++;
+        }
+    }
 }
 
 /* The calibration, the model parameters it gives, the model and the coarse
@@ -707,8 +1527,30 @@ static int compare_model(cmp_state *w)
     cJSON_Delete(cj);
     if (dem_calibration_load(w->cpath, &ph, &w->cbar, &hasS) != 0) return EXIT_USAGE;
     read_json_file(w->cpath, &cj);
+    if (w->nojson) { /* the case the calibration used */
+        w->c.ds = ph.ds;
+        w->c.dl = ph.dl;
+        w->c.radius = ph.radius;
+        w->c.omega = ph.omega;
+    }
+    w->T = 2 * CLI_PI / w->c.omega;
+    default_window(&w->c, &w->from, &w->to);
+    double wf = getn(cj, "window_from_s");
+    if (w->nojson && isfinite(wf)) w->from = wf; /* the calibration's window */
+    if (!isnan(w->from_r)) w->from = w->from_r * w->T;
     dem_map m = {getn(cj, "alpha"), getn(cj, "surface_offset"), w->c.radius};
     w->m = m;
+    /* the times the calibration used, unless given here */
+    double cdt = getn(cj, "dt"), cst = getn(cj, "start_step");
+    if (!(w->tgiven & 1) && cdt > 0) w->c.dt = cdt;
+    if (!(w->tgiven & 2) && cst >= 0 && cst == floor(cst)) w->c.settle_steps = (long)cst;
+    dem_geom_default(&w->geom);
+    geom_from_json(cj, &w->geom); /* absent: granseg's own frame */
+    if (dem_geom_setup(&w->geom) != 0) {
+        cJSON_Delete(cj);
+        return EXIT_USAGE;
+    }
+    band_members(w, cj, &ph);
     cJSON_Delete(cj);
     if (!isfinite(m.alpha) || !isfinite(m.h)) {
         cli_msg("%s lacks alpha and surface_offset", w->cpath);
@@ -726,10 +1568,23 @@ static int compare_model(cmp_state *w)
     p.pe = w->dv.pe;
     p.eps = w->dv.eps;
     p.mean = w->cbar;
+    w->p0 = p;
     if (gs_sim_new(&p, &w->s) != GS_OK || dem_grid_new(w->dv.eps, w->c.radius, w->c.dl, &w->g) != GS_OK) {
         cli_msg("cannot set up the model (eps = %g, Lambda = %g, Pe = %g)", w->dv.eps,
                 w->dv.lambda, w->dv.pe);
         return EXIT_RUNTIME;
+    }
+    for (int q = 0; q < w->nband; q++) {
+        gs_physical bp = ph;
+        bp.delta0 = w->band_delta0[q];
+        bp.diffusivity = w->band_D[q];
+        gs_derived bd;
+        gs_params pb = p;
+        if (gs_physical_derive(&bp, &bd, msg, sizeof msg) != GS_OK) continue;
+        pb.lambda = bd.lambda;
+        pb.pe = bd.pe;
+        pb.eps = bd.eps;
+        if (gs_sim_new(&pb, &w->band[q]) != GS_OK) w->band[q] = NULL;
     }
     return 0;
 }
@@ -794,17 +1649,29 @@ static int compare_frame(cmp_state *w, const dem_frame *f, double t)
         cli_msg("the model run failed");
         return EXIT_RUNTIME;
     }
-    w->tmodel += cli_now() - t0;
     project(w->s, w->map, ng, w->cm, w->wa);
     gs_diag dg;
     gs_sim_diag(w->s, &dg);
     for (int k = 0; k < w->nsq; k++) w->qs[k] = w->ql[k] = w->qsn[k] = w->qln[k] = 0;
     sq_add(&w->sq, f, m, w->qs, w->ql);
     sq_add(&w->sq, &w->sh, m, w->qsn, w->qln);
+    double lo = dg.id, hi = dg.id; /* the band: the model's Id over its members */
+    for (int q = 0; q < w->nband; q++) {
+        if (!w->band[q]) continue;
+        if (gs_sim_run_to(w->band[q], t * w->c.omega) != GS_OK) {
+            cli_msg("a model run of the prediction band failed");
+            return EXIT_RUNTIME;
+        }
+        gs_diag bd;
+        gs_sim_diag(w->band[q], &bd);
+        lo = fmin(lo, bd.id);
+        hi = fmax(hi, bd.id);
+    }
+    w->tmodel += cli_now() - t0;
     double row[NCOL] = {t, idd, id_of(w->g, w->cm, w->cbar), dg.id, idn,
                         sq_id(&w->sq, w->qs, w->ql, w->cbar, NULL),
                         sq_id(&w->sq, w->qsn, w->qln, w->cbar, NULL),
-                        sq_model(&w->sq, w->s, w->cbar, NULL)};
+                        sq_model(&w->sq, w->s, w->cbar, NULL), lo, hi};
     if (idrow_add(&w->rows, row) != 0) return EXIT_RUNTIME;
     w->sumocc += (double)nin / (f->n > 0 ? (double)f->n : 1);
     w->nocc++;
@@ -846,32 +1713,26 @@ static void compare_window_add(cmp_state *w, const dem_frame *f)
     }
 }
 
-/* Every frame of the dump from t = 0; an exit code. */
+/* Every frame of the dump set from t = 0, in time order; an exit code. */
 static int compare_frames(cmp_state *w)
 {
-    char path[4200];
-    dump_path(path, sizeof path, w->dir, w->dumpf);
-    dem_dump d;
-    if (dem_dump_open(&d, path) != 0) return EXIT_USAGE;
+    dem_set set;
+    if (open_set(&set, w->dir, w->spec, w->nspec) != 0) return EXIT_USAGE;
     dem_frame f = {0};
-    int rc = 0, st;
-    while (!rc && (st = dem_dump_next(&d, &f)) != 0) {
-        if (st < 0) {
-            if (feof(d.fp) && w->rows.n > 0) {
-                cli_msg("warning: %s ends in an incomplete frame (still being written?); "
-                        "stopping at the last complete one", path);
-                break;
-            }
-            rc = EXIT_RUNTIME;
+    int rc = 0;
+    for (int k = 0; !rc && k < set.n; k++) {
+        double t = frame_time(&w->c, set.fr[k].step);
+        if (t < -1e-9) continue;
+        if (dem_set_read(&set, k, &f) != 0) {
+            rc = EXIT_USAGE;
             break;
         }
-        double t = (double)(f.step - w->c.settle_steps) * w->c.dt;
-        if (t < -1e-9) continue;
+        dem_frame_to_drum(&w->geom, &f);
         rc = compare_frame(w, &f, t);
         if (!rc && t >= w->from - 1e-9) compare_window_add(w, &f);
     }
     dem_frame_free(&f);
-    dem_dump_close(&d);
+    dem_set_free(&set);
     if (!rc && w->nwin == 0) {
         cli_msg("no frames in the window (from %.4g s of rotation)", w->from);
         rc = EXIT_USAGE;
@@ -918,6 +1779,99 @@ static void compare_steady(cmp_state *w)
     for (int q = 0; q < NCOL; q++) w->wm[q] = nm ? w->wm[q] / nm : NAN;
 }
 
+/* The area-weighted RMS of c_DEM - c_model over the window's time-averaged
+ * fields, with the model at Lambda (the other parameters the central run's);
+ * NAN if the model fails. */
+static double lambda_rms(const cmp_state *w, double lambda, double *out, double *wa, double *acc)
+{
+    gs_params p = w->p0;
+    p.lambda = lambda;
+    gs_sim *s;
+    if (gs_sim_new(&p, &s) != GS_OK) return NAN;
+    if (gs_sim_ncells(s) != w->nf) {
+        gs_sim_free(s);
+        return NAN;
+    }
+    size_t ng = w->ng;
+    for (size_t k = 0; k < ng; k++) acc[k] = 0;
+    int n = 0;
+    for (int r = 0; r < w->rows.n; r++) {
+        double t = w->rows.v[C_T][r];
+        if (t < w->from - 1e-9) continue;
+        if (gs_sim_run_to(s, t * w->c.omega) != GS_OK) {
+            gs_sim_free(s);
+            return NAN;
+        }
+        project(s, w->map, ng, out, wa);
+        for (size_t k = 0; k < ng; k++) acc[k] += isfinite(out[k]) ? out[k] : 0;
+        n++;
+    }
+    gs_sim_free(s);
+    const double *a = gs_sim_area(w->g);
+    double num = 0, den = 0;
+    for (size_t k = 0; n > 0 && k < ng; k++)
+        if (isfinite(w->cdem[k])) {
+            double d = w->cdem[k] - acc[k] / n;
+            num += a[k] * d * d;
+            den += a[k];
+        }
+    return den > 0 ? sqrt(num / den) : NAN;
+}
+
+/* --fit-s: the Lambda (so S = S_model Lambda / Lambda_model, Lambda being
+ * proportional to S) whose model best fits the DEM's time-averaged field,
+ * golden-section search on ln Lambda over a factor 10 either way, the
+ * central run's Lambda among the points tried; an exit code. */
+static int compare_fit_s(cmp_state *w)
+{
+    w->lambda_fit = w->S_fit = w->rms_fit = NAN;
+    w->fit_evals = 0;
+    if (!w->fit_s) return 0;
+    size_t ng = w->ng;
+    double *out = malloc(ng * sizeof *out), *wa = malloc(ng * sizeof *wa), *acc = malloc(ng * sizeof *acc);
+    if (!out || !wa || !acc) {
+        free(out); free(wa); free(acc);
+        return EXIT_RUNTIME;
+    }
+    double l0 = w->dv.lambda, best = lambda_rms(w, l0, out, wa, acc), bl = l0;
+    int ne = 1;
+    const double gr = 0.5 * (sqrt(5.0) - 1);
+    double a = log(l0) - log(10.0), b = log(l0) + log(10.0);
+    double x1 = b - gr * (b - a), x2 = a + gr * (b - a);
+    double f1 = lambda_rms(w, exp(x1), out, wa, acc), f2 = lambda_rms(w, exp(x2), out, wa, acc);
+    ne += 2;
+    for (int it = 0; it < 14 && isfinite(f1) && isfinite(f2); it++) {
+        if (f1 < best) best = f1, bl = exp(x1);
+        if (f2 < best) best = f2, bl = exp(x2);
+        if (f1 < f2) {
+            b = x2; x2 = x1; f2 = f1;
+            x1 = b - gr * (b - a);
+            f1 = lambda_rms(w, exp(x1), out, wa, acc);
+        } else {
+            a = x1; x1 = x2; f1 = f2;
+            x2 = a + gr * (b - a);
+            f2 = lambda_rms(w, exp(x2), out, wa, acc);
+        }
+        ne++;
+    }
+    if (isfinite(f1) && f1 < best) best = f1, bl = exp(x1);
+    if (isfinite(f2) && f2 < best) best = f2, bl = exp(x2);
+    free(out); free(wa); free(acc);
+    if (!isfinite(best)) {
+        cli_msg("--fit-s: the model runs failed");
+        return EXIT_RUNTIME;
+    }
+    w->lambda_fit = bl;
+    w->S_fit = w->dv.S * bl / l0;
+    w->rms_fit = best;
+    w->fit_evals = ne;
+    if (bl <= l0 / 9.5 || bl >= l0 * 9.5)
+        cli_msg("warning: --fit-s: the best Lambda, %.4g, is at the end of the range searched "
+                "(%.4g to %.4g): the DEM's field is not the model's steady state at any S "
+                "nearby (too short a run?)", bl, l0 / 10, l0 * 10);
+    return 0;
+}
+
 /* DIR/compare/{id.csv,slice.csv,field.csv}; an exit code. */
 static int compare_csv(const cmp_state *w)
 {
@@ -926,7 +1880,7 @@ static int compare_csv(const cmp_state *w)
     atomic_file af;
     if (afile_open(&af, odir, "id.csv") != 0) return EXIT_RUNTIME;
     fputs("time_s,rotation,Id_dem,Id_model_dem_grid,Id_model,Id_dem_noise,Id_sq_dem,"
-          "Id_sq_noise,Id_sq_model\n", af.fp);
+          "Id_sq_noise,Id_sq_model,Id_model_band_lo,Id_model_band_hi\n", af.fp);
     for (int k = 0; k < rows->n; k++) {
         fprintf(af.fp, "%.6g,%.6g", rows->v[C_T][k], rows->v[C_T][k] / w->T);
         for (int q = 1; q < NCOL; q++) fprintf(af.fp, ",%.6g", rows->v[q][k]);
@@ -969,6 +1923,11 @@ static cJSON *compare_obj(const cmp_state *w)
         {"Id_dem_first", rows->n ? rows->v[C_DEM][0] : NAN},
         {"Id_dem_last", rows->n ? rows->v[C_DEM][rows->n - 1] : NAN},
         {"Id_model_last", rows->n ? rows->v[C_MODEL][rows->n - 1] : NAN},
+        {"Id_model_band_lo_last", rows->n ? rows->v[C_BLO][rows->n - 1] : NAN},
+        {"Id_model_band_hi_last", rows->n ? rows->v[C_BHI][rows->n - 1] : NAN},
+        {"band_members", w->nband},
+        {"Lambda_fit", w->lambda_fit}, {"S_fit", w->S_fit}, {"rms_field_fit", w->rms_fit},
+        {"fit_evaluations", w->fit_evals},
         {"rms_field", w->rms}, {"rms_slice", w->slice_rms},
         {"grid_cells", (double)w->ng}, {"grains_located", w->nocc ? w->sumocc / (double)w->nocc : NAN},
         {"model_seconds", w->tmodel}, {"wall_seconds", cli_now() - w->tw},
@@ -1000,8 +1959,10 @@ static void compare_print(const cmp_state *w)
            dv->S_from_closure ? "closure" : "measured", dv->D * 1e6);
     int e = rows->n - 1;
     printf("Id: DEM %.4f at t = 0 and %.4f at the end (noise floor %.4f); model %.4f at the end "
-           "(%.4f on the DEM grid)\n", rows->v[C_DEM][0], rows->v[C_DEM][e], rows->v[C_NOISE][e],
-           rows->v[C_MODEL][e], rows->v[C_CG][e]);
+           "(%.4f on the DEM grid; band %.4f to %.4f over %d runs at the ends of delta0's and D's "
+           "uncertainty and the other surface definitions)\n", rows->v[C_DEM][0],
+           rows->v[C_DEM][e], rows->v[C_NOISE][e], rows->v[C_MODEL][e], rows->v[C_CG][e],
+           rows->v[C_BLO][e], rows->v[C_BHI][e], w->nband);
     printf("on %.3g mm squares, window mean: Id DEM %.4f (noise floor %.4f), model %.4f\n",
            w->sq.b * w->c.radius * 1e3, wm[C_SQDEM], wm[C_SQNOISE], wm[C_SQMODEL]);
     printf("window (%d frames from %.3g rotations), per frame: Id DEM %.4f (noise floor of a "
@@ -1010,6 +1971,11 @@ static void compare_print(const cmp_state *w)
     printf("time-averaged fields on %zu cells: Id DEM %.4f (noise floor %.4f), model %.4f; RMS "
            "difference of c %.4f (field), %.4f (x = 0 slice)\n", w->ng, w->id_dem_steady,
            w->id_noise_steady, w->id_mod_steady, w->rms, w->slice_rms);
+    if (w->fit_s)
+        printf("--fit-s: Lambda = %.4g (S = %.3g mm, against %.3g mm used) fits the DEM's "
+               "time-averaged field best, RMS difference of c %.4f (%.4f at the calibration's "
+               "S; %d model runs)\n", w->lambda_fit, w->S_fit * 1e3, dv->S * 1e3, w->rms_fit,
+               w->rms, w->fit_evals);
     printf("granseg: wrote %s/{id.csv,slice.csv,field.csv,compare.json%s}\n", w->odir,
            w->figures ? ",compare.png" : "");
 }
@@ -1024,6 +1990,7 @@ static void compare_free(cmp_state *w)
     dem_frame_free(&w->sh);
     gs_sim_free(w->s);
     gs_sim_free(w->g);
+    for (int q = 0; q < w->nband; q++) gs_sim_free(w->band[q]);
 }
 
 int dem_compare(int argc, char **argv)
@@ -1041,7 +2008,11 @@ int dem_compare(int argc, char **argv)
     if (!rc) rc = compare_frames(&w);
     if (!rc) {
         compare_steady(&w);
-        snprintf(w.odir, sizeof w.odir, "%s/compare", w.dir);
+        rc = compare_fit_s(&w);
+    }
+    if (!rc) {
+        if (w.outd) snprintf(w.odir, sizeof w.odir, "%s", w.outd);
+        else snprintf(w.odir, sizeof w.odir, "%s/compare", w.dir);
         if (ensure_dir(w.odir) != 0) rc = EXIT_RUNTIME;
     }
     if (!rc) rc = compare_csv(&w);

@@ -28,32 +28,14 @@
 #include <string.h>
 
 #include "granseg.h"
+#include "synth_grains.h"
 
 #define PI GS_PI
 
 static const double R = 0.05, DELTA0 = 0.008, ALPHA = 0.5, H = 0.4e-3;
 static const double DTRUE = 2e-6, A = 1e-3, VNOISE = 0.02;
 
-static unsigned long long rng = 88172645463325252ULL;
-
-static double urand(void)
-{
-    rng ^= rng << 13;
-    rng ^= rng >> 7;
-    rng ^= rng << 17;
-    return ((double)(rng >> 11) + 0.5) / 9007199254740992.0;
-}
-
-static double gauss(void)
-{
-    return sqrt(-2 * log(urand())) * cos(2 * PI * urand());
-}
-
-static double field(double x, double z)
-{
-    double rho = sqrt(x * x + z * z) / R;
-    return 0.5 + 0.4 * cos(PI * rho);
-}
+static double field(double x, double z) { return synth_field(x, z, R); }
 
 static void vec(const char *s, double *v)
 {

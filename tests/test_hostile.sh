@@ -146,18 +146,27 @@ done
 [ $rc -eq 0 ] && [ "$(wc -l <"$tmp/oe/id.csv")" -eq 22 ] && ok "--output-every one step with the error estimate: 21 rows" \
   || bad "--output-every one step: exit $rc $(head -1 "$tmp/err")"
 
-# item 9: two runs drawing into one --out do not share temporary picture
-# files (their names carry the PID): both finish, no .tmp left behind
-"$bin" run --rotations 0.25 --cells 10 --columns 16 --steps-per-rotation 50 --quiet --out "$tmp/two" 2>"$tmp/e1" &
-p1=$!
-"$bin" run --rotations 0.25 --cells 10 --columns 16 --steps-per-rotation 50 --quiet --out "$tmp/two" 2>"$tmp/e2" &
-p2=$!
-wait $p1; r1=$?
-wait $p2; r2=$?
-left=$(ls -a "$tmp/two" | grep -c '\.tmp' || true)
-[ $r1 -eq 0 ] && [ $r2 -eq 0 ] && [ "$left" -eq 0 ] && [ -s "$tmp/two/maps.pdf" ] &&
-  ok "two runs into one --out: both exit 0, no temporary files left" ||
-  bad "two runs into one --out: exits $r1 $r2, $left temporary files: $(cat "$tmp/e1" "$tmp/e2" | head -2)"
+# item 9: one run or steady per --out at a time (an flock on the directory,
+# held here by flock(1)); picture temporary names carry the PID as well
+mkdir -p "$tmp/two"
+if command -v flock >/dev/null; then
+  flock "$tmp/two" sleep 3 &
+  holder=$!
+  sleep 0.5
+  "$bin" run --rotations 0.25 --cells 10 --columns 16 --steps-per-rotation 50 --quiet --out "$tmp/two" 2>"$tmp/e1"
+  r1=$?
+  "$bin" steady --cells 10 --columns 16 --steps-per-rotation 50 --quiet --no-figures --out "$tmp/two" 2>"$tmp/e2"
+  r2=$?
+  wait $holder
+  [ $r1 -eq 2 ] && [ $r2 -eq 2 ] && grep -q "another granseg run or steady is writing" "$tmp/e1" &&
+    [ ! -e "$tmp/two/run.json" ] && ok "a locked --out: run and steady refused (exit 2): $(cat "$tmp/e1")" ||
+    bad "a locked --out: exits $r1 $r2: $(cat "$tmp/e1" "$tmp/e2")"
+  "$bin" run --rotations 0.25 --cells 10 --columns 16 --steps-per-rotation 50 --quiet --out "$tmp/two" 2>"$tmp/e1" &&
+    [ -s "$tmp/two/maps.pdf" ] && [ "$(ls -a "$tmp/two" | grep -c '\.tmp' || true)" -eq 0 ] &&
+    ok "the lock released: the run writes, no temporary files left" || bad "after the lock: $(cat "$tmp/e1")"
+else
+  bad "flock(1) (util-linux, on every Debian) is missing: the --out lock cannot be tested"
+fi
 
 # item 9: a failure while drawing (maps.pdf cannot be replaced: a directory
 # of that name) exits 1 and leaves run.json marked incomplete

@@ -95,6 +95,10 @@ void afile_abort(atomic_file *af);
 
 /* Make dir (and parents); check it can be written.  -1 with a message. */
 int ensure_dir(const char *dir);
+/* One run or steady per output directory at a time (sweep has its journal
+ * lock): an exclusive flock on DIR for the rest of the process; -1 after a
+ * message when another process holds it. */
+int dir_lock(const char *dir);
 
 /* ---- io_file.c: id.csv, rotation,t,Id,mass_rel_err,c_min,c_max[,time_s] ---- */
 /* Resolution counts given on the command line; the rest come from the case

@@ -5,6 +5,8 @@
  * rows of id.csv, written alike by `run` and `sweep --case-output`.
  */
 #include <errno.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <stdio.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -111,4 +113,22 @@ void id_csv_row(FILE *fp, const double *r, unsigned layout)
     if (layout & ID_TIME) fprintf(fp, ",%.10g", r[k++]);
     if (layout & ID_ERR) fprintf(fp, ",%.3e", r[k]);
     fputc('\n', fp);
+}
+
+int dir_lock(const char *dir)
+{
+    /* flock on the directory itself: no lock file left behind, released
+     * when the process ends however it ends */
+    int fd = open(dir, O_RDONLY | O_DIRECTORY);
+    if (fd < 0) {
+        cli_msg("--out: cannot open %s: %s", dir, strerror(errno));
+        return -1;
+    }
+    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        cli_msg("--out: another granseg run or steady is writing to %s (use another --out)",
+                dir);
+        close(fd);
+        return -1;
+    }
+    return 0; /* fd kept open: the lock lasts as long as the process */
 }

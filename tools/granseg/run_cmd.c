@@ -101,7 +101,7 @@ static int run_prepare(run_state *r, int argc, char **argv)
     }
     if (parse_run(r->rargc, r->av, &r->o) != 0) return EXIT_USAGE;
     if (r->resume) r->o.out = r->resume;
-    if (ensure_dir(r->o.out) != 0) return EXIT_USAGE;
+    if (ensure_dir(r->o.out) != 0 || dir_lock(r->o.out) != 0) return EXIT_USAGE;
     char stale[4200];
     snprintf(stale, sizeof stale, "%s/run.json", r->o.out);
     unlink(stale); /* a run.json marks a finished run: remove the old one */

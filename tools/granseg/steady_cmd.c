@@ -101,7 +101,7 @@ int cmd_steady(int argc, char **argv)
         run_opts_free(&o);
         return EXIT_USAGE;
     }
-    if (ensure_dir(o.out) != 0) {
+    if (ensure_dir(o.out) != 0 || dir_lock(o.out) != 0) {
         run_opts_free(&o);
         return EXIT_USAGE;
     }

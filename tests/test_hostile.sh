@@ -193,4 +193,13 @@ hmsg "lin:a:b:c (was: two lines)" "is not a range" sweep --lambda lin:a:b:c --pe
 printf 'LambdaPe,pe\n5,0\n' >"$tmp/lpe0.csv"
 hmsg "LambdaPe row with pe 0 (was: lambda = inf)" "pe = 0 is out of range" sweep --cases "$tmp/lpe0.csv" --out "$tmp/m4"
 
+# items 7 and 11: resource limits estimated before anything is built
+hmsg "--steps-per-rotation 100000 (was: a 7-minute build, no warning)" "building the grid would take about" \
+  run --steps-per-rotation 100000 --out "$tmp/lim1"
+hmsg "the same for steady" "--force to run anyway" steady --steps-per-rotation 100000 --out "$tmp/lim2"
+hmsg "--raster 4000 with 40 snapshots (was: GiBs of memory, no warning)" "GiB of memory" \
+  run --raster 4000 --snapshots "$(seq -s, 0.1 0.1 4.0)" --rotations 4 --out "$tmp/lim3"
+[ ! -e "$tmp/lim1/run.json" ] && [ ! -e "$tmp/lim3/id.csv" ] && ok "refused runs wrote nothing" ||
+  bad "a refused run wrote output"
+
 finish

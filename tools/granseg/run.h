@@ -21,6 +21,7 @@ typedef struct {
     double rotations, output_every, checkpoint_every;
     double snaps[MAX_SNAP];
     int nsnap, raster, quiet, figures;
+    int force;    /* --force: run above the resource limits */
     int json;     /* --json: the result as one JSON object on stdout */
     int progress; /* PROGRESS_AUTO, _ON (--progress), _OFF (--no-progress) */
     const char *out;

@@ -71,8 +71,13 @@ static const char *usage_text2 =
     "  --json              print the result as one JSON object (docs/formats.md)\n"
     CLI_PROGRESS_HELP
     "  --checkpoint-every R  save the full state every R rotations    [0: never]\n"
+    "  --force             run above the limits on build time (600 s), memory\n"
+    "                      (8 GiB) and fields.h5 size (4 GiB), which are estimated\n"
+    "                      before anything is built (docs/robustness.md)\n"
     "  --resume DIR        continue an interrupted run from DIR/checkpoint.h5\n"
-    "  --no-figures        do not draw the maps and plots\n"
+    "  --no-figures        do not draw the maps and plots\n";
+
+static const char *usage_text3 =
     "resolution (chosen from the case unless given: run.json says how and why,\n"
     "docs/method.md s.11):\n"
     "  --cells N           uniform bands across the flowing layer    [40]\n"
@@ -94,6 +99,7 @@ void run_usage(FILE *fp)
 {
     fputs(usage_text, fp);
     fputs(usage_text2, fp);
+    fputs(usage_text3, fp);
 }
 
 /* A number or a fraction a/b (for --mean 1/3). */
@@ -418,6 +424,7 @@ static int output_flag(int argc, char **argv, int *i, run_opts *o, int *snaps_gi
     else if (strcmp(argv[*i], "--json") == 0) o->json = 1;
     else if (cli_progress_flag(argv[*i], &o->progress)) return 1;
     else if (strcmp(argv[*i], "--no-figures") == 0) o->figures = 0;
+    else if (strcmp(argv[*i], "--force") == 0) o->force = 1;
     else return 0;
     return rc || cli_missing(v) ? -1 : 1;
 }
@@ -478,6 +485,54 @@ static int run_physical(run_opts *o, unsigned seen, int model)
 
 /* The ranges of the run's own options; snapshots beyond the run dropped
  * (the defaults) or refused (given). */
+/*
+ * Resource limits (docs/robustness.md): rough estimates of the grid build
+ * time, the memory and the size of fields.h5 before anything is built, and
+ * a refusal above the limits unless --force.  Measured on the 2-core
+ * machine, one thread, 40 bands: the build takes about 1.4e-7 s x steps^2
+ * (1000 steps 0.14 s, 8000 steps 8.6 s) and the grid has about 0.45 bands x
+ * steps + bands x columns cells; a cell costs about 200 bytes in memory
+ * (grid, matrix, solver), a snapshot 8 bytes per cell plus 16 per raster
+ * pixel pair in memory and again in the file.
+ */
+#define LIMIT_BUILD_S 600.0
+#define LIMIT_MEM_B (8.0 * 1024 * 1024 * 1024)
+#define LIMIT_FILE_B (4.0 * 1024 * 1024 * 1024)
+static int run_limits(const run_opts *o)
+{
+    const gs_params *p = &o->p;
+    double nb = p->cells + p->focus_cells, steps = p->steps_per_rotation;
+    double build = 1.4e-7 * steps * steps * (nb > 40 ? nb / 40 : 1) * p->bed_cells_per_step;
+    double cells = 0.45 * nb * steps * p->bed_cells_per_step + nb * p->columns;
+    int nsnap = o->nsnap + 1; /* and the final state */
+    double snap = 8 * cells + 16.0 * o->raster * o->raster;
+    double mem = 200 * cells + nsnap * snap, file = nsnap * snap + 64 * cells;
+    if (o->force) return 0;
+    if (mem > LIMIT_MEM_B / 8 && mem <= LIMIT_MEM_B && !o->quiet)
+        cli_msg("note: this run needs about %.1f GiB of memory and writes about %.1f GiB",
+                mem / 1073741824, file / 1073741824);
+    if (build > LIMIT_BUILD_S) {
+        cli_msg("--steps-per-rotation = %d: building the grid would take about %.0f s (about "
+                "1.4e-7 s x steps^2), above the limit of %.0f s; --force to run anyway",
+                p->steps_per_rotation, build, LIMIT_BUILD_S);
+        return -1;
+    }
+    if (mem > LIMIT_MEM_B) {
+        cli_msg("the run would need about %.1f GiB of memory (%.3g cells, %d snapshots with "
+                "--raster %d), above the limit of %.0f GiB; fewer --snapshots, a smaller "
+                "--raster or resolution, or --force", mem / 1073741824, cells, nsnap, o->raster,
+                LIMIT_MEM_B / 1073741824);
+        return -1;
+    }
+    if (file > LIMIT_FILE_B) {
+        cli_msg("fields.h5 would hold about %.1f GiB (%d snapshots with --raster %d), above "
+                "the limit of %.0f GiB; fewer --snapshots, a smaller --raster, or --force",
+                file / 1073741824, nsnap, o->raster, LIMIT_FILE_B / 1073741824);
+        return -1;
+    }
+    return 0;
+}
+
 static int run_check(run_opts *o, int snaps_given)
 {
     if (!(o->rotations > 0 && o->rotations <= 1e5)) {
@@ -513,7 +568,7 @@ static int run_check(run_opts *o, int snaps_given)
         cli_msg("%s needs --out DIR", o->cmd);
         return -1;
     }
-    return 0;
+    return run_limits(o);
 }
 
 int parse_run(int argc, char **argv, run_opts *o)

@@ -202,4 +202,9 @@ hmsg "--raster 4000 with 40 snapshots (was: GiBs of memory, no warning)" "GiB of
 [ ! -e "$tmp/lim1/run.json" ] && [ ! -e "$tmp/lim3/id.csv" ] && ok "refused runs wrote nothing" ||
   bad "a refused run wrote output"
 
+hmsg "a 4096^3 sweep product (was: 2.7 GB before failing)" "above the limit of 1000000" \
+  sweep --lambda lin:1:2:4096 --pe lin:1:2:4096 --eps lin:0.05:0.1:4096 --out "$tmp/lim4"
+hmsg "a sweep case with 100000 steps per rotation" "building its grid would take about" \
+  sweep --lambda 1 --pe 5 --steps-per-rotation 100000 --out "$tmp/lim5"
+
 finish

@@ -240,3 +240,9 @@ void cli_fmt_id(char *buf, size_t len, double id, double err)
     snprintf(buf, len, "%.*f \u00b1 %.2g", dec, id, err);
 }
 
+
+double cli_build_seconds(const gs_params *p)
+{
+    double nb = p->cells + p->focus_cells, steps = p->steps_per_rotation;
+    return 1.4e-7 * steps * steps * (nb > 40 ? nb / 40 : 1) * p->bed_cells_per_step;
+}

@@ -99,6 +99,10 @@ int ensure_dir(const char *dir);
  * lock): an exclusive flock on DIR for the rest of the process; -1 after a
  * message when another process holds it. */
 int dir_lock(const char *dir);
+/* The estimated time to build the grid of *p (one thread; about 1.4e-7 s x
+ * steps^2 at 40 bands, measured: docs/robustness.md) and its limit. */
+double cli_build_seconds(const gs_params *p);
+#define CLI_LIMIT_BUILD_S 600.0
 
 /* ---- io_file.c: id.csv, rotation,t,Id,mass_rel_err,c_min,c_max[,time_s] ---- */
 /* Resolution counts given on the command line; the rest come from the case

@@ -495,14 +495,14 @@ static int run_physical(run_opts *o, unsigned seen, int model)
  * (grid, matrix, solver), a snapshot 8 bytes per cell plus 16 per raster
  * pixel pair in memory and again in the file.
  */
-#define LIMIT_BUILD_S 600.0
+#define LIMIT_BUILD_S CLI_LIMIT_BUILD_S
 #define LIMIT_MEM_B (8.0 * 1024 * 1024 * 1024)
 #define LIMIT_FILE_B (4.0 * 1024 * 1024 * 1024)
 static int run_limits(const run_opts *o)
 {
     const gs_params *p = &o->p;
     double nb = p->cells + p->focus_cells, steps = p->steps_per_rotation;
-    double build = 1.4e-7 * steps * steps * (nb > 40 ? nb / 40 : 1) * p->bed_cells_per_step;
+    double build = cli_build_seconds(p);
     double cells = 0.45 * nb * steps * p->bed_cells_per_step + nb * p->columns;
     int nsnap = o->nsnap + 1; /* and the final state */
     double snap = 8 * cells + 16.0 * o->raster * o->raster;

@@ -45,6 +45,7 @@ typedef struct {
     unsigned res_given;    /* RES_* counts given; the rest from each case */
     int error_estimate;    /* Id_err from companion runs                 [1] */
     int steady;            /* --steady: Id_steady solved directly (no t_steady) */
+    int force;             /* --force: above the case-count and build-time limits */
     const char *out;
 } sw_opts;
 

@@ -18,11 +18,19 @@
 #include "sweep.h"
 
 #define MAX_SET 4096
+/* a sweep of more cases is refused unless --force (a product of three
+ * 4096-value sets would otherwise fill the memory before it is rejected) */
+#define MAX_CASES 1000000
 
 static int add_case(sw_opts *o, const sw_case *c)
 {
     static size_t cap;
     if (o->ncases == 0) cap = 0;
+    if (o->ncases >= MAX_CASES && !o->force) {
+        cli_msg("the sweep has more than %d cases: above the limit; split it, or --force",
+                MAX_CASES);
+        return -1;
+    }
     if (o->ncases == cap) {
         size_t nc = cap ? 2 * cap : 64;
         sw_case *v = realloc(o->cases, nc * sizeof *v);
@@ -232,6 +240,12 @@ typedef struct {
 
 static int expand_sets(sw_opts *o, const sets *s)
 {
+    double n = (double)s->neps * s->nlam * s->npe;
+    if (n > MAX_CASES && !o->force) {
+        cli_msg("the sweep would have %.0f cases (%d x %d x %d): above the limit of %d; "
+                "split it, or --force", n, s->nlam, s->npe, s->neps, MAX_CASES);
+        return -1;
+    }
     for (int e = 0; e < s->neps; e++)
         for (int a = 0; a < s->nlam; a++)
             for (int b = 0; b < s->npe; b++) {
@@ -280,6 +294,8 @@ static const char *sweep_help =
     "                        resolution, as for granseg run: what is not given\n"
     "                        is chosen per case from Lambda Pe, eps, fill, mean\n"
     "  --no-error-estimate   no Id_err column (skips the companion runs)\n"
+    "  --force               run above the limits: 1e6 cases, 600 s to build a\n"
+    "                        case's grid (estimated; docs/robustness.md)\n"
     "  --steady              Id_steady solved directly (granseg steady: the fixed\n"
     "                        point of the time stepping, tens of times faster and\n"
     "                        exact where the time stepping has not settled);\n"
@@ -354,6 +370,7 @@ static int parse_flag(int argc, char **argv, int *i, sw_opts *o, sets *s,
     else if (strcmp(argv[*i], "--json") == 0) o->json = 1;
     else if (strcmp(argv[*i], "--no-share-plans") == 0) o->share_plans = 0;
     else if (strcmp(argv[*i], "--fresh") == 0) o->fresh = 1;
+    else if (strcmp(argv[*i], "--force") == 0) o->force = 1;
     else if (strcmp(argv[*i], "--retry-failed") == 0) o->retry_failed = 1;
     else {
         cli_msg("unknown option '%s' for sweep (see granseg sweep --help)", argv[*i]);
@@ -461,8 +478,16 @@ int sw_parse(int argc, char **argv, sw_opts *o)
         s.lpe = (given & G_LPE) != 0;
         if (expand_sets(o, &s)) return -1;
     }
-    for (size_t k = 0; k < o->ncases; k++) /* resolution from each case */
+    for (size_t k = 0; k < o->ncases; k++) { /* resolution from each case */
         cli_auto_resolution(&o->cases[k].p, o->res_given, 0, NULL, 0);
+        double b = cli_build_seconds(&o->cases[k].p);
+        if (b > CLI_LIMIT_BUILD_S && !o->force) {
+            cli_msg("case %zu: --steps-per-rotation = %d: building its grid would take about "
+                    "%.0f s (about 1.4e-7 s x steps^2), above the limit of %.0f s; --force to "
+                    "run anyway", k, o->cases[k].p.steps_per_rotation, b, CLI_LIMIT_BUILD_S);
+            return -1;
+        }
+    }
     o->hash = list_hash(o);
     return 0;
 }

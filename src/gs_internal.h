@@ -170,11 +170,25 @@ typedef struct {
     int nsub;
 } gs_column;
 
+/* Columns advanced together, one in each lane of a vector (segdiff.c):
+ * column l's finite volume k is vector row k + off[l]; the rows a column
+ * does not have are identities coupled to nothing. */
+#define GS_GW 4
+typedef struct {
+    int rows, mid, nsub;     /* vector rows, the common middle row, sub-steps */
+    int col[GS_GW];          /* the columns (-1: an empty lane) */
+    int off[GS_GW];
+    double *gp, *gm, *h;     /* rows x GS_GW each, lane fastest (one block) */
+    double tau[GS_GW], a[GS_GW], a0[GS_GW]; /* tau, tau theta, tau (1 - theta) */
+} gs_colgroup;
+
 typedef struct {
     double lambda, pe, eps;
     int max_substeps;
     int ncol;
     gs_column *cols;
+    int ngroup;              /* the size law's columns in groups (n >= 2) */
+    gs_colgroup *groups;
     int nmax;        /* largest column */
     double law[4];   /* g(c) of the segregation law */
     int size_law;    /* 1: g = 1, the face coefficients of the plan are the flux */
@@ -185,7 +199,8 @@ gs_status gs_segdiff_build(gs_segdiff *sd, const gs_grid *g,
 void gs_segdiff_free(gs_segdiff *sd);
 /* Advance all columns of field c (grid cells) by time t; work:
  * GS_SEGDIFF_WORK(nmax) doubles. */
-#define GS_SEGDIFF_WORK(nmax) (14 * (size_t)(nmax) + 14)
+#define GS_SEGDIFF_WORK(nmax) \
+    (14 * (size_t)(nmax) + 14 + 7 * GS_GW * ((size_t)(nmax) + 1) + GS_GW)
 gs_status gs_segdiff_apply(const gs_segdiff *sd, double *c, double t,
                            double *work);
 /* One column of FV heights h[0..n) (z units), advance by t. Work: 8n doubles. */

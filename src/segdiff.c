@@ -51,6 +51,7 @@
  *          |       ...      |   size law: from both ends, substep_size)
  */
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -366,25 +367,13 @@ static inline int lane_done(lane *L)
     return ++L->it == 50 ? -2 : 0;
 }
 
-/* One Newton iteration of lanes A and B (B may be NULL) at once: their
- * loops interleaved step by step, so that the processor overlaps their
- * chains of dependent divisions.  Each lane's arithmetic is exactly what
- * it would be alone. */
-static void lanes_iterate(lane *A, lane *B)
+/* One Newton iteration of lane A. */
+static void lane_iterate(lane *A)
 {
     lane_assemble(A);
-    if (B) lane_assemble(B);
-    int e = B && B->e > A->e ? B->e : A->e;
-    for (int j = 1; j < e; j++) {
-        if (j < A->e) lane_eliminate(A, j);
-        if (B && j < B->e) lane_eliminate(B, j);
-    }
+    for (int j = 1; j < A->e; j++) lane_eliminate(A, j);
     lane_middle(A);
-    if (B) lane_middle(B);
-    for (int j = 1; j <= e; j++) {
-        if (j <= A->e) lane_back(A, j);
-        if (B && j <= B->e) lane_back(B, j);
-    }
+    for (int j = 1; j <= A->e; j++) lane_back(A, j);
 }
 
 static gs_status lane_status(int r)
@@ -407,10 +396,10 @@ static gs_status lane_status(int r)
  *   the Thomas algorithm is one chain of twice the length (its latency,
  *   not arithmetic, bounds the column step), with one division per row;
  * - the back substitution applies the update and its clipping on the way;
- * - gs_segdiff_apply advances two columns at once (substep_size2): four
- *   chains in flight, each column's arithmetic unchanged, so the results
- *   are bitwise those of one column at a time.
- * Work: 6n doubles per column.
+ * - gs_segdiff_apply advances GS_GW columns at once in the lanes of a
+ *   vector (group_substep below), each column's arithmetic unchanged, so
+ *   the results are bitwise those of one column at a time.
+ * Work: 6n doubles.
  */
 static gs_status substep_size(int n, const double *gp, const double *gm, const double *h,
                               double tau, double theta, double *c, double *work)
@@ -419,29 +408,9 @@ static gs_status substep_size(int n, const double *gp, const double *gm, const d
     lane_init(&A, n, gp, gm, h, tau, theta, c, work);
     int r;
     do {
-        lanes_iterate(&A, NULL);
+        lane_iterate(&A);
     } while (!(r = lane_done(&A)));
     return lane_status(r);
-}
-
-/* substep_size of two columns at once (work: 6 nA and 6 nB doubles). */
-static gs_status substep_size2(lane *A, lane *B)
-{
-    int ra = 0, rb = 0;
-    while (!ra && !rb) {
-        lanes_iterate(A, B);
-        ra = lane_done(A);
-        rb = lane_done(B);
-    }
-    while (!ra) {
-        lanes_iterate(A, NULL);
-        ra = lane_done(A);
-    }
-    while (!rb) {
-        lanes_iterate(B, NULL);
-        rb = lane_done(B);
-    }
-    return ra < 0 ? lane_status(ra) : lane_status(rb);
 }
 
 gs_status gs_column_substep(int n, const gs_colflux *f, double tau, double theta, double *c,
@@ -544,8 +513,13 @@ void gs_segdiff_free(gs_segdiff *sd)
             free(sd->cols[i].gm);
         }
     free(sd->cols);
+    if (sd->groups)
+        for (int q = 0; q < sd->ngroup; q++) free(sd->groups[q].gp);
+    free(sd->groups);
     memset(sd, 0, sizeof *sd);
 }
+
+static gs_status group_build(gs_segdiff *sd);
 
 /*
  * Columns from the grid: the layer cells of column i, bottom to top.  Cells
@@ -629,6 +603,13 @@ gs_status gs_segdiff_build(gs_segdiff *sd, const gs_grid *g,
                                        sd->max_substeps, col->gp, col->gm, &col->tau,
                                        &col->theta);
     }
+    if (sd->size_law) {
+        gs_status st = group_build(sd);
+        if (st != GS_OK) {
+            gs_segdiff_free(sd);
+            return st;
+        }
+    }
     return GS_OK;
 }
 
@@ -649,25 +630,323 @@ static void column_scatter(const gs_column *col, const double *cg, double *c)
             c[col->members[q]] = cg[gi];
 }
 
-/* The size law's half step on columns a and b (b may be NULL) with their
- * build plans: the sub-steps they share two columns at once. */
-static gs_status column_pair(const gs_column *a, double *ca, double *wa, const gs_column *b,
-                             double *cb, double *wb)
+/*
+ * The size law's sub-steps of GS_GW columns at once, one in each lane of
+ * a vector (GCC vector extensions: the compiler uses the vector unit the
+ * target has).  Each column's arithmetic is exactly substep_size's, so the
+ * results are bitwise those of one column at a time:
+ * - column l's row k is vector row k + off[l], off[l] = mid - m_l, so that
+ *   every column's middle row m_l = (n_l - 1)/2 of the twisted
+ *   factorisation falls on the group's middle row mid;
+ * - the rows a column does not have are identities coupled to nothing
+ *   (faces with gp = gm = 0, height 1, value 0): eliminating from or
+ *   through them adds and subtracts exact zeros;
+ * - a column whose Newton iteration has stopped is frozen (its updates
+ *   masked) while the others go on.
+ * The groups are formed once (group_build), from columns of equal sub-step
+ * count taken in order of their middle rows, so that little is padding.
+ */
+typedef double vd __attribute__((vector_size(GS_GW * sizeof(double))));
+typedef long long vm __attribute__((vector_size(GS_GW * sizeof(double))));
+
+/* The kernel is compiled twice, for AVX2 (one instruction per vector
+ * operation) and for the baseline (two SSE2 ones), and the processor's
+ * choice made at load time; the same IEEE operations either way (AVX2
+ * without FMA contraction), so the same bits.  The helpers are always
+ * inlined into each version.  (GCC warns that a vector return changes the
+ * ABI without AVX: none of these functions is called across that line.) */
+#if defined(__x86_64__) && defined(__has_attribute) && !defined(GS_NO_VCLONES)
+#if __has_attribute(target_clones)
+#define GS_VCLONES __attribute__((target_clones("avx2", "default")))
+#endif
+#endif
+#ifndef GS_VCLONES
+#define GS_VCLONES
+#endif
+#define GS_VINLINE static inline __attribute__((always_inline))
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+
+GS_VINLINE vd vsel(vm m, vd a, vd b) { return (vd)(((vm)a & m) | ((vm)b & ~m)); }
+
+typedef struct {
+    int rows, mid, e;
+    const vd *gp, *gm, *h;
+    vd a, a0, tau;
+    vd *c, *b0, *d, *up, *lo, *r, *ci;
+    vd dmax, xd, xu;
+    vm act; /* lanes still iterating */
+} vlane;
+
+GS_VINLINE void vface(vd ca, vd cb, vd gp, vd gm, vd *F, vd *Fa, vd *Fb)
 {
-    int s = 0;
-    gs_status st = GS_OK;
-    if (b)
-        for (; s < a->nsub && s < b->nsub && st == GS_OK; s++) {
-            lane A, B;
-            lane_init(&A, a->n, a->gp, a->gm, a->h, a->tau, a->theta, ca, wa);
-            lane_init(&B, b->n, b->gp, b->gm, b->h, b->tau, b->theta, cb, wb);
-            st = substep_size2(&A, &B);
+    *F = gp * ca * (1 - cb) - gm * cb * (1 - ca);
+    *Fa = gp * (1 - cb) + gm * cb;
+    *Fb = -gp * ca - gm * (1 - ca);
+}
+
+GS_VINLINE vd vclip01(vd v)
+{
+    vm out = (v < -1e-10) | (v > 1 + 1e-10);
+    vd lim = vsel(v < 0, (vd){0}, (vd){0} + 1);
+    return vsel(out, lim, v);
+}
+
+/* lane_init for the group */
+GS_VINLINE void vlane_init(vlane *L)
+{
+    const int n = L->rows;
+    const vd *gp = L->gp, *gm = L->gm, *h = L->h;
+    vd *c = L->c;
+    for (int k = 0; k < n; k++) {
+        L->b0[k] = h[k] * c[k];
+        L->d[k] = h[k];
+        L->r[k] = (vd){0};
+    }
+    for (int k = 0; k + 1 < n; k++) {
+        vd F, Fa, Fb;
+        vface(c[k], c[k + 1], gp[k], gm[k], &F, &Fa, &Fb);
+        L->b0[k] -= L->a0 * F;
+        L->b0[k + 1] += L->a0 * F;
+        L->r[k] -= L->tau * F;
+        L->r[k + 1] += L->tau * F;
+        L->d[k] += L->a * Fa;
+        L->d[k + 1] -= L->a * Fb;
+    }
+    for (int k = 0; k < n; k++) {
+        vd v = c[k] + PREDICT * L->r[k] / L->d[k];
+        v = vsel(v < 0, (vd){0}, v);
+        c[k] = vsel(v > 1, (vd){0} + 1, v);
+    }
+}
+
+GS_VINLINE void vlane_update(vlane *L, int k, vd x)
+{
+    vd v = vclip01(L->c[k] + x), dv = v - L->c[k];
+    dv = vsel(dv < 0, -dv, dv);
+    L->dmax = vsel(dv > L->dmax, dv, L->dmax);
+    L->c[k] = vsel(L->act, v, L->c[k]);
+}
+
+/* lanes_iterate for the group: assemble, eliminate towards the middle
+ * row from both ends, solve it, substitute back outwards */
+GS_VINLINE void vlane_iterate(vlane *L)
+{
+    const int n = L->rows, m = L->mid;
+    const vd a = L->a, *gp = L->gp, *gm = L->gm, *h = L->h, *c = L->c;
+    vd *d = L->d, *r = L->r, *up = L->up, *lo = L->lo, *ci = L->ci;
+    for (int k = 0; k < n; k++) {
+        d[k] = h[k];
+        r[k] = L->b0[k] - h[k] * c[k];
+    }
+    for (int k = 0; k + 1 < n; k++) {
+        vd F, Fa, Fb;
+        vface(c[k], c[k + 1], gp[k], gm[k], &F, &Fa, &Fb);
+        F *= a;
+        Fa *= a;
+        Fb *= a;
+        r[k] -= F;
+        r[k + 1] += F;
+        d[k] += Fa;
+        d[k + 1] -= Fb;
+        up[k] = Fb;
+        lo[k + 1] = -Fa;
+    }
+    ci[0] = 1 / d[0];
+    ci[n - 1] = 1 / d[n - 1];
+    for (int j = 1; j < L->e; j++) {
+        int k = j, q = n - 1 - j;
+        if (k < m) {
+            vd t = lo[k] * ci[k - 1];
+            d[k] -= t * up[k - 1];
+            r[k] -= t * r[k - 1];
+            ci[k] = 1 / d[k];
         }
-    for (int q = s; q < a->nsub && st == GS_OK; q++)
-        st = substep_size(a->n, a->gp, a->gm, a->h, a->tau, a->theta, ca, wa);
-    for (int q = s; b && q < b->nsub && st == GS_OK; q++)
-        st = substep_size(b->n, b->gp, b->gm, b->h, b->tau, b->theta, cb, wb);
+        if (q > m) {
+            vd t = up[q] * ci[q + 1];
+            d[q] -= t * lo[q + 1];
+            r[q] -= t * r[q + 1];
+            ci[q] = 1 / d[q];
+        }
+    }
+    if (m > 0) {
+        vd t = lo[m] * ci[m - 1];
+        d[m] -= t * up[m - 1];
+        r[m] -= t * r[m - 1];
+    }
+    if (m + 1 < n) {
+        vd t = up[m] * ci[m + 1];
+        d[m] -= t * lo[m + 1];
+        r[m] -= t * r[m + 1];
+    }
+    L->xd = L->xu = r[m] / d[m];
+    L->dmax = (vd){0};
+    vlane_update(L, m, L->xd);
+    for (int j = 1; j <= L->e; j++) {
+        int k = m - j, q = m + j;
+        if (k >= 0) {
+            L->xd = (r[k] - up[k] * L->xd) * ci[k];
+            vlane_update(L, k, L->xd);
+        }
+        if (q < n) {
+            L->xu = (r[q] - lo[q] * L->xu) * ci[q];
+            vlane_update(L, q, L->xu);
+        }
+    }
+}
+
+/* The group's sub-steps on its values c (rows vectors); work: 6 rows
+ * vectors.  Each lane stops as lane_done stops it. */
+GS_VCLONES static gs_status group_substeps(const gs_colgroup *G, vd *c, vd *work)
+{
+    vlane L;
+    L.rows = G->rows;
+    L.mid = G->mid;
+    L.e = G->mid > G->rows - 1 - G->mid ? G->mid : G->rows - 1 - G->mid;
+    L.gp = (const vd *)G->gp;
+    L.gm = (const vd *)G->gm;
+    L.h = (const vd *)G->h;
+    for (int l = 0; l < GS_GW; l++) {
+        L.a[l] = G->a[l];
+        L.a0[l] = G->a0[l];
+        L.tau[l] = G->tau[l];
+    }
+    L.c = c;
+    L.b0 = work;
+    L.d = work + G->rows;
+    L.up = work + 2 * G->rows;
+    L.lo = work + 3 * G->rows;
+    L.r = work + 4 * G->rows;
+    L.ci = work + 5 * G->rows;
+    for (int s = 0; s < G->nsub; s++) {
+        int it[GS_GW] = {0}, live = 0;
+        double prev[GS_GW];
+        for (int l = 0; l < GS_GW; l++) {
+            prev[l] = INFINITY;
+            L.act[l] = G->col[l] >= 0 ? -1 : 0;
+            live += G->col[l] >= 0;
+        }
+        vlane_init(&L);
+        while (live > 0) {
+            vlane_iterate(&L);
+            for (int l = 0; l < GS_GW; l++) {
+                if (!L.act[l]) continue;
+                double dm = L.dmax[l];
+                if (!(dm == dm)) return GS_ENUMERIC;
+                if (gs_newton_done(it[l], dm, prev[l])) {
+                    L.act[l] = 0;
+                    live--;
+                    continue;
+                }
+                prev[l] = dm;
+                if (++it[l] == 50) return GS_ECONV;
+            }
+        }
+    }
+    return GS_OK;
+}
+
+/* The groups: the columns with n >= 2 in order of sub-step count and
+ * middle row, GS_GW at a time (a group holds columns of one sub-step
+ * count only), with their face coefficients, heights and steps in lanes. */
+typedef struct {
+    int nsub, mid, col;
+} group_key;
+
+static int group_cmp(const void *pa, const void *pb)
+{
+    const group_key *a = pa, *b = pb;
+    if (a->nsub != b->nsub) return a->nsub < b->nsub ? -1 : 1;
+    if (a->mid != b->mid) return a->mid < b->mid ? -1 : 1;
+    return a->col < b->col ? -1 : a->col > b->col;
+}
+
+static gs_status group_build(gs_segdiff *sd)
+{
+    group_key *key = malloc((size_t)(sd->ncol + 1) * sizeof *key);
+    sd->groups = calloc((size_t)sd->ncol + 1, sizeof *sd->groups);
+    if (!key || !sd->groups) {
+        free(key);
+        return GS_ENOMEM;
+    }
+    int nk = 0;
+    for (int i = 0; i < sd->ncol; i++)
+        if (sd->cols[i].n >= 2)
+            key[nk++] = (group_key){sd->cols[i].nsub, (sd->cols[i].n - 1) / 2, i};
+    qsort(key, (size_t)nk, sizeof *key, group_cmp);
+    gs_status st = GS_OK;
+    for (int k = 0; k < nk && st == GS_OK;) {
+        gs_colgroup *G = &sd->groups[sd->ngroup++];
+        int nl = 0;
+        while (nl < GS_GW && k + nl < nk && key[k + nl].nsub == key[k].nsub) nl++;
+        G->nsub = key[k].nsub;
+        G->mid = key[k + nl - 1].mid; /* the largest */
+        G->rows = 0;
+        for (int l = 0; l < GS_GW; l++) {
+            G->col[l] = l < nl ? key[k + l].col : -1;
+            G->off[l] = l < nl ? G->mid - key[k + l].mid : 0;
+            if (l < nl && G->off[l] + sd->cols[G->col[l]].n > G->rows)
+                G->rows = G->off[l] + sd->cols[G->col[l]].n;
+        }
+        void *block = NULL;
+        size_t nv = (size_t)G->rows * GS_GW;
+        if (posix_memalign(&block, 64, 3 * nv * sizeof(double)) != 0) {
+            st = GS_ENOMEM;
+            break;
+        }
+        G->gp = block;
+        G->gm = G->gp + nv;
+        G->h = G->gm + nv;
+        for (size_t q = 0; q < nv; q++) {
+            G->gp[q] = G->gm[q] = 0;
+            G->h[q] = 1;
+        }
+        for (int l = 0; l < nl; l++) {
+            const gs_column *col = &sd->cols[G->col[l]];
+            for (int i = 0; i < col->n; i++) {
+                size_t q = (size_t)(i + G->off[l]) * GS_GW + (size_t)l;
+                G->h[q] = col->h[i];
+                if (i + 1 < col->n) {
+                    G->gp[q] = col->gp[i];
+                    G->gm[q] = col->gm[i];
+                }
+            }
+            G->tau[l] = col->tau;
+            G->a[l] = col->tau * col->theta;
+            G->a0[l] = col->tau * (1 - col->theta);
+        }
+        k += nl;
+    }
+    free(key);
     return st;
+}
+
+/* Group G's columns of field c into its lanes cv, and back */
+static void group_gather(const gs_segdiff *sd, const gs_colgroup *G, const double *c, vd *cv)
+{
+    for (int k = 0; k < G->rows; k++) cv[k] = (vd){0};
+    for (int l = 0; l < GS_GW; l++) {
+        if (G->col[l] < 0) continue;
+        const gs_column *col = &sd->cols[G->col[l]];
+        for (int gi = 0; gi < col->n; gi++) {
+            double m = 0;
+            for (long q = col->first[gi]; q < col->first[gi + 1]; q++)
+                m += c[col->members[q]] * col->marea[q];
+            cv[gi + G->off[l]][l] = m / col->areas[gi];
+        }
+    }
+}
+
+static void group_scatter(const gs_segdiff *sd, const gs_colgroup *G, const vd *cv, double *c)
+{
+    for (int l = 0; l < GS_GW; l++) {
+        if (G->col[l] < 0) continue;
+        const gs_column *col = &sd->cols[G->col[l]];
+        for (int gi = 0; gi < col->n; gi++)
+            for (long q = col->first[gi]; q < col->first[gi + 1]; q++)
+                c[col->members[q]] = cv[gi + G->off[l]][l];
+    }
 }
 
 gs_status gs_segdiff_apply(const gs_segdiff *sd, double *c, double t,
@@ -676,30 +955,18 @@ gs_status gs_segdiff_apply(const gs_segdiff *sd, double *c, double t,
     double seg = sd->lambda * sd->eps, dif = sd->eps * sd->eps / sd->pe;
     size_t nm = (size_t)sd->nmax;
     double *cg = work, *w8 = work + nm;
-    if (sd->size_law) {
-        /* the size law at the plan's t (every time step): two columns at
-         * a time (substep_size2); cg and cb hold their values */
-        double *cb = work + nm, *wa = work + 2 * nm, *wb = work + 8 * nm;
-        const gs_column *pend = NULL;
-        for (int i = 0; i < sd->ncol; i++) {
-            const gs_column *col = &sd->cols[i];
-            if (col->n < 2 || t != col->t_plan) continue;
-            if (!pend) {
-                column_gather(col, c, cg);
-                pend = col;
-                continue;
-            }
-            column_gather(col, c, cb);
-            gs_status st = column_pair(pend, cg, wa, col, cb, wb);
+    if (sd->size_law && sd->ngroup > 0 && t == sd->cols[sd->groups[0].col[0]].t_plan) {
+        /* the size law at the plan's t (every time step): GS_GW columns at
+         * a time (group_substeps), in vectors after the work of the
+         * general loop below */
+        uintptr_t at = (uintptr_t)(work + 14 * nm + 14);
+        vd *cv = (vd *)((at + sizeof(vd) - 1) / sizeof(vd) * sizeof(vd));
+        for (int q = 0; q < sd->ngroup; q++) {
+            const gs_colgroup *G = &sd->groups[q];
+            group_gather(sd, G, c, cv);
+            gs_status st = group_substeps(G, cv, cv + G->rows);
             if (st != GS_OK) return st;
-            column_scatter(pend, cg, c);
-            column_scatter(col, cb, c);
-            pend = NULL;
-        }
-        if (pend) {
-            gs_status st = column_pair(pend, cg, wa, NULL, NULL, NULL);
-            if (st != GS_OK) return st;
-            column_scatter(pend, cg, c);
+            group_scatter(sd, G, cv, c);
         }
     }
     for (int i = 0; i < sd->ncol; i++) {

@@ -204,13 +204,13 @@ static void fast_path_matches_general(void)
 }
 
 /*
- * gs_segdiff_apply advances the columns of a drum two at a time (segdiff.c
- * substep_size2); each column's arithmetic is meant to be exactly what it
- * is alone.  Against gs_column_substep column by column, bitwise, on the
+ * gs_segdiff_apply advances the columns of a drum four at a time, in the
+ * lanes of a vector (segdiff.c group_substeps); each column's arithmetic is
+ * meant to be exactly what it is alone.  Against gs_column_substep column by column, bitwise, on the
  * automatic grid of a strongly segregating case and of the default, from a
  * rough field, over 10 half steps.
  */
-static void pairs_match_single(void)
+static void lanes_match_single(void)
 {
     double lp[2][2] = {{1, 5}, {10, 10}};
     for (int q = 0; q < 2; q++) {
@@ -255,7 +255,7 @@ static void pairs_match_single(void)
             for (size_t i = 0; ok && i < n; i++) diff += a[i] != b[i];
         }
         CHECK(ok && diff == 0,
-              "Lambda = %g, Pe = %g: columns advanced in pairs = one at a time, bitwise "
+              "Lambda = %g, Pe = %g: columns advanced in vector lanes = one at a time, bitwise "
               "(%ld values differ over 10 half steps)",
               lp[q][0], lp[q][1], diff);
         free(a);
@@ -272,7 +272,7 @@ static void pairs_match_single(void)
 int main(void)
 {
     fast_path_matches_general();
-    pairs_match_single();
+    lanes_match_single();
     exact_at_rest();
     focused_column();
     auto_history();

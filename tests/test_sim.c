@@ -87,7 +87,7 @@ int main(void)
         gs_segdiff_build(&sd, &g, &p);
         size_t n = (size_t)g.ncells;
         double *c = malloc(n * sizeof *c);
-        double *w = malloc((size_t)(9 * sd.nmax + 9) * sizeof *w);
+        double *w = malloc(GS_SEGDIFF_WORK(sd.nmax) * sizeof *w);
         srand(11);
         double m0 = 0, m1 = 0;
         for (size_t i = 0; i < n; i++) {

@@ -396,8 +396,8 @@ static gs_status lane_status(int r)
  *   the Thomas algorithm is one chain of twice the length (its latency,
  *   not arithmetic, bounds the column step), with one division per row;
  * - the back substitution applies the update and its clipping on the way;
- * - gs_segdiff_apply advances GS_GW columns at once in the lanes of a
- *   vector (group_substep below), each column's arithmetic unchanged, so
+ * - gs_segdiff_apply advances GS_GW columns at once in the lanes of
+ *   vectors (group_substeps below), each column's arithmetic unchanged, so
  *   the results are bitwise those of one column at a time.
  * Work: 6n doubles.
  */
@@ -631,220 +631,49 @@ static void column_scatter(const gs_column *col, const double *cg, double *c)
 }
 
 /*
- * The size law's sub-steps of GS_GW columns at once, one in each lane of
- * a vector (GCC vector extensions: the compiler uses the vector unit the
- * target has).  Each column's arithmetic is exactly substep_size's, so the
- * results are bitwise those of one column at a time:
- * - column l's row k is vector row k + off[l], off[l] = mid - m_l, so that
- *   every column's middle row m_l = (n_l - 1)/2 of the twisted
- *   factorisation falls on the group's middle row mid;
- * - the rows a column does not have are identities coupled to nothing
- *   (faces with gp = gm = 0, height 1, value 0): eliminating from or
- *   through them adds and subtracts exact zeros;
- * - a column whose Newton iteration has stopped is frozen (its updates
- *   masked) while the others go on.
- * The groups are formed once (group_build), from columns of equal sub-step
- * count taken in order of their middle rows, so that little is padding.
+ * The size law's sub-steps of GS_GW columns at once (a group, formed once
+ * by group_build), in the lanes of vectors: segdiff_lanes.h, compiled here
+ * for four lanes with AVX2 (one instruction per vector operation) and for
+ * two lanes with the baseline instruction set (SSE2 on x86-64, NEON on
+ * ARM), which runs a group as its two halves.  The processor's choice is
+ * made at run time; either way each column's arithmetic is substep_size's,
+ * so the results are the same bits.  (On x86-64 GCC notes that a vector
+ * return changes the ABI without AVX: none of these functions is called
+ * across that line.)
  */
-typedef double vd __attribute__((vector_size(GS_GW * sizeof(double))));
-typedef long long vm __attribute__((vector_size(GS_GW * sizeof(double))));
-
-/* The kernel is compiled twice, for AVX2 (one instruction per vector
- * operation) and for the baseline (two SSE2 ones), and the processor's
- * choice made at load time; the same IEEE operations either way (AVX2
- * without FMA contraction), so the same bits.  The helpers are always
- * inlined into each version.  (GCC warns that a vector return changes the
- * ABI without AVX: none of these functions is called across that line.) */
-#if defined(__x86_64__) && defined(__has_attribute) && !defined(GS_NO_VCLONES)
-#if __has_attribute(target_clones)
-#define GS_VCLONES __attribute__((target_clones("avx2", "default")))
-#endif
-#endif
-#ifndef GS_VCLONES
-#define GS_VCLONES
-#endif
-#define GS_VINLINE static inline __attribute__((always_inline))
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wpsabi"
 #endif
+#if GS_GW != 4
+#error "segdiff.c's lane kernels are written for groups of four columns"
+#endif
+#define LW 2
+#define LSUF _w2
+#define LTARGET
+#include "segdiff_lanes.h"
+#undef LW
+#undef LSUF
+#undef LTARGET
+#if defined(__x86_64__) && !defined(GS_NO_AVX2)
+#define GS_LANES_AVX2 1
+#define LW 4
+#define LSUF _w4
+#define LTARGET __attribute__((target("avx2")))
+#include "segdiff_lanes.h"
+#undef LW
+#undef LSUF
+#undef LTARGET
+#endif
 
-GS_VINLINE vd vsel(vm m, vd a, vd b) { return (vd)(((vm)a & m) | ((vm)b & ~m)); }
-
-typedef struct {
-    int rows, mid, e;
-    const vd *gp, *gm, *h;
-    vd a, a0, tau;
-    vd *c, *b0, *d, *up, *lo, *r, *ci;
-    vd dmax, xd, xu;
-    vm act; /* lanes still iterating */
-} vlane;
-
-GS_VINLINE void vface(vd ca, vd cb, vd gp, vd gm, vd *F, vd *Fa, vd *Fb)
+static gs_status group_substeps(const gs_colgroup *G, double *c, double *work)
 {
-    *F = gp * ca * (1 - cb) - gm * cb * (1 - ca);
-    *Fa = gp * (1 - cb) + gm * cb;
-    *Fb = -gp * ca - gm * (1 - ca);
-}
-
-GS_VINLINE vd vclip01(vd v)
-{
-    vm out = (v < -1e-10) | (v > 1 + 1e-10);
-    vd lim = vsel(v < 0, (vd){0}, (vd){0} + 1);
-    return vsel(out, lim, v);
-}
-
-/* lane_init for the group */
-GS_VINLINE void vlane_init(vlane *L)
-{
-    const int n = L->rows;
-    const vd *gp = L->gp, *gm = L->gm, *h = L->h;
-    vd *c = L->c;
-    for (int k = 0; k < n; k++) {
-        L->b0[k] = h[k] * c[k];
-        L->d[k] = h[k];
-        L->r[k] = (vd){0};
-    }
-    for (int k = 0; k + 1 < n; k++) {
-        vd F, Fa, Fb;
-        vface(c[k], c[k + 1], gp[k], gm[k], &F, &Fa, &Fb);
-        L->b0[k] -= L->a0 * F;
-        L->b0[k + 1] += L->a0 * F;
-        L->r[k] -= L->tau * F;
-        L->r[k + 1] += L->tau * F;
-        L->d[k] += L->a * Fa;
-        L->d[k + 1] -= L->a * Fb;
-    }
-    for (int k = 0; k < n; k++) {
-        vd v = c[k] + PREDICT * L->r[k] / L->d[k];
-        v = vsel(v < 0, (vd){0}, v);
-        c[k] = vsel(v > 1, (vd){0} + 1, v);
-    }
-}
-
-GS_VINLINE void vlane_update(vlane *L, int k, vd x)
-{
-    vd v = vclip01(L->c[k] + x), dv = v - L->c[k];
-    dv = vsel(dv < 0, -dv, dv);
-    L->dmax = vsel(dv > L->dmax, dv, L->dmax);
-    L->c[k] = vsel(L->act, v, L->c[k]);
-}
-
-/* lanes_iterate for the group: assemble, eliminate towards the middle
- * row from both ends, solve it, substitute back outwards */
-GS_VINLINE void vlane_iterate(vlane *L)
-{
-    const int n = L->rows, m = L->mid;
-    const vd a = L->a, *gp = L->gp, *gm = L->gm, *h = L->h, *c = L->c;
-    vd *d = L->d, *r = L->r, *up = L->up, *lo = L->lo, *ci = L->ci;
-    for (int k = 0; k < n; k++) {
-        d[k] = h[k];
-        r[k] = L->b0[k] - h[k] * c[k];
-    }
-    for (int k = 0; k + 1 < n; k++) {
-        vd F, Fa, Fb;
-        vface(c[k], c[k + 1], gp[k], gm[k], &F, &Fa, &Fb);
-        F *= a;
-        Fa *= a;
-        Fb *= a;
-        r[k] -= F;
-        r[k + 1] += F;
-        d[k] += Fa;
-        d[k + 1] -= Fb;
-        up[k] = Fb;
-        lo[k + 1] = -Fa;
-    }
-    ci[0] = 1 / d[0];
-    ci[n - 1] = 1 / d[n - 1];
-    for (int j = 1; j < L->e; j++) {
-        int k = j, q = n - 1 - j;
-        if (k < m) {
-            vd t = lo[k] * ci[k - 1];
-            d[k] -= t * up[k - 1];
-            r[k] -= t * r[k - 1];
-            ci[k] = 1 / d[k];
-        }
-        if (q > m) {
-            vd t = up[q] * ci[q + 1];
-            d[q] -= t * lo[q + 1];
-            r[q] -= t * r[q + 1];
-            ci[q] = 1 / d[q];
-        }
-    }
-    if (m > 0) {
-        vd t = lo[m] * ci[m - 1];
-        d[m] -= t * up[m - 1];
-        r[m] -= t * r[m - 1];
-    }
-    if (m + 1 < n) {
-        vd t = up[m] * ci[m + 1];
-        d[m] -= t * lo[m + 1];
-        r[m] -= t * r[m + 1];
-    }
-    L->xd = L->xu = r[m] / d[m];
-    L->dmax = (vd){0};
-    vlane_update(L, m, L->xd);
-    for (int j = 1; j <= L->e; j++) {
-        int k = m - j, q = m + j;
-        if (k >= 0) {
-            L->xd = (r[k] - up[k] * L->xd) * ci[k];
-            vlane_update(L, k, L->xd);
-        }
-        if (q < n) {
-            L->xu = (r[q] - lo[q] * L->xu) * ci[q];
-            vlane_update(L, q, L->xu);
-        }
-    }
-}
-
-/* The group's sub-steps on its values c (rows vectors); work: 6 rows
- * vectors.  Each lane stops as lane_done stops it. */
-GS_VCLONES static gs_status group_substeps(const gs_colgroup *G, vd *c, vd *work)
-{
-    vlane L;
-    L.rows = G->rows;
-    L.mid = G->mid;
-    L.e = G->mid > G->rows - 1 - G->mid ? G->mid : G->rows - 1 - G->mid;
-    L.gp = (const vd *)G->gp;
-    L.gm = (const vd *)G->gm;
-    L.h = (const vd *)G->h;
-    for (int l = 0; l < GS_GW; l++) {
-        L.a[l] = G->a[l];
-        L.a0[l] = G->a0[l];
-        L.tau[l] = G->tau[l];
-    }
-    L.c = c;
-    L.b0 = work;
-    L.d = work + G->rows;
-    L.up = work + 2 * G->rows;
-    L.lo = work + 3 * G->rows;
-    L.r = work + 4 * G->rows;
-    L.ci = work + 5 * G->rows;
-    for (int s = 0; s < G->nsub; s++) {
-        int it[GS_GW] = {0}, live = 0;
-        double prev[GS_GW];
-        for (int l = 0; l < GS_GW; l++) {
-            prev[l] = INFINITY;
-            L.act[l] = G->col[l] >= 0 ? -1 : 0;
-            live += G->col[l] >= 0;
-        }
-        vlane_init(&L);
-        while (live > 0) {
-            vlane_iterate(&L);
-            for (int l = 0; l < GS_GW; l++) {
-                if (!L.act[l]) continue;
-                double dm = L.dmax[l];
-                if (!(dm == dm)) return GS_ENUMERIC;
-                if (gs_newton_done(it[l], dm, prev[l])) {
-                    L.act[l] = 0;
-                    live--;
-                    continue;
-                }
-                prev[l] = dm;
-                if (++it[l] == 50) return GS_ECONV;
-            }
-        }
-    }
-    return GS_OK;
+#ifdef GS_LANES_AVX2
+    if (__builtin_cpu_supports("avx2")) return group_lanes_w4(G, c, work, 0);
+#endif
+    gs_status st = GS_OK;
+    for (int lo = 0; lo < GS_GW && st == GS_OK; lo += 2)
+        if (G->col[lo] >= 0 || G->col[lo + 1] >= 0) st = group_lanes_w2(G, c, work, lo);
+    return st;
 }
 
 /* The groups: the columns with n >= 2 in order of sub-step count and
@@ -923,9 +752,9 @@ static gs_status group_build(gs_segdiff *sd)
 }
 
 /* Group G's columns of field c into its lanes cv, and back */
-static void group_gather(const gs_segdiff *sd, const gs_colgroup *G, const double *c, vd *cv)
+static void group_gather(const gs_segdiff *sd, const gs_colgroup *G, const double *c, double *cv)
 {
-    for (int k = 0; k < G->rows; k++) cv[k] = (vd){0};
+    for (size_t k = 0; k < (size_t)G->rows * GS_GW; k++) cv[k] = 0;
     for (int l = 0; l < GS_GW; l++) {
         if (G->col[l] < 0) continue;
         const gs_column *col = &sd->cols[G->col[l]];
@@ -933,19 +762,19 @@ static void group_gather(const gs_segdiff *sd, const gs_colgroup *G, const doubl
             double m = 0;
             for (long q = col->first[gi]; q < col->first[gi + 1]; q++)
                 m += c[col->members[q]] * col->marea[q];
-            cv[gi + G->off[l]][l] = m / col->areas[gi];
+            cv[(size_t)(gi + G->off[l]) * GS_GW + (size_t)l] = m / col->areas[gi];
         }
     }
 }
 
-static void group_scatter(const gs_segdiff *sd, const gs_colgroup *G, const vd *cv, double *c)
+static void group_scatter(const gs_segdiff *sd, const gs_colgroup *G, const double *cv, double *c)
 {
     for (int l = 0; l < GS_GW; l++) {
         if (G->col[l] < 0) continue;
         const gs_column *col = &sd->cols[G->col[l]];
         for (int gi = 0; gi < col->n; gi++)
             for (long q = col->first[gi]; q < col->first[gi + 1]; q++)
-                c[col->members[q]] = cv[gi + G->off[l]][l];
+                c[col->members[q]] = cv[(size_t)(gi + G->off[l]) * GS_GW + (size_t)l];
     }
 }
 
@@ -959,12 +788,13 @@ gs_status gs_segdiff_apply(const gs_segdiff *sd, double *c, double t,
         /* the size law at the plan's t (every time step): GS_GW columns at
          * a time (group_substeps), in vectors after the work of the
          * general loop below */
+        const size_t al = GS_GW * sizeof(double);
         uintptr_t at = (uintptr_t)(work + 14 * nm + 14);
-        vd *cv = (vd *)((at + sizeof(vd) - 1) / sizeof(vd) * sizeof(vd));
+        double *cv = (double *)((at + al - 1) / al * al);
         for (int q = 0; q < sd->ngroup; q++) {
             const gs_colgroup *G = &sd->groups[q];
             group_gather(sd, G, c, cv);
-            gs_status st = group_substeps(G, cv, cv + G->rows);
+            gs_status st = group_substeps(G, cv, cv + (size_t)G->rows * GS_GW);
             if (st != GS_OK) return st;
             group_scatter(sd, G, cv, c);
         }

@@ -203,6 +203,10 @@ void gs_segdiff_free(gs_segdiff *sd);
     (14 * (size_t)(nmax) + 14 + 7 * GS_GW * ((size_t)(nmax) + 1) + GS_GW)
 gs_status gs_segdiff_apply(const gs_segdiff *sd, double *c, double t,
                            double *work);
+/* Tests: 2 makes gs_segdiff_apply use its two-lane kernel (the one for
+ * processors without AVX2) where it would use four lanes; 0 (default):
+ * the processor's choice.  Not for use while columns are being advanced. */
+extern int gs_segdiff_lanes;
 /* One column of FV heights h[0..n) (z units), advance by t. Work: 8n doubles. */
 gs_status gs_segdiff_column(int n, const double *h, double seg, double dif,
                             double t, int max_substeps, double *c,

@@ -665,10 +665,13 @@ static void column_scatter(const gs_column *col, const double *cg, double *c)
 #undef LTARGET
 #endif
 
+int gs_segdiff_lanes = 0;
+
 static gs_status group_substeps(const gs_colgroup *G, double *c, double *work)
 {
 #ifdef GS_LANES_AVX2
-    if (__builtin_cpu_supports("avx2")) return group_lanes_w4(G, c, work, 0);
+    if (gs_segdiff_lanes != 2 && __builtin_cpu_supports("avx2"))
+        return group_lanes_w4(G, c, work, 0);
 #endif
     gs_status st = GS_OK;
     for (int lo = 0; lo < GS_GW && st == GS_OK; lo += 2)

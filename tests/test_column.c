@@ -205,19 +205,23 @@ static void fast_path_matches_general(void)
 
 /*
  * gs_segdiff_apply advances the columns of a drum four at a time, in the
- * lanes of a vector (segdiff.c group_substeps); each column's arithmetic is
- * meant to be exactly what it is alone.  Against gs_column_substep column by column, bitwise, on the
- * automatic grid of a strongly segregating case and of the default, from a
- * rough field, over 10 half steps.
+ * lanes of vectors (segdiff.c group_substeps: four lanes with AVX2, two
+ * without, forced here by gs_segdiff_lanes = 2); each column's arithmetic
+ * is meant to be exactly what it is alone.  Against gs_column_substep
+ * column by column, bitwise, on the automatic grids of the default, of a
+ * strongly segregating case and of fills 0.7 and 0.3, from a rough field,
+ * over 10 half steps, with either kernel.
  */
 static void lanes_match_single(void)
 {
-    double lp[2][2] = {{1, 5}, {10, 10}};
-    for (int q = 0; q < 2; q++) {
+    double lp[4][3] = {{1, 5, 0.5}, {10, 10, 0.5}, {1, 5, 0.7}, {2, 50, 0.3}};
+    for (int q = 0; q < 8; q++) {
+        gs_segdiff_lanes = q < 4 ? 0 : 2;
         gs_params p;
         gs_params_default(&p);
-        p.lambda = lp[q][0];
-        p.pe = lp[q][1];
+        p.lambda = lp[q % 4][0];
+        p.pe = lp[q % 4][1];
+        p.fill = lp[q % 4][2];
         int ok = gs_params_auto(&p, NULL, 0) == GS_OK;
         gs_grid g;
         gs_segdiff sd;
@@ -255,9 +259,9 @@ static void lanes_match_single(void)
             for (size_t i = 0; ok && i < n; i++) diff += a[i] != b[i];
         }
         CHECK(ok && diff == 0,
-              "Lambda = %g, Pe = %g: columns advanced in vector lanes = one at a time, bitwise "
-              "(%ld values differ over 10 half steps)",
-              lp[q][0], lp[q][1], diff);
+              "Lambda = %g, Pe = %g, fill %g, %s: columns advanced in vector lanes = one at "
+              "a time, bitwise (%ld values differ over 10 half steps)",
+              p.lambda, p.pe, p.fill, q < 4 ? "the processor's kernel" : "two lanes", diff);
         free(a);
         free(b);
         free(work);
@@ -267,6 +271,7 @@ static void lanes_match_single(void)
             gs_grid_free(&g);
         }
     }
+    gs_segdiff_lanes = 0;
 }
 
 int main(void)

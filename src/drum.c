@@ -473,11 +473,24 @@ static gs_status build_grid(gs_drum *d)
     for (size_t id = 0; id < nc; id++) gsum[id] = d->garea[id];
     /* decided in the lower half of the grid and mirrored (the point
      * reflection (i, j) -> (n-1-i, n-1-j)), so that the grid, and with it
-     * the field, keeps the drum's central symmetry */
+     * the field, keeps the drum's central symmetry; where the clipped grid
+     * is also unchanged by a quarter turn (i, j) -> (n-1-j, i) (the square,
+     * regular 4k-gons, any drum with that symmetry), decided in the lower
+     * left quarter and turned into the other three, so that the grid keeps
+     * that symmetry too */
+    int quarter = n % 2 == 0;
+    for (int j = 0; j < n && quarter; j++)
+        for (int i = 0; i < n; i++)
+            if (fabs(d->garea[(size_t)i * (size_t)n + (size_t)(n - 1 - j)] -
+                     d->garea[(size_t)j * (size_t)n + (size_t)i]) > 1e-12 * full) {
+                quarter = 0;
+                break;
+            }
+    int ni = quarter ? n / 2 : n;
     for (int pass = 0; pass < 8; pass++) {
         int changed = 0;
         for (int j = 0; j < n / 2; j++)
-            for (int i = 0; i < n; i++) {
+            for (int i = 0; i < ni; i++) {
                 long id = (long)j * n + i;
                 if (d->own[id] != id || gsum[id] >= 0.5 * full || gsum[id] <= 0) continue;
                 long best = -1;
@@ -485,7 +498,7 @@ static gs_status build_grid(gs_drum *d)
                 const int di[4] = {1, -1, 0, 0}, dj[4] = {0, 0, 1, -1};
                 for (int q = 0; q < 4; q++) {
                     int ii = i + di[q], jj = j + dj[q];
-                    if (ii < 0 || jj < 0 || ii >= n || jj >= n / 2) continue;
+                    if (ii < 0 || jj < 0 || ii >= ni || jj >= n / 2) continue;
                     long nb = (long)jj * n + ii;
                     if (d->own[nb] < 0) continue;
                     long r = find(d->own, nb);
@@ -515,13 +528,38 @@ static gs_status build_grid(gs_drum *d)
         if (!changed) break;
     }
     free(gsum);
-    for (int j = n / 2; j < n; j++)
-        for (int i = 0; i < n; i++) {
-            long id = (long)j * n + i, mid = (long)(n - 1 - j) * n + (n - 1 - i);
-            if (d->own[mid] < 0) continue;
-            long r = find(d->own, mid);
-            d->own[id] = (long)nc - 1 - r;
-        }
+    if (quarter) { /* the three other quarters from the lower left one */
+        for (int j = 0; j < n; j++)
+            for (int i = 0; i < n; i++) {
+                if (i < n / 2 && j < n / 2) continue;
+                int mi = i, mj = j, k = 0;
+                while (mi >= n / 2 || mj >= n / 2) { /* turned back: (i, j) -> (j, n-1-i) */
+                    int t = mi;
+                    mi = mj;
+                    mj = n - 1 - t;
+                    k++;
+                }
+                long m = (long)mj * n + mi;
+                long id = (long)j * n + i;
+                if (d->own[m] < 0) continue;
+                long r = find(d->own, m);
+                int ri = (int)(r % n), rj = (int)(r / n);
+                for (int q = 0; q < k; q++) { /* turned on: (i, j) -> (n-1-j, i) */
+                    int t = ri;
+                    ri = n - 1 - rj;
+                    rj = t;
+                }
+                d->own[id] = (long)rj * n + ri;
+            }
+    } else {
+        for (int j = n / 2; j < n; j++)
+            for (int i = 0; i < n; i++) {
+                long id = (long)j * n + i, mid = (long)(n - 1 - j) * n + (n - 1 - i);
+                if (d->own[mid] < 0) continue;
+                long r = find(d->own, mid);
+                d->own[id] = (long)nc - 1 - r;
+            }
+    }
     /* FV cells: the roots, numbered in grid order */
     long *num = malloc(nc * sizeof *num);
     if (!num) {

@@ -79,6 +79,28 @@ static double interp(gs_drum *d, double X, double Y)
     return s;
 }
 
+/* For a grid that maps onto itself under the turn by th (the square's,
+ * since the cut cells are merged alike in its four quarters), the cell
+ * whose centroid is cell i's turned by th, or -1 (none within 1e-9).  By
+ * centroids, not by the cell holding the turned centroid: a merged cell's
+ * centroid can lie outside it (the square's corner cells). */
+static long *rotated_cells(const gs_drum *d, double th)
+{
+    size_t n = gs_drum_ncells(d);
+    const double *xc = gs_drum_xc(d), *yc = gs_drum_yc(d);
+    long *img = malloc(n * sizeof *img);
+    for (size_t i = 0; i < n; i++) {
+        double X = cos(th) * xc[i] - sin(th) * yc[i], Y = sin(th) * xc[i] + cos(th) * yc[i];
+        img[i] = -1;
+        for (size_t k = 0; k < n; k++)
+            if (fabs(xc[k] - X) < 1e-9 && fabs(yc[k] - Y) < 1e-9) {
+                img[i] = (long)k;
+                break;
+            }
+    }
+    return img;
+}
+
 typedef struct {
     double sym, wrong, unrot, dev, drift;
 } sym_result;
@@ -98,6 +120,7 @@ static sym_result measure(int sides, int cells, int rot, int use_interp)
     double *c0 = malloc(n * sizeof *c0);
     memcpy(c0, gs_drum_conc(d), n * sizeof *c0);
     const double *xc = gs_drum_xc(d), *yc = gs_drum_yc(d), *a = gs_drum_area(d);
+    long *img = use_interp ? NULL : rotated_cells(d, th);
     gs_drum_run_to(d, t0 + th);
     const double *c = gs_drum_conc(d);
     double s[3] = {0, 0, 0}, w[3] = {0, 0, 0}, dev = 0, A = 0;
@@ -113,9 +136,7 @@ static sym_result measure(int sides, int cells, int rot, int use_interp)
             if (use_interp || m == 1) {
                 v = interp(d, X, Y);
             } else {
-                double x, z;
-                to_lab(gs_drum_time(d), X, Y, &x, &z);
-                long j = gs_drum_locate(d, x, z);
+                long j = m == 0 ? img[i] : (long)i;
                 v = j < 0 ? NAN : c[j];
             }
             if (isnan(v)) continue;
@@ -134,6 +155,7 @@ static sym_result measure(int sides, int cells, int rot, int use_interp)
     r.dev = dev / A;
     r.drift = dr / A;
     free(c0);
+    free(img);
     gs_drum_free(d);
     return r;
 }
@@ -145,17 +167,63 @@ static void report(const char *name, int cells, sym_result r)
            name, cells, r.sym, r.wrong, r.unrot, r.dev, r.drift);
 }
 
+/* The step itself commutes with the quarter turn on the square's grid:
+ * a rough field advanced over a quarter rotation from t = 0, and the same
+ * field turned by pi/2 advanced from t = pi/2, end a quarter turn apart to
+ * round-off (segregation and diffusion on).  Returns the largest
+ * difference. */
+static double equivariance(int cells)
+{
+    gs_drum *a = make(4, cells), *b = make(4, cells);
+    if (!a || !b) {
+        gs_drum_free(a);
+        gs_drum_free(b);
+        return NAN;
+    }
+    size_t n = gs_drum_ncells(a);
+    long q = gs_drum_steps_per_rotation(a) / 4;
+    const double *xc = gs_drum_xc(a), *yc = gs_drum_yc(a);
+    /* inv[i]: the cell whose centroid is cell i's turned back by pi/2 */
+    long *inv = rotated_cells(a, -GS_TWO_PI / 4);
+    double *c0 = malloc(n * sizeof *c0), *c1 = malloc(n * sizeof *c1), worst = 0;
+    for (size_t i = 0; i < n; i++) c0[i] = 0.5 + 0.4 * sin(3 * xc[i] + 1) * cos(2 * yc[i] - 0.3);
+    for (size_t i = 0; i < n; i++) c1[i] = inv[i] < 0 ? NAN : c0[inv[i]];
+    gs_drum_restore(a, c0, n, 0);
+    gs_drum_restore(b, c1, n, q);
+    gs_drum_run_to(a, GS_TWO_PI / 4);
+    gs_drum_run_to(b, GS_TWO_PI / 2);
+    const double *ca = gs_drum_conc(a), *cb = gs_drum_conc(b);
+    for (size_t i = 0; i < n; i++) {
+        double dv = inv[i] < 0 ? INFINITY : fabs(cb[i] - ca[inv[i]]);
+        if (!(dv <= worst)) worst = dv;
+    }
+    free(inv);
+    free(c0);
+    free(c1);
+    gs_drum_free(a);
+    gs_drum_free(b);
+    return worst;
+}
+
 int main(void)
 {
-    /* square, grid 30, 12 rotations (measured: symmetry 5.9e-3, 2.7% of
-     * mean |c - 0.5| = 0.216; no rotation 7.1e-2; drift 9e-5) */
+    double eq = equivariance(30);
+    CHECK(eq < 1e-12,
+          "square, grid 30: a quarter rotation of the step map commutes with the quarter turn "
+          "(largest difference %.1e < 1e-12; the cut cells merged alike in all four quarters)",
+          eq);
+    /* square, grid 30, 12 rotations (measured: symmetry 1.35e-4, the
+     * size of the drift, 1.1e-4, against mean |c - 0.5| = 0.217; no
+     * rotation 6.8e-2; before the cut cells were merged alike in the four
+     * quarters, 5.9e-3) */
     sym_result sq = measure(4, 30, 12, 0);
     report("square", 30, sq);
     CHECK(sq.drift < 1e-3, "square: periodic after 12 rotations (change over one more %.1e < 1e-3)",
           sq.drift);
-    CHECK(sq.sym < 0.015 && sq.unrot > 0.04,
-          "square: c(t + pi/2) = c(t) rotated by pi/2 to %.2e (< 0.015) while unrotated %.2e (> 0.04)",
-          sq.sym, sq.unrot);
+    CHECK(sq.sym < 5 * sq.drift && sq.unrot > 0.04,
+          "square: c(t + pi/2) = c(t) rotated by pi/2 to %.2e (< 5 times the drift, %.1e) while "
+          "unrotated %.2e (> 0.04)",
+          sq.sym, 5 * sq.drift, sq.unrot);
     /* hexagon, grids 20 and 30 (measured 3.8e-2 and 2.6e-2, and 1.7e-2 at
      * grid 40, not run here: first order in the spacing) */
     sym_result h20 = measure(6, 20, 12, 1), h30 = measure(6, 30, 12, 1);

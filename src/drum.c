@@ -67,7 +67,13 @@ struct gs_drum {
     long *touch, *readl, ntouch, nread; /* cells a step changes / reads */
     unsigned char *mark;
     long *rowlo, *rowhi; /* per row the band of active cells (this step) */
-    double *psi;    /* (n + 1)^2 vertices */
+    long *tlo, *thi;     /* the band the touched lists were made for */
+    int tvalid;
+    long *alo, *ahi;     /* the advection's band for a block of seg_every steps */
+    long ablock;         /* the step that block starts at (-1: none yet) */
+    double *psi;    /* (n + 1)^2 vertices: psi_rel at the stage being taken */
+    double *psi2;   /* the other stage's; after a step, psi at its end */
+    long psi2_step; /* the step whose start psi2 holds (-1: none) */
     /* segregation columns: 2 halves x ncol x nlev groups */
     double *garea_s, *gmass, *gnew, *gold, *work, *hcol, *ccol, *cold;
     int *gidx;
@@ -417,10 +423,20 @@ static gs_status build_grid(gs_drum *d)
     d->vfw = calloc(nf, 1);
     d->hfw = calloc(nf, 1);
     d->psi = calloc((size_t)(n + 1) * (size_t)(n + 1), sizeof(double));
+    d->psi2 = calloc((size_t)(n + 1) * (size_t)(n + 1), sizeof(double));
+    d->psi2_step = -1;
     d->rowlo = malloc((size_t)n * sizeof(long));
     d->rowhi = malloc((size_t)n * sizeof(long));
+    d->tlo = malloc((size_t)n * sizeof(long));
+    d->thi = malloc((size_t)n * sizeof(long));
+    d->tvalid = 0;
+    d->alo = malloc((size_t)n * sizeof(long));
+    d->ahi = malloc((size_t)n * sizeof(long));
+    d->ablock = -1;
     if (!d->garea || !d->own || !cx || !cy || !d->vfa || !d->vfb || !d->hfa || !d->hfb ||
-        !d->vfw || !d->hfw || !d->psi || !d->rowlo || !d->rowhi) {
+        !d->vfw || !d->hfw || !d->psi || !d->psi2 || !d->rowlo || !d->rowhi || !d->tlo ||
+        !d->thi ||
+        !d->alo || !d->ahi) {
         free(cx);
         free(cy);
         return GS_ENOMEM;
@@ -662,7 +678,12 @@ void gs_drum_free(gs_drum *d)
     free(d->mark);
     free(d->rowlo);
     free(d->rowhi);
+    free(d->tlo);
+    free(d->thi);
+    free(d->alo);
+    free(d->ahi);
     free(d->psi);
+    free(d->psi2);
     free(d->garea_s);
     free(d->gmass);
     free(d->gnew);
@@ -763,8 +784,10 @@ static double limited(double cu, double cuu, double cd, double nu, int second)
     if (dd * du <= 0) return cu;
     double r = du / dd;
     /* superbee, r > 0: the least diffusive TVD limiter; measured against
-     * van Leer and MC on the 256-gon (docs/method.md s.14) */
-    double phi = fmax(fmin(2 * r, 1), fmin(r, 2));
+     * van Leer and MC on the 256-gon (docs/method.md s.14).  max(min(2r,
+     * 1), min(r, 2)) by comparisons (r is finite and positive here): the
+     * same values without libm's NaN-aware fmin and fmax */
+    double phi = r < 0.5 ? 2 * r : r < 1 ? 1 : r < 2 ? r : 2;
     return cu + 0.5 * (1 - nu) * phi * dd;
 }
 
@@ -891,10 +914,18 @@ static void rhs(gs_drum *d, const double *c)
 }
 
 /* The cells a step can change (the band's and their right and upper
- * neighbours), and those its stencils read (two more each way), once. */
+ * neighbours), and those its stencils read (two more each way), once;
+ * kept while the band is the same (it moves by a cell every few dozen
+ * steps). */
 static void touched(gs_drum *d)
 {
     int n = d->n;
+    if (d->tvalid && !memcmp(d->tlo, d->rowlo, (size_t)n * sizeof(long)) &&
+        !memcmp(d->thi, d->rowhi, (size_t)n * sizeof(long)))
+        return;
+    memcpy(d->tlo, d->rowlo, (size_t)n * sizeof(long));
+    memcpy(d->thi, d->rowhi, (size_t)n * sizeof(long));
+    d->tvalid = 1;
     d->ntouch = 0;
     d->nread = 0;
     for (int j = 0; j < n; j++) {
@@ -922,32 +953,67 @@ static void touched(gs_drum *d)
 }
 
 /* One advection step by Heun's method (SSP Runge-Kutta 2), the relative
- * flow at t and t + dt; each stage is a bounded upwind-limited update. */
+ * flow at t and t + dt; each stage is a bounded upwind-limited update.
+ * The cells it updates: the band |z| < W round the chord (the layer, its
+ * mirror image and two cells), made once per block of K = seg_every steps
+ * at the block's middle and widened by the most a drum point moves across
+ * the chord in half a block, K dt/2 times the grid's corner radius rc
+ * sqrt 2, and a cell: every step's own band lies inside it.  The cells it
+ * adds are bed cells, where psi_rel is zero: no flux crosses their faces
+ * and their values stay exactly what they are, so the step is the same,
+ * bit for bit, as with the band made every step, and the lists of touched
+ * cells are made once per block instead of once per step. */
 static void advect(gs_drum *d)
 {
     gframe f;
     double dt = d->dt;
-    gframe_at(d, d->t + 0.5 * dt, &f);
-    double W = d->p.eps * d->lmax * 1.0001 + 2 * d->hs;
-    band(d, &f, W);
+    int n = d->n;
+    long K = d->o.seg_every, b0 = d->nsteps - d->nsteps % K;
+    if (d->ablock != b0) {
+        gframe_at(d, ((double)b0 + 0.5 * (double)K) * dt, &f);
+        double W = d->p.eps * d->lmax * 1.0001 + 2 * d->hs +
+                   (0.5 * (double)K + 1) * dt * d->rc * sqrt(2.0) + d->hs;
+        band(d, &f, W);
+        memcpy(d->alo, d->rowlo, (size_t)n * sizeof(long));
+        memcpy(d->ahi, d->rowhi, (size_t)n * sizeof(long));
+        d->ablock = b0;
+    } else { /* the segregation step makes its own band in rowlo/rowhi */
+        memcpy(d->rowlo, d->alo, (size_t)n * sizeof(long));
+        memcpy(d->rowhi, d->ahi, (size_t)n * sizeof(long));
+    }
     touched(d);
     double *c = d->c, *c1 = d->c1;
     const double *A = d->area;
     for (long q = 0; q < d->nread; q++) c1[d->readl[q]] = c[d->readl[q]];
-    gframe_at(d, d->t, &f);
-    vertex_psi(d, &f);
+    /* psi at the step's start: the last step's end where it was made on
+     * this block's band (the same vertices), else made now */
+    double *sw = d->psi;
+    d->psi = d->psi2;
+    d->psi2 = sw;
+    if (d->psi2_step != d->nsteps || d->nsteps == b0) {
+        gframe_at(d, (double)d->nsteps * dt, &f);
+        vertex_psi(d, &f);
+    }
     rhs(d, c);
     for (long q = 0; q < d->ntouch; q++) {
         long a = d->touch[q];
         c1[a] = c[a] + dt * d->dm[a] / A[a];
     }
-    gframe_at(d, d->t + dt, &f);
+    sw = d->psi;
+    d->psi = d->psi2;
+    d->psi2 = sw;
+    gframe_at(d, (double)(d->nsteps + 1) * dt, &f);
     vertex_psi(d, &f);
     rhs(d, c1);
     for (long q = 0; q < d->ntouch; q++) {
         long a = d->touch[q];
         c[a] = 0.5 * (c[a] + c1[a] + dt * d->dm[a] / A[a]);
     }
+    /* psi holds the end of this step, the start of the next */
+    sw = d->psi;
+    d->psi = d->psi2;
+    d->psi2 = sw;
+    d->psi2_step = d->nsteps + 1;
 }
 
 /* ---- segregation and diffusion on lab columns -------------------------------- */
@@ -1156,6 +1222,8 @@ gs_status gs_drum_restore(gs_drum *d, const double *c, size_t n, long nsteps)
     memcpy(d->c, c, n * sizeof(double));
     d->nsteps = nsteps;
     d->t = (double)nsteps * d->dt;
+    d->ablock = -1;
+    d->psi2_step = -1;
     return GS_OK;
 }
 

@@ -777,18 +777,28 @@ gs_status gs_drum_new(const gs_params *p, const gs_drum_opts *o, gs_drum **out, 
 
 /* ---- advection ---------------------------------------------------------- */
 
-static double limited(double cu, double cuu, double cd, double nu, int second)
+/* The face value from the upwind cell cu, the one beyond it cuu and the
+ * downwind cd: superbee, the least diffusive TVD limiter (measured against
+ * van Leer and MC on the 256-gon, docs/method.md s.14), cu + phi(r) dd / 2
+ * with dd = cd - cu, r = (cu - cuu)/dd and phi = max(min(2r, 1), min(r,
+ * 2)); written as phi(r) dd = max(min(2 du, dd), min(du, 2 dd)) for dd > 0
+ * (min and max swapped for dd < 0), which needs no division and no
+ * branch.  Upwind where the slopes differ in sign (an extremum) or where
+ * the stencil is not a full one (second = 0). */
+static double limited(double cu, double cuu, double cd, int second)
 {
     if (!second) return cu;
     double dd = cd - cu, du = cu - cuu;
     if (dd * du <= 0) return cu;
-    double r = du / dd;
-    /* superbee, r > 0: the least diffusive TVD limiter; measured against
-     * van Leer and MC on the 256-gon (docs/method.md s.14).  max(min(2r,
-     * 1), min(r, 2)) by comparisons (r is finite and positive here): the
-     * same values without libm's NaN-aware fmin and fmax */
-    double phi = r < 0.5 ? 2 * r : r < 1 ? 1 : r < 2 ? r : 2;
-    return cu + 0.5 * (1 - nu) * phi * dd;
+    double p2 = 2 * du, q2 = 2 * dd, pd;
+    if (dd > 0) {
+        double a1 = p2 < dd ? p2 : dd, a2 = du < q2 ? du : q2;
+        pd = a1 > a2 ? a1 : a2;
+    } else {
+        double a1 = p2 > dd ? p2 : dd, a2 = du > q2 ? du : q2;
+        pd = a1 < a2 ? a1 : a2;
+    }
+    return cu + 0.5 * pd;
 }
 
 /* The band of active cells per row at the time of f: |z| < W. */
@@ -866,7 +876,7 @@ static inline double face_flux(const gs_drum *d, const double *c, double F, long
     long gu = F > 0 ? ga : gb, guu = F > 0 ? ga - stp : gb + stp;
     int ok = (F > 0 ? far_ok_a : far_ok_b) && own[guu] >= 0 && own[guu] != u && A[u] > full &&
              A[dn] > full && own[gu] == u;
-    double cf = limited(c[u], ok ? c[own[guu]] : 0, c[dn], 0, ok);
+    double cf = limited(c[u], ok ? c[own[guu]] : 0, c[dn], ok);
     return F * cf;
 }
 

@@ -70,6 +70,12 @@ struct gs_drum {
     long *tlo, *thi;     /* the band the touched lists were made for */
     int tvalid;
     long *alo, *ahi;     /* the advection's band for a block of seg_every steps */
+    /* the band's open faces in rhs's order (made with the touched lists):
+     * the cells either side, the psi vertices whose difference is the
+     * flux from fa to fb (the zero slot (n + 1)^2 for an end on the wall),
+     * and the far upwind cell for either sign of the flux (-1: upwind) */
+    struct dface { long a, b, far_a, far_b; size_t vp, vm; } *faces;
+    long nface, face_cap;
     long ablock;         /* the step that block starts at (-1: none yet) */
     double *psi;    /* (n + 1)^2 vertices: psi_rel at the stage being taken */
     double *psi2;   /* the other stage's; after a step, psi at its end */
@@ -422,8 +428,9 @@ static gs_status build_grid(gs_drum *d)
     d->hfb = calloc(nf, sizeof(double));
     d->vfw = calloc(nf, 1);
     d->hfw = calloc(nf, 1);
-    d->psi = calloc((size_t)(n + 1) * (size_t)(n + 1), sizeof(double));
-    d->psi2 = calloc((size_t)(n + 1) * (size_t)(n + 1), sizeof(double));
+    /* (n + 1)^2 vertices and a slot that stays 0 (wall ends) */
+    d->psi = calloc((size_t)(n + 1) * (size_t)(n + 1) + 1, sizeof(double));
+    d->psi2 = calloc((size_t)(n + 1) * (size_t)(n + 1) + 1, sizeof(double));
     d->psi2_step = -1;
     d->rowlo = malloc((size_t)n * sizeof(long));
     d->rowhi = malloc((size_t)n * sizeof(long));
@@ -684,6 +691,7 @@ void gs_drum_free(gs_drum *d)
     free(d->ahi);
     free(d->psi);
     free(d->psi2);
+    free(d->faces);
     free(d->garea_s);
     free(d->gmass);
     free(d->gnew);
@@ -863,78 +871,99 @@ static void vertex_psi(gs_drum *d, const gframe *f)
     }
 }
 
-/* The mass flux through one face from FV cell a (grid cell ga) to b (grid
- * cell gb), F the volume flux from a to b, step the grid offset from ga to
- * gb (1 or n), lim the grid index range check of the far upwind cell. */
-static inline double face_flux(const gs_drum *d, const double *c, double F, long a, long b,
-                               long ga, long gb, long stp, int far_ok_a, int far_ok_b)
+/* The far upwind cell of a face from FV cell u (grid cell gu) to dn when
+ * the limited face value may be used (the stencil one full line: the cell
+ * beyond gu at guu is another open cell, and u and dn are full cells), or
+ * -1 (upwind): the rule of the superbee face value. */
+static long far_upwind(const gs_drum *d, long u, long dn, long gu, long guu, int far_ok)
 {
     const long *own = d->own;
     const double *A = d->area;
     double full = 0.99 * d->hs * d->hs;
-    long u = F > 0 ? a : b, dn = F > 0 ? b : a;
-    long gu = F > 0 ? ga : gb, guu = F > 0 ? ga - stp : gb + stp;
-    int ok = (F > 0 ? far_ok_a : far_ok_b) && own[guu] >= 0 && own[guu] != u && A[u] > full &&
-             A[dn] > full && own[gu] == u;
-    double cf = limited(c[u], ok ? c[own[guu]] : 0, c[dn], ok);
-    return F * cf;
+    int ok = far_ok && own[guu] >= 0 && own[guu] != u && A[u] > full && A[dn] > full &&
+             own[gu] == u;
+    return ok ? own[guu] : -1;
 }
 
-/* dm = the rate of change of mass of every touched cell for field c, with
- * psi at the vertices as set by vertex_psi. */
-static void rhs(gs_drum *d, const double *c)
+/* The band's open faces, in the order rhs adds them up: for every cell of
+ * every row of the band, the face to its right, then the face above. */
+static int band_faces(gs_drum *d)
 {
     int n = d->n;
     const long *own = d->own;
-    double *dm = d->dm;
-    for (long q = 0; q < d->ntouch; q++) dm[d->touch[q]] = 0;
+    size_t zero = (size_t)(n + 1) * (size_t)(n + 1);
+    d->nface = 0;
     for (int j = 0; j < n; j++)
         for (long i = d->rowlo[j]; i <= d->rowhi[j]; i++) {
-            long gc = (long)j * n + i;
-            long a = own[gc];
+            long gc = (long)j * n + i, a = own[gc];
             if (a < 0) continue;
-            /* the face to the right, between (i, j) and (i + 1, j) */
-            if (i + 1 < n && own[gc + 1] >= 0 && own[gc + 1] != a) {
-                size_t fi = (size_t)j * (size_t)(n + 1) + (size_t)(i + 1);
-                double pa = (d->vfw[fi] & 1) ? 0 : d->psi[fi];
-                double pb = (d->vfw[fi] & 2) ? 0 : d->psi[fi + (size_t)(n + 1)];
-                double F = pb - pa; /* from (i, j) to (i + 1, j) */
-                if (F != 0) {
-                    long b = own[gc + 1];
-                    double m = face_flux(d, c, F, a, b, gc, gc + 1, 1, i >= 1, i + 2 < n);
-                    dm[a] -= m;
-                    dm[b] += m;
+            for (int up = 0; up < 2; up++) {
+                long gb = up ? gc + n : gc + 1, b;
+                if (up ? j + 1 >= n : i + 1 >= n) continue;
+                if ((b = own[gb]) < 0 || b == a) continue;
+                if (d->nface == d->face_cap) {
+                    long cap = d->face_cap ? 2 * d->face_cap : 4096;
+                    void *q = realloc(d->faces, (size_t)cap * sizeof *d->faces);
+                    if (!q) return -1;
+                    d->faces = q;
+                    d->face_cap = cap;
                 }
-            }
-            /* the face above, between (i, j) and (i, j + 1) */
-            if (j + 1 < n && own[gc + n] >= 0 && own[gc + n] != a) {
-                size_t fi = (size_t)i * (size_t)(n + 1) + (size_t)(j + 1);
-                size_t v = (size_t)(j + 1) * (size_t)(n + 1) + (size_t)i;
-                double pa = (d->hfw[fi] & 1) ? 0 : d->psi[v];
-                double pb = (d->hfw[fi] & 2) ? 0 : d->psi[v + 1];
-                double F = pa - pb; /* upward, from (i, j) to (i, j + 1) */
-                if (F != 0) {
-                    long b = own[gc + n];
-                    double m = face_flux(d, c, F, a, b, gc, gc + n, n, j >= 1, j + 2 < n);
-                    dm[a] -= m;
-                    dm[b] += m;
+                struct dface *f = &d->faces[d->nface++];
+                f->a = a;
+                f->b = b;
+                if (!up) { /* F = psi(upper end) - psi(lower end), from (i, j) to (i + 1, j) */
+                    size_t fi = (size_t)j * (size_t)(n + 1) + (size_t)(i + 1);
+                    f->vm = (d->vfw[fi] & 1) ? zero : fi;
+                    f->vp = (d->vfw[fi] & 2) ? zero : fi + (size_t)(n + 1);
+                    f->far_a = far_upwind(d, a, b, gc, gc - 1, i >= 1);
+                    f->far_b = far_upwind(d, b, a, gb, gb + 1, i + 2 < n);
+                } else { /* F = psi(left end) - psi(right end), upward */
+                    size_t fi = (size_t)i * (size_t)(n + 1) + (size_t)(j + 1);
+                    size_t v = (size_t)(j + 1) * (size_t)(n + 1) + (size_t)i;
+                    f->vp = (d->hfw[fi] & 1) ? zero : v;
+                    f->vm = (d->hfw[fi] & 2) ? zero : v + 1;
+                    f->far_a = far_upwind(d, a, b, gc, gc - n, j >= 1);
+                    f->far_b = far_upwind(d, b, a, gb, gb + n, j + 2 < n);
                 }
             }
         }
+    return 0;
+}
+
+/* dm = the rate of change of mass of every touched cell for field c, with
+ * psi at the vertices as set by vertex_psi: over the band's faces
+ * (band_faces), the flux F times the limited upwind value. */
+static void rhs(gs_drum *d, const double *c)
+{
+    double *dm = d->dm;
+    const double *psi = d->psi;
+    for (long q = 0; q < d->ntouch; q++) dm[d->touch[q]] = 0;
+    for (long q = 0; q < d->nface; q++) {
+        const struct dface *f = &d->faces[q];
+        double F = psi[f->vp] - psi[f->vm]; /* from a to b */
+        if (F == 0) continue;
+        long u = F > 0 ? f->a : f->b, dn = F > 0 ? f->b : f->a;
+        long far = F > 0 ? f->far_a : f->far_b;
+        double m = F * limited(c[u], far >= 0 ? c[far] : 0, c[dn], far >= 0);
+        dm[f->a] -= m;
+        dm[f->b] += m;
+    }
 }
 
 /* The cells a step can change (the band's and their right and upper
  * neighbours), and those its stencils read (two more each way), once;
  * kept while the band is the same (it moves by a cell every few dozen
  * steps). */
-static void touched(gs_drum *d)
+static gs_status touched(gs_drum *d)
 {
     int n = d->n;
     if (d->tvalid && !memcmp(d->tlo, d->rowlo, (size_t)n * sizeof(long)) &&
         !memcmp(d->thi, d->rowhi, (size_t)n * sizeof(long)))
-        return;
+        return GS_OK;
     memcpy(d->tlo, d->rowlo, (size_t)n * sizeof(long));
     memcpy(d->thi, d->rowhi, (size_t)n * sizeof(long));
+    d->tvalid = 0;
+    if (band_faces(d) != 0) return GS_ENOMEM;
     d->tvalid = 1;
     d->ntouch = 0;
     d->nread = 0;
@@ -960,6 +989,7 @@ static void touched(gs_drum *d)
         }
     }
     for (long q = 0; q < d->nread; q++) d->mark[d->readl[q]] = 0;
+    return GS_OK;
 }
 
 /* One advection step by Heun's method (SSP Runge-Kutta 2), the relative
@@ -973,7 +1003,7 @@ static void touched(gs_drum *d)
  * and their values stay exactly what they are, so the step is the same,
  * bit for bit, as with the band made every step, and the lists of touched
  * cells are made once per block instead of once per step. */
-static void advect(gs_drum *d)
+static gs_status advect(gs_drum *d)
 {
     gframe f;
     double dt = d->dt;
@@ -991,7 +1021,8 @@ static void advect(gs_drum *d)
         memcpy(d->rowlo, d->alo, (size_t)n * sizeof(long));
         memcpy(d->rowhi, d->ahi, (size_t)n * sizeof(long));
     }
-    touched(d);
+    gs_status st = touched(d);
+    if (st != GS_OK) return st;
     double *c = d->c, *c1 = d->c1;
     const double *A = d->area;
     for (long q = 0; q < d->nread; q++) c1[d->readl[q]] = c[d->readl[q]];
@@ -1024,6 +1055,7 @@ static void advect(gs_drum *d)
     d->psi = d->psi2;
     d->psi2 = sw;
     d->psi2_step = d->nsteps + 1;
+    return GS_OK;
 }
 
 /* ---- segregation and diffusion on lab columns -------------------------------- */
@@ -1167,7 +1199,7 @@ gs_status gs_drum_step(gs_drum *d)
     gs_status st = GS_OK;
     if (d->nsteps % K == 0) st = segregate(d, 0.5 * K * d->dt);
     if (st != GS_OK) return st;
-    advect(d);
+    if ((st = advect(d)) != GS_OK) return st;
     d->nsteps++;
     d->t = (double)d->nsteps * d->dt;
     if (d->nsteps % K == 0) st = segregate(d, 0.5 * K * d->dt);

@@ -280,6 +280,9 @@ static void gframe_at(const gs_drum *d, double t, gframe *f)
 static double psi_lower(const gs_drum *d, const gframe *f, double x, double z)
 {
     double eps = d->p.eps, L = f->L;
+    /* below the deepest point of the lens, or beyond the chord's ends: the
+     * bed, psi_rel = 0 (psi_raw's own answer there, without its root) */
+    if (z < -eps * L || fabs(x) >= L) return 0;
     double v = psi_raw(d->gam, eps, L, x, z);
     if (v == 0) return 0;
     double del = eps * sqrt(L * L - x * x);

@@ -1089,7 +1089,11 @@ static gs_status segregate(gs_drum *d, double tseg)
             double x, z;
             to_lab(&f, d->xc[a], d->yc[a], &x, &z);
             int half = 0;
-            if (z > 0) {
+            /* a centroid on the chord (z = 0 but for round-off, as the
+             * square's diagonal cells are at t = pi/4) stays below it, so
+             * that round-off does not decide its half differently at t and
+             * a quarter turn later */
+            if (z > 1e-12) {
                 x = -x;
                 z = -z;
                 half = 1;
@@ -1098,8 +1102,11 @@ static gs_status segregate(gs_drum *d, double tseg)
             double del = eps * sqrt(L * L - x * x);
             double zeta = z / del;
             if (!(zeta >= -1)) continue;
-            int jc = (int)floor((x / L + 1) * 0.5 * ncol);
-            int k = (int)floor((zeta + 1) * nlev);
+            /* a centroid on a bin edge (x = 0 but for round-off, as the
+             * square's diagonal cells are at t = 3 pi/4) goes to the bin
+             * above it whatever the round-off */
+            int jc = (int)floor((x / L + 1) * 0.5 * ncol + 1e-9);
+            int k = (int)floor((zeta + 1) * nlev + 1e-9);
             if (jc < 0) jc = 0;
             if (jc >= ncol) jc = ncol - 1;
             if (k < 0) k = 0;
@@ -1132,7 +1139,9 @@ static gs_status segregate(gs_drum *d, double tseg)
             ha += d->garea_s[g] / wcol;
             ma += d->gmass[g] / wcol;
             d->gidx[k] = m;
-            if (ha >= hmin) {
+            /* equal cells meet the threshold exactly: a tie, decided the
+             * same way whatever the order the sums were added in */
+            if (ha >= hmin * (1 - 1e-12)) {
                 d->hcol[m] = ha;
                 d->ccol[m] = ma / ha;
                 m++;

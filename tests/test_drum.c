@@ -343,9 +343,8 @@ static void test_circle_limit(void)
         gs_drum_free(d);
     }
     /* the gap is not the polygon's: the 1024-gon gives the 256-gon's Id at
-     * grid 50 (measured 0.057098 against 0.057106, 1.4e-4 relative, with
-     * the cut cells merged alike in the four quarters; 0.057093 against
-     * 0.057100 before; bound 7x that; docs/method.md s.14) */
+     * grid 50 (measured 0.057044 against 0.057051, 1.2e-4 relative; bound
+     * 8x that; docs/method.md s.14) */
     {
         gs_drum *d256 = make(GS_SHAPE_POLYGON, 256, 1, 50, 1, 0.5);
         gs_drum *d1k = make(GS_SHAPE_POLYGON, 1024, 1, 50, 1, 0.5);

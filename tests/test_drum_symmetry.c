@@ -170,9 +170,8 @@ static void report(const char *name, int cells, sym_result r)
 /* The step itself commutes with the quarter turn on the square's grid:
  * a rough field advanced over a quarter rotation from t = 0, and the same
  * field turned by pi/2 advanced from t = pi/2, end a quarter turn apart to
- * round-off (segregation and diffusion on, every 16 steps: at some other
- * intervals a round-off difference in the order of the segregation bins'
- * sums flips one of its binning thresholds within the quarter rotation,
+ * round-off (segregation and diffusion on; the segregation step's binning
+ * and grouping choices are made so that round-off cannot flip them,
  * docs/method.md s.14).  Returns the largest difference. */
 static double equivariance(int cells)
 {

@@ -22,8 +22,8 @@
 # phase 1/8 later, and run.json's lobes at both phases (the dominant mode,
 # 0 when none stands out; the peak mode and its share of the power; the
 # RMS).  The runs go to a temporary directory; only the maps are copied,
-# each through a temporary name and a rename.  About 10 minutes of CPU at
-# grid 50 (607 s user, 772 s wall on the shared 2-core machine).
+# each through a temporary name and a rename.  About 5 minutes of CPU at
+# grid 50 (305 s user, 349 s wall on the 2-core machine, session 7).
 set -euo pipefail
 G=$(realpath -m "${1:-$(dirname "$0")/../build/granseg}")
 OUT=$(realpath -m "${2:-$(dirname "$0")/../docs/gallery}")

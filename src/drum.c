@@ -66,10 +66,8 @@ struct gs_drum {
     double *area, *xc, *yc, *c, *dm, *c1;
     long *touch, *readl, ntouch, nread; /* cells a step changes / reads */
     unsigned char *mark;
-    long *rowlo, *rowhi; /* per row the band of active cells (this step) */
-    long *tlo, *thi;     /* the band the touched lists were made for */
-    int tvalid;
-    long *alo, *ahi;     /* the advection's band for a block of seg_every steps */
+    long *rowlo, *rowhi; /* per row the advection's band of cells (this block) */
+    long *slo, *shi;     /* per row the segregation step's band */
     /* the band's open faces in rhs's order (made with the touched lists):
      * the cells either side, the psi vertices whose difference is the
      * flux from fa to fb (the zero slot (n + 1)^2 for an end on the wall),
@@ -437,16 +435,12 @@ static gs_status build_grid(gs_drum *d)
     d->psi2_step = -1;
     d->rowlo = malloc((size_t)n * sizeof(long));
     d->rowhi = malloc((size_t)n * sizeof(long));
-    d->tlo = malloc((size_t)n * sizeof(long));
-    d->thi = malloc((size_t)n * sizeof(long));
-    d->tvalid = 0;
-    d->alo = malloc((size_t)n * sizeof(long));
-    d->ahi = malloc((size_t)n * sizeof(long));
+    d->slo = malloc((size_t)n * sizeof(long));
+    d->shi = malloc((size_t)n * sizeof(long));
     d->ablock = -1;
     if (!d->garea || !d->own || !cx || !cy || !d->vfa || !d->vfb || !d->hfa || !d->hfb ||
-        !d->vfw || !d->hfw || !d->psi || !d->psi2 || !d->rowlo || !d->rowhi || !d->tlo ||
-        !d->thi ||
-        !d->alo || !d->ahi) {
+        !d->vfw || !d->hfw || !d->psi || !d->psi2 || !d->rowlo || !d->rowhi || !d->slo ||
+        !d->shi) {
         free(cx);
         free(cy);
         return GS_ENOMEM;
@@ -688,10 +682,8 @@ void gs_drum_free(gs_drum *d)
     free(d->mark);
     free(d->rowlo);
     free(d->rowhi);
-    free(d->tlo);
-    free(d->thi);
-    free(d->alo);
-    free(d->ahi);
+    free(d->slo);
+    free(d->shi);
     free(d->psi);
     free(d->psi2);
     free(d->faces);
@@ -812,8 +804,9 @@ static double limited(double cu, double cuu, double cd, int second)
     return cu + 0.5 * pd;
 }
 
-/* The band of active cells per row at the time of f: |z| < W. */
-static void band(gs_drum *d, const gframe *f, double W)
+/* The band of cells per row at the time of f, |z| < W: row j's cells
+ * lo[j] .. hi[j]. */
+static void band(const gs_drum *d, const gframe *f, double W, long *rlo, long *rhi)
 {
     int n = d->n;
     double h = d->hs, x0 = d->x0;
@@ -837,8 +830,8 @@ static void band(gs_drum *d, const gframe *f, double W)
         long ilo = (long)floor((lo - x0) / h) - 1, ihi = (long)floor((hi - x0) / h) + 1;
         if (ilo < 0) ilo = 0;
         if (ihi > n - 1) ihi = n - 1;
-        d->rowlo[j] = ilo;
-        d->rowhi[j] = ihi;
+        rlo[j] = ilo;
+        rhi[j] = ihi;
     }
 }
 
@@ -856,8 +849,9 @@ static double psi_at(const gs_drum *d, const gframe *f, double X, double Y)
     return psi_rel_lab(d, f, x, z);
 }
 
-/* psi at the vertices of the band's cells, at the time of f */
-static void vertex_psi(gs_drum *d, const gframe *f)
+/* psi at the vertices of the advection band's cells, at the time of f,
+ * into psi ((n + 1)^2 vertices) */
+static void vertex_psi(const gs_drum *d, const gframe *f, double *psi)
 {
     int n = d->n;
     double h = d->hs, x0 = d->x0;
@@ -869,7 +863,7 @@ static void vertex_psi(gs_drum *d, const gframe *f)
                 if (d->rowhi[jj] + 1 > hi) hi = d->rowhi[jj] + 1;
             }
         for (long i = lo; i <= hi; i++)
-            d->psi[(size_t)j * (size_t)(n + 1) + (size_t)i] =
+            psi[(size_t)j * (size_t)(n + 1) + (size_t)i] =
                 psi_at(d, f, x0 + (double)i * h, x0 + j * h);
     }
 }
@@ -936,10 +930,9 @@ static int band_faces(gs_drum *d)
 /* dm = the rate of change of mass of every touched cell for field c, with
  * psi at the vertices as set by vertex_psi: over the band's faces
  * (band_faces), the flux F times the limited upwind value. */
-static void rhs(gs_drum *d, const double *c)
+static void rhs(gs_drum *d, const double *c, const double *psi)
 {
     double *dm = d->dm;
-    const double *psi = d->psi;
     for (long q = 0; q < d->ntouch; q++) dm[d->touch[q]] = 0;
     for (long q = 0; q < d->nface; q++) {
         const struct dface *f = &d->faces[q];
@@ -953,21 +946,13 @@ static void rhs(gs_drum *d, const double *c)
     }
 }
 
-/* The cells a step can change (the band's and their right and upper
- * neighbours), and those its stencils read (two more each way), once;
- * kept while the band is the same (it moves by a cell every few dozen
- * steps). */
+/* For the advection band: the cells a step can change (the band's and
+ * their right and upper neighbours), those its stencils read (two more
+ * each way), once each, and the band's faces (band_faces). */
 static gs_status touched(gs_drum *d)
 {
     int n = d->n;
-    if (d->tvalid && !memcmp(d->tlo, d->rowlo, (size_t)n * sizeof(long)) &&
-        !memcmp(d->thi, d->rowhi, (size_t)n * sizeof(long)))
-        return GS_OK;
-    memcpy(d->tlo, d->rowlo, (size_t)n * sizeof(long));
-    memcpy(d->thi, d->rowhi, (size_t)n * sizeof(long));
-    d->tvalid = 0;
     if (band_faces(d) != 0) return GS_ENOMEM;
-    d->tvalid = 1;
     d->ntouch = 0;
     d->nread = 0;
     for (int j = 0; j < n; j++) {
@@ -1010,53 +995,42 @@ static gs_status advect(gs_drum *d)
 {
     gframe f;
     double dt = d->dt;
-    int n = d->n;
     long K = d->o.seg_every, b0 = d->nsteps - d->nsteps % K;
-    if (d->ablock != b0) {
+    if (d->ablock != b0) { /* a new block: its band, lists and faces */
         gframe_at(d, ((double)b0 + 0.5 * (double)K) * dt, &f);
         double W = d->p.eps * d->lmax * 1.0001 + 2 * d->hs +
                    (0.5 * (double)K + 1) * dt * d->rc * sqrt(2.0) + d->hs;
-        band(d, &f, W);
-        memcpy(d->alo, d->rowlo, (size_t)n * sizeof(long));
-        memcpy(d->ahi, d->rowhi, (size_t)n * sizeof(long));
+        band(d, &f, W, d->rowlo, d->rowhi);
+        d->ablock = -1;
+        d->psi2_step = -1; /* made on the last block's vertices */
+        gs_status st = touched(d);
+        if (st != GS_OK) return st;
         d->ablock = b0;
-    } else { /* the segregation step makes its own band in rowlo/rowhi */
-        memcpy(d->rowlo, d->alo, (size_t)n * sizeof(long));
-        memcpy(d->rowhi, d->ahi, (size_t)n * sizeof(long));
     }
-    gs_status st = touched(d);
-    if (st != GS_OK) return st;
     double *c = d->c, *c1 = d->c1;
     const double *A = d->area;
     for (long q = 0; q < d->nread; q++) c1[d->readl[q]] = c[d->readl[q]];
-    /* psi at the step's start: the last step's end where it was made on
-     * this block's band (the same vertices), else made now */
-    double *sw = d->psi;
-    d->psi = d->psi2;
-    d->psi2 = sw;
-    if (d->psi2_step != d->nsteps || d->nsteps == b0) {
+    /* psi at the step's start: the last step's end (psi2) within a block,
+     * else made now; psi at its end into the other buffer */
+    double *p0 = d->psi2, *p1 = d->psi;
+    if (d->psi2_step != d->nsteps) {
         gframe_at(d, (double)d->nsteps * dt, &f);
-        vertex_psi(d, &f);
+        vertex_psi(d, &f, p0);
     }
-    rhs(d, c);
+    rhs(d, c, p0);
     for (long q = 0; q < d->ntouch; q++) {
         long a = d->touch[q];
         c1[a] = c[a] + dt * d->dm[a] / A[a];
     }
-    sw = d->psi;
-    d->psi = d->psi2;
-    d->psi2 = sw;
     gframe_at(d, (double)(d->nsteps + 1) * dt, &f);
-    vertex_psi(d, &f);
-    rhs(d, c1);
+    vertex_psi(d, &f, p1);
+    rhs(d, c1, p1);
     for (long q = 0; q < d->ntouch; q++) {
         long a = d->touch[q];
         c[a] = 0.5 * (c[a] + c1[a] + dt * d->dm[a] / A[a]);
     }
-    /* psi holds the end of this step, the start of the next */
-    sw = d->psi;
-    d->psi = d->psi2;
-    d->psi2 = sw;
+    d->psi = p0;
+    d->psi2 = p1; /* the end of this step, the start of the next */
     d->psi2_step = d->nsteps + 1;
     return GS_OK;
 }
@@ -1073,16 +1047,16 @@ static gs_status segregate(gs_drum *d, double tseg)
     memset(d->gmass, 0, ng * sizeof(double));
     int n = d->n;
     double W = d->p.eps * d->lmax * 1.0001 + 2 * d->hs, L = f.L, eps = d->p.eps;
-    band(d, &f, W);
+    band(d, &f, W, d->slo, d->shi);
     /* bin the layer's cells (each FV cell once: at its owner's own grid cell
      * or, for a merged cell, at every member: guarded by cgroup = -2) */
     for (int j = 0; j < n; j++)
-        for (long i = d->rowlo[j]; i <= d->rowhi[j]; i++) {
+        for (long i = d->slo[j]; i <= d->shi[j]; i++) {
             long a = d->own[(long)j * n + i];
             if (a >= 0) d->cgroup[a] = -2;
         }
     for (int j = 0; j < n; j++)
-        for (long i = d->rowlo[j]; i <= d->rowhi[j]; i++) {
+        for (long i = d->slo[j]; i <= d->shi[j]; i++) {
             long a = d->own[(long)j * n + i];
             if (a < 0 || d->cgroup[a] != -2) continue;
             d->cgroup[a] = -1;
@@ -1188,7 +1162,7 @@ static gs_status segregate(gs_drum *d, double tseg)
     }
     /* the change back to the members, each kept in [0, 1], the mass exact */
     for (int j = 0; j < n; j++)
-        for (long i = d->rowlo[j]; i <= d->rowhi[j]; i++) {
+        for (long i = d->slo[j]; i <= d->shi[j]; i++) {
             long a = d->own[(long)j * n + i];
             if (a < 0 || d->cgroup[a] < 0) continue;
             long g = d->cgroup[a];

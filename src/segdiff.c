@@ -613,21 +613,23 @@ gs_status gs_segdiff_build(gs_segdiff *sd, const gs_grid *g,
     return GS_OK;
 }
 
-static void column_gather(const gs_column *col, const double *c, double *cg)
+/* The column's finite-volume values of field c into cg[0], cg[stride],
+ * ... (stride GS_GW: one lane of a group's rows), and back. */
+static void column_gather(const gs_column *col, const double *c, double *cg, size_t stride)
 {
     for (int gi = 0; gi < col->n; gi++) {
         double m = 0;
         for (long q = col->first[gi]; q < col->first[gi + 1]; q++)
             m += c[col->members[q]] * col->marea[q];
-        cg[gi] = m / col->areas[gi];
+        cg[(size_t)gi * stride] = m / col->areas[gi];
     }
 }
 
-static void column_scatter(const gs_column *col, const double *cg, double *c)
+static void column_scatter(const gs_column *col, const double *cg, size_t stride, double *c)
 {
     for (int gi = 0; gi < col->n; gi++)
         for (long q = col->first[gi]; q < col->first[gi + 1]; q++)
-            c[col->members[q]] = cg[gi];
+            c[col->members[q]] = cg[(size_t)gi * stride];
 }
 
 /*
@@ -754,31 +756,11 @@ static gs_status group_build(gs_segdiff *sd)
     return st;
 }
 
-/* Group G's columns of field c into its lanes cv, and back */
-static void group_gather(const gs_segdiff *sd, const gs_colgroup *G, const double *c, double *cv)
+/* Column l of group G starts at its lane's row off[l] of the group's
+ * rows (GS_GW doubles each). */
+static size_t group_lane(const gs_colgroup *G, int l)
 {
-    for (size_t k = 0; k < (size_t)G->rows * GS_GW; k++) cv[k] = 0;
-    for (int l = 0; l < GS_GW; l++) {
-        if (G->col[l] < 0) continue;
-        const gs_column *col = &sd->cols[G->col[l]];
-        for (int gi = 0; gi < col->n; gi++) {
-            double m = 0;
-            for (long q = col->first[gi]; q < col->first[gi + 1]; q++)
-                m += c[col->members[q]] * col->marea[q];
-            cv[(size_t)(gi + G->off[l]) * GS_GW + (size_t)l] = m / col->areas[gi];
-        }
-    }
-}
-
-static void group_scatter(const gs_segdiff *sd, const gs_colgroup *G, const double *cv, double *c)
-{
-    for (int l = 0; l < GS_GW; l++) {
-        if (G->col[l] < 0) continue;
-        const gs_column *col = &sd->cols[G->col[l]];
-        for (int gi = 0; gi < col->n; gi++)
-            for (long q = col->first[gi]; q < col->first[gi + 1]; q++)
-                c[col->members[q]] = cv[(size_t)(gi + G->off[l]) * GS_GW + (size_t)l];
-    }
+    return (size_t)G->off[l] * GS_GW + (size_t)l;
 }
 
 gs_status gs_segdiff_apply(const gs_segdiff *sd, double *c, double t,
@@ -796,16 +778,21 @@ gs_status gs_segdiff_apply(const gs_segdiff *sd, double *c, double t,
         double *cv = (double *)((at + al - 1) / al * al);
         for (int q = 0; q < sd->ngroup; q++) {
             const gs_colgroup *G = &sd->groups[q];
-            group_gather(sd, G, c, cv);
+            memset(cv, 0, (size_t)G->rows * GS_GW * sizeof *cv);
+            for (int l = 0; l < GS_GW; l++)
+                if (G->col[l] >= 0)
+                    column_gather(&sd->cols[G->col[l]], c, cv + group_lane(G, l), GS_GW);
             gs_status st = group_substeps(G, cv, cv + (size_t)G->rows * GS_GW);
             if (st != GS_OK) return st;
-            group_scatter(sd, G, cv, c);
+            for (int l = 0; l < GS_GW; l++)
+                if (G->col[l] >= 0)
+                    column_scatter(&sd->cols[G->col[l]], cv + group_lane(G, l), GS_GW, c);
         }
     }
     for (int i = 0; i < sd->ncol; i++) {
         const gs_column *col = &sd->cols[i];
         if (col->n < 2 || (sd->size_law && t == col->t_plan)) continue;
-        column_gather(col, c, cg);
+        column_gather(col, c, cg, 1);
         gs_status st = GS_OK;
         if (!sd->size_law) { /* another law: its build plan, or one for t */
             gs_colflux f = {col->gp, col->gm, col->h, seg, dif, sd->law};
@@ -823,7 +810,7 @@ gs_status gs_segdiff_apply(const gs_segdiff *sd, double *c, double t,
             st = gs_segdiff_column(col->n, col->h, seg, dif, t, sd->max_substeps, cg, w8);
         }
         if (st != GS_OK) return st;
-        column_scatter(col, cg, c);
+        column_scatter(col, cg, 1, c);
     }
     return GS_OK;
 }

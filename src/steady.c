@@ -666,6 +666,9 @@ static gs_status solver_setup(sys *S, lin *L, const gs_grid *g, const gs_segdiff
     return st;
 }
 
+/* the fixed point's residual tolerance (max norm of the Newton system) */
+#define STEADY_TOL 1e-13
+
 /*
  * Continuation in Lambda from x, the first stage at Lambda = start (the
  * case itself when start >= its Lambda): each stage from the last
@@ -682,9 +685,6 @@ static gs_status solver_setup(sys *S, lin *L, const gs_grid *g, const gs_segdiff
  * and 17 factorisations at Lambda = 1, Pe = 1000, 13, 11 and 10 at
  * Lambda = 10, Pe = 100, 14, 13 and 14 at Lambda = 100, Pe = 10).
  */
-/* the fixed point's residual tolerance (max norm of the Newton system) */
-#define STEADY_TOL 1e-13
-
 static gs_status continuation(sys *S, lin *L, double *x, double *xs, double *xp, double start,
                               int max_factors, gs_steady_info *info, int *iters, double *res)
 {

@@ -771,9 +771,9 @@ gs_status gs_drum_new(const gs_params *p, const gs_drum_opts *o, gs_drum **out, 
     d->M = M;
     d->dt = 2 * M_PI / (double)M;
     for (long r = 0; r < d->nfv; r++) d->c[r] = p->mean;
-    double m = 0;
-    for (long r = 0; r < d->nfv; r++) m += d->area[r] * d->c[r];
-    d->mass0 = m;
+    gs_ksum m = {0, 0};
+    for (long r = 0; r < d->nfv; r++) gs_ksum_add(&m, d->area[r] * d->c[r]);
+    d->mass0 = gs_ksum_value(&m);
     *out = d;
     return GS_OK;
 }
@@ -1212,18 +1212,19 @@ gs_status gs_drum_run_to(gs_drum *d, double t)
 
 void gs_drum_diag(const gs_drum *d, gs_diag *out)
 {
-    double cb = d->p.mean, a = 0, v = 0, m = 0, lo = INFINITY, hi = -INFINITY;
+    double cb = d->p.mean, lo = INFINITY, hi = -INFINITY;
+    gs_ksum a = {0, 0}, v = {0, 0}, m = {0, 0};
     for (long i = 0; i < d->nfv; i++) {
         double ci = d->c[i], ai = d->area[i];
-        a += ai;
-        m += ai * ci;
-        v += ai * (ci - cb) * (ci - cb);
+        gs_ksum_add(&a, ai);
+        gs_ksum_add(&m, ai * ci);
+        gs_ksum_add(&v, ai * (ci - cb) * (ci - cb));
         if (ci < lo) lo = ci;
         if (ci > hi) hi = ci;
     }
     out->t = d->t;
-    out->id = v / (a * cb * (1 - cb));
-    out->mass_rel_err = (m - d->mass0) / d->mass0;
+    out->id = gs_ksum_value(&v) / (gs_ksum_value(&a) * cb * (1 - cb));
+    out->mass_rel_err = (gs_ksum_value(&m) - d->mass0) / d->mass0;
     out->c_min = lo;
     out->c_max = hi;
 }

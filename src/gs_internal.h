@@ -271,6 +271,20 @@ gs_status gs_steady_slowest(const gs_grid *g, const gs_segdiff *sd, const double
 void gs_lobes_finish(const double *power, int kmax, double rms2, int nrms, gs_lobes *out);
 
 /* ---- util ---- */
+/* A compensated sum (Neumaier's variant of Kahan's): the diagnostics' sums
+ * over every cell, whose plain round-off grows with the cell count (about
+ * 1e-13 of the mass at 31 000 drum cells, 1e-12 at 124 000) and would hide
+ * what the schemes conserve (docs/method.md s.14). */
+typedef struct {
+    double s, c;
+} gs_ksum;
+static inline void gs_ksum_add(gs_ksum *k, double x)
+{
+    double t = k->s + x;
+    k->c += fabs(k->s) >= fabs(x) ? (k->s - t) + x : (x - t) + k->s;
+    k->s = t;
+}
+static inline double gs_ksum_value(const gs_ksum *k) { return k->s + k->c; }
 gs_status gs_range_msg(char *msg, size_t len, const char *name, double v, const char *range);
 double gs_wall_seconds(void);
 /* 1 when the caller's cancellation callback asks to stop (gs_set_cancel). */

@@ -189,8 +189,8 @@ static void test_conservation(void)
     gs_status st = gs_drum_run_to(d, 20 * GS_TWO_PI);
     gs_diag g;
     gs_drum_diag(d, &g);
-    CHECK(st == GS_OK && fabs(g.mass_rel_err) < 1e-12,
-          "square, 20 rotations: mass error %.2e (< 1e-12), status %d", g.mass_rel_err, st);
+    CHECK(st == GS_OK && fabs(g.mass_rel_err) < 1e-14,
+          "square, 20 rotations: mass error %.2e (< 1e-14), status %d", g.mass_rel_err, st);
     CHECK(g.c_min >= -1e-12 && g.c_max <= 1 + 1e-12 && g.c_max - g.c_min > 1e-3,
           "c in [0, 1]: [%.6f, %.6f], Id = %.2e (not uniform)", g.c_min, g.c_max, g.id);
     /* the material above the chord is the reflection of that below */
@@ -217,11 +217,21 @@ static void test_conservation(void)
         d = make(kinds[k], 0, 1.5, 16, 2, 0.3);
         st = gs_drum_run_to(d, 3 * GS_TWO_PI);
         gs_drum_diag(d, &g);
-        CHECK(st == GS_OK && fabs(g.mass_rel_err) < 1e-12 && g.c_min >= 0 && g.c_max <= 1,
+        CHECK(st == GS_OK && fabs(g.mass_rel_err) < 1e-14 && g.c_min >= 0 && g.c_max <= 1,
               "%s 1.5, 3 rotations: mass %.2e, c in [%.4f, %.4f]", k ? "ellipse" : "rectangle",
               g.mass_rel_err, g.c_min, g.c_max);
         gs_drum_free(d);
     }
+    /* at the default grid (31 000 cells) a plain sum of the cell masses is
+     * off by about 1e-13 of the mass once the field has structure (what
+     * gs_drum_diag reported before its sums were compensated); the scheme
+     * itself conserves to the last bit or two */
+    d = make(GS_SHAPE_POLYGON, 256, 1, 100, 1, 0.5);
+    st = gs_drum_run_to(d, 0.25 * GS_TWO_PI);
+    gs_drum_diag(d, &g);
+    CHECK(st == GS_OK && fabs(g.mass_rel_err) < 1e-15,
+          "256-gon, grid 100, a quarter rotation: mass error %.2e (< 1e-15)", g.mass_rel_err);
+    gs_drum_free(d);
 }
 
 /* Without segregation a uniform field stays uniform (the fluxes are exactly

@@ -92,4 +92,53 @@ check_refused "--cells is not available with --shape square" --shape square --ce
 check_refused "grid = 2 is out of range: accepted 8 to 1000" --shape square --grid 2
 check_refused "lambda = -1 is out of range" --shape square --lambda -1
 check_refused "rotations = 0 is out of range" --shape square --rotations 0
+
+# the physical parameters, as for the circle with the drum's length unit
+# R0: --radius R0 itself, or a regular polygon's --apothem A (R0 =
+# A / cos(pi/N)); the same Lambda, Pe, eps as `granseg params`, the same run
+# as those given directly
+phys="--ds 1mm --dl 3mm --omega 2rpm --delta0 10mm"
+# shellcheck disable=SC2086
+if "$G" run --shape square --grid 16 --rotations 0.1 --no-figures --quiet $phys --radius 100mm \
+    --out "$tmp/ph1" &&
+  "$G" run --shape square --grid 16 --rotations 0.1 --no-figures --quiet $phys \
+    --apothem 70.71067811865475mm --out "$tmp/ph2" &&
+  pj=$("$G" params $phys --radius 100mm --json) &&
+  python3 - "$tmp/ph1/run.json" "$tmp/ph2/run.json" "$pj" <<'EOF'
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:3])
+p = json.loads(sys.argv[3])
+for k, q in (("lambda", "Lambda"), ("pe", "Pe"), ("eps", "eps")):
+    assert abs(a[k] - p[q]) <= 1e-12 * abs(p[q]), (k, a[k], p[q])
+    assert abs(b[k] - a[k]) <= 1e-12 * abs(a[k]), (k, b[k], a[k])
+assert a["physical"]["inputs_SI"]["radius"] == 0.1 and "apothem" not in a["physical"]
+assert abs(b["physical"]["apothem"] - 0.0707106781186547) < 1e-12
+assert abs(b["result"]["Id"] - a["result"]["Id"]) <= 1e-9 * a["result"]["Id"]
+EOF
+then ok "square with physical parameters: Lambda, Pe, eps as granseg params; --apothem gives R0 = A/cos(pi/4)"
+else bad "square with physical parameters"; fi
+# shellcheck disable=SC2086
+if "$G" run --shape square --grid 16 --rotations 0.1 --no-figures --quiet \
+    --lambda "$(python3 -c "import json;print(repr(json.load(open('$tmp/ph1/run.json'))['lambda']))")" \
+    --pe "$(python3 -c "import json;print(repr(json.load(open('$tmp/ph1/run.json'))['pe']))")" \
+    --eps "$(python3 -c "import json;print(repr(json.load(open('$tmp/ph1/run.json'))['eps']))")" \
+    --out "$tmp/ph3" && cmp -s "$tmp/ph1/id.csv" "$tmp/ph3/id.csv"; then
+  ok "the physical run's id.csv is the one of its Lambda, Pe, eps given directly"
+else bad "physical and dimensionless runs differ"; fi
+if "$G" run --shape square --grid 16 --rotations 0.05 --mean 1/3 --no-figures --quiet \
+    --out "$tmp/m3" && python3 -c "import json,sys; \
+assert abs(json.load(open(sys.argv[1]))['mean'] - 1/3) < 1e-15" "$tmp/m3/run.json"; then
+  ok "--mean 1/3 with --shape, as for the circle"
+else bad "--mean 1/3 with --shape"; fi
+# shellcheck disable=SC2086
+check_refused "not both" --shape square $phys --radius 100mm --lambda 2
+# shellcheck disable=SC2086
+check_refused "give --radius (the circumradius R0) or --apothem, not both" --shape square $phys \
+  --radius 100mm --apothem 70mm
+# shellcheck disable=SC2086
+check_refused "apothem is for a regular polygon" --shape ellipse:2 $phys --apothem 70mm
+check_refused "missing --delta0" --shape square --ds 1mm --dl 3mm --omega 2rpm --radius 100mm
+# shellcheck disable=SC2086
+check_refused "--law is not available with --shape square" --shape square $phys --radius 100mm \
+  --law size-density:1,0.5
 finish

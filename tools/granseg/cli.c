@@ -89,6 +89,25 @@ int cli_real(const char *flag, const char *text, double *out)
     return 0;
 }
 
+int cli_fraction(const char *flag, const char *text, double *out)
+{
+    const char *sl = strchr(text, '/');
+    if (!sl) return cli_real(flag, text, out);
+    char num[64];
+    size_t n = (size_t)(sl - text);
+    if (n == 0 || n >= sizeof num) return cli_real(flag, text, out);
+    memcpy(num, text, n);
+    num[n] = 0;
+    double a, b;
+    if (cli_real(flag, num, &a) || cli_real(flag, sl + 1, &b)) return -1;
+    if (b == 0) {
+        cli_msg("%s: '%s' divides by zero", flag, text);
+        return -1;
+    }
+    *out = a / b;
+    return 0;
+}
+
 int cli_int(const char *flag, const char *text, int *out)
 {
     if (cli_missing(text)) return -1;

@@ -40,6 +40,8 @@ double cli_now(void);
 /* Parse a finite real / an integer; on failure print a message naming the
  * flag and the text, and return -1. */
 int cli_real(const char *flag, const char *text, double *out);
+/* cli_real, or a fraction a/b (--mean 1/3). */
+int cli_fraction(const char *flag, const char *text, double *out);
 int cli_int(const char *flag, const char *text, int *out);
 /* Comma-separated finite reals into out[0..max); count in *n. */
 int cli_list(const char *flag, const char *text, double *out, int max, int *n);

@@ -20,6 +20,7 @@
 
 #include "drum.h"
 #include "io_csv.h"
+#include "params.h"
 #include "plot.h"
 #include "run.h"
 
@@ -166,12 +167,60 @@ typedef struct {
     double snaps[MAX_SNAP]; /* sorted, within the run */
     int nsnap;
     int quiet, figures, json;
+    /* the physical parameters, when given instead of --lambda/--pe/--eps;
+     * R0 (--radius) is the drum's length unit, or --apothem A of a regular
+     * polygon gives R0 = A / cos(pi/N) */
+    int physical;
+    double apothem;
+    gs_physical ph;
+    gs_derived dv;
 } drum_run;
 
 static int cmp_rot(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
     return (x > y) - (x < y);
+}
+
+/* Lambda, Pe, eps from the physical parameters as for the circle
+ * (gs_physical_derive), with the drum's length unit R0 in place of the
+ * radius: --radius R0 itself, or --apothem A of a regular polygon. */
+static int drum_physical(drum_run *r, unsigned seen, int model)
+{
+    int apo = r->apothem != 0;
+    r->physical = seen != 0 || apo;
+    if (!r->physical) return 0;
+    if (model) {
+        cli_msg("give either --lambda/--pe/--eps or the physical parameters "
+                "(--ds, --dl, --radius or --apothem, --omega, --delta0, ...), not both");
+        return -1;
+    }
+    if (apo) {
+        if (r->o.shape.kind != GS_SHAPE_POLYGON) {
+            cli_msg("--apothem is for a regular polygon (square, polygon:N); with --shape %s give "
+                    "--radius, the drum's length unit R0 (docs/model.md s.14)",
+                    r->shape_text ? r->shape_text : "?");
+            return -1;
+        }
+        if (seen & PH_RADIUS) {
+            cli_msg("give --radius (the circumradius R0) or --apothem, not both");
+            return -1;
+        }
+        if (!(r->apothem > 0)) {
+            cli_msg("--apothem = %g is out of range: accepted > 0 (a length, e.g. 100mm)",
+                    r->apothem);
+            return -1;
+        }
+        r->ph.radius = r->apothem / cos(GS_PI / r->o.shape.sides);
+        seen |= PH_RADIUS;
+    }
+    r->ph.mean = r->p.mean;
+    r->ph.fill = r->p.fill;
+    if (phys_finish(&r->ph, seen, &r->dv) != 0) return -1; /* the size law: no --law here */
+    r->p.lambda = r->dv.lambda;
+    r->p.pe = r->dv.pe;
+    r->p.eps = r->dv.eps;
+    return 0;
 }
 
 static int parse(int argc, char **argv, drum_run *r)
@@ -184,17 +233,24 @@ static int parse(int argc, char **argv, drum_run *r)
     double def[] = {0.25, 0.5, 1, 4, 8}; /* the circle's default snapshots */
     memcpy(r->snaps, def, sizeof def);
     r->nsnap = 5;
-    int snaps_given = 0;
+    int snaps_given = 0, model = 0;
+    unsigned seen = 0;
+    gs_physical_default(&r->ph);
     for (int i = 2; i < argc; i++) {
         const char *v;
-        int rc = 0;
-        if ((v = cli_opt_value(argc, argv, &i, "--shape"))) {
+        int rc = phys_flag(argc, argv, &i, &r->ph, &seen);
+        if (rc < 0) return -1;
+        if (rc > 0) continue;
+        if ((v = cli_opt_value(argc, argv, &i, "--apothem")))
+            rc = cli_quantity("--apothem", v, Q_LENGTH, &r->apothem);
+        else if ((v = cli_opt_value(argc, argv, &i, "--shape"))) {
             r->shape_text = v;
             rc = cli_missing(v) ? -1 : drum_parse_shape(v, &r->o.shape);
-        } else if ((v = cli_opt_value(argc, argv, &i, "--lambda"))) rc = cli_real("--lambda", v, &r->p.lambda);
-        else if ((v = cli_opt_value(argc, argv, &i, "--pe"))) rc = cli_real("--pe", v, &r->p.pe);
-        else if ((v = cli_opt_value(argc, argv, &i, "--eps"))) rc = cli_real("--eps", v, &r->p.eps);
-        else if ((v = cli_opt_value(argc, argv, &i, "--mean"))) rc = cli_real("--mean", v, &r->p.mean);
+        } else if ((v = cli_opt_value(argc, argv, &i, "--lambda")))
+            rc = cli_real("--lambda", v, &r->p.lambda), model = 1;
+        else if ((v = cli_opt_value(argc, argv, &i, "--pe"))) rc = cli_real("--pe", v, &r->p.pe), model = 1;
+        else if ((v = cli_opt_value(argc, argv, &i, "--eps"))) rc = cli_real("--eps", v, &r->p.eps), model = 1;
+        else if ((v = cli_opt_value(argc, argv, &i, "--mean"))) rc = cli_fraction("--mean", v, &r->p.mean);
         else if ((v = cli_opt_value(argc, argv, &i, "--fill"))) rc = cli_real("--fill", v, &r->p.fill);
         else if ((v = cli_opt_value(argc, argv, &i, "--rotations"))) rc = cli_real("--rotations", v, &r->rotations);
         else if ((v = cli_opt_value(argc, argv, &i, "--output-every"))) rc = cli_real("--output-every", v, &r->every);
@@ -210,13 +266,16 @@ static int parse(int argc, char **argv, drum_run *r)
         else if (strcmp(argv[i], "--json") == 0) r->json = 1;
         else if (strcmp(argv[i], "--no-figures") == 0) r->figures = 0;
         else {
-            cli_msg("%s is not available with --shape %s (accepted: --lambda --pe --eps --mean --fill 0.5 "
-                    "--rotations --output-every --snapshots --checkpoint-every --grid --out --quiet --json --no-figures)",
+            cli_msg("%s is not available with --shape %s (accepted: --lambda --pe --eps or the "
+                    "physical parameters (--ds --dl --radius or --apothem --omega --delta0 ...), "
+                    "--mean --fill 0.5 --rotations --output-every --snapshots --checkpoint-every "
+                    "--grid --out --quiet --json --no-figures)",
                     argv[i], r->shape_text ? r->shape_text : "(non-circular)");
             return -1;
         }
         if (rc != 0) return -1;
     }
+    if (drum_physical(r, seen, model) != 0) return -1;
     if (!r->out) {
         cli_msg("--out DIR is required");
         return -1;
@@ -403,11 +462,20 @@ static char *run_json_text(const drum_run *r, gs_drum *d, const gs_diag *g, doub
         cJSON_AddItemToObject(sh, "x", cli_json_doubles(r->o.shape.vx, r->o.shape.nv));
         cJSON_AddItemToObject(sh, "z", cli_json_doubles(r->o.shape.vz, r->o.shape.nv));
     }
-    cJSON_AddStringToObject(sh, "length_unit", "circumradius R0 (polygon: apothem cos(pi/N); rectangle: half-diagonal; ellipse: semi-major axis; file: the farthest vertex from the vertices' mean)");
+    cJSON_AddStringToObject(sh, "length_unit", "circumradius R0 (a polygon's apothem is R0 cos(pi/N); rectangle: half-diagonal; ellipse: semi-major axis; file: the farthest vertex from the vertices' mean)");
     cli_json_add_number(sh, "area", gs_drum_area_total(d));
     cli_json_add_number(j, "lambda", r->p.lambda);
     cli_json_add_number(j, "pe", r->p.pe);
     cli_json_add_number(j, "eps", r->p.eps);
+    if (r->physical) {
+        cJSON *ph = phys_json(&r->ph, &r->dv);
+        cJSON_AddStringToObject(ph, "radius_is", "the drum's length unit R0 (shape.length_unit)");
+        if (r->apothem != 0) {
+            cli_json_add_number(ph, "apothem", r->apothem);
+            cJSON_AddStringToObject(ph, "radius_from", "the apothem: R0 = apothem / cos(pi/N)");
+        }
+        cJSON_AddItemToObject(j, "physical", ph);
+    }
     cli_json_add_number(j, "mean", r->p.mean);
     cli_json_add_number(j, "fill", r->p.fill);
     cli_json_add_number(j, "rotations", r->rotations);

@@ -110,6 +110,9 @@ static const char *usage_text3 =
     "                      (N even), rectangle:A, ellipse:B, file:PATH (a CSV of\n"
     "                      vertices x, z: convex, centrally symmetric); lengths\n"
     "                      by the circumradius.  Other shapes take --lambda --pe --eps\n"
+    "                      or the physical parameters (--radius is R0, the\n"
+    "                      circumradius; or --apothem A of a square or polygon:N,\n"
+    "                      R0 = A/cos(pi/N)),\n"
     "                      --mean --rotations --output-every --snapshots\n"
     "                      --checkpoint-every --out --quiet --json --no-figures\n"
     "                      and --grid N (cells across the circumradius [100]);\n"
@@ -124,26 +127,6 @@ void run_usage(FILE *fp)
     fputs(usage_text, fp);
     fputs(usage_text2, fp);
     fputs(usage_text3, fp);
-}
-
-/* A number or a fraction a/b (for --mean 1/3). */
-static int cli_fraction(const char *flag, const char *text, double *out)
-{
-    const char *sl = strchr(text, '/');
-    if (!sl) return cli_real(flag, text, out);
-    char num[64];
-    size_t n = (size_t)(sl - text);
-    if (n == 0 || n >= sizeof num) return cli_real(flag, text, out);
-    memcpy(num, text, n);
-    num[n] = 0;
-    double a, b;
-    if (cli_real(flag, num, &a) || cli_real(flag, sl + 1, &b)) return -1;
-    if (b == 0) {
-        cli_msg("%s: '%s' divides by zero", flag, text);
-        return -1;
-    }
-    *out = a / b;
-    return 0;
 }
 
 /* Add one phase to o->phases; NULL when out of memory. */

@@ -136,6 +136,8 @@ check_refused "not both" --shape square $phys --radius 100mm --lambda 2
 check_refused "give --radius (the circumradius R0) or --apothem, not both" --shape square $phys \
   --radius 100mm --apothem 70mm
 # shellcheck disable=SC2086
+check_refused "apothem = 0 is out of range: accepted > 0" --shape square $phys --apothem 0mm
+# shellcheck disable=SC2086
 check_refused "apothem is for a regular polygon" --shape ellipse:2 $phys --apothem 70mm
 check_refused "missing --delta0" --shape square --ds 1mm --dl 3mm --omega 2rpm --radius 100mm
 # shellcheck disable=SC2086

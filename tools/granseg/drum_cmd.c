@@ -170,7 +170,7 @@ typedef struct {
     /* the physical parameters, when given instead of --lambda/--pe/--eps;
      * R0 (--radius) is the drum's length unit, or --apothem A of a regular
      * polygon gives R0 = A / cos(pi/N) */
-    int physical;
+    int physical, apothem_given;
     double apothem;
     gs_physical ph;
     gs_derived dv;
@@ -187,7 +187,7 @@ static int cmp_rot(const void *a, const void *b)
  * radius: --radius R0 itself, or --apothem A of a regular polygon. */
 static int drum_physical(drum_run *r, unsigned seen, int model)
 {
-    int apo = r->apothem != 0;
+    int apo = r->apothem_given;
     r->physical = seen != 0 || apo;
     if (!r->physical) return 0;
     if (model) {
@@ -241,8 +241,10 @@ static int parse(int argc, char **argv, drum_run *r)
         int rc = phys_flag(argc, argv, &i, &r->ph, &seen);
         if (rc < 0) return -1;
         if (rc > 0) continue;
-        if ((v = cli_opt_value(argc, argv, &i, "--apothem")))
+        if ((v = cli_opt_value(argc, argv, &i, "--apothem"))) {
             rc = cli_quantity("--apothem", v, Q_LENGTH, &r->apothem);
+            r->apothem_given = 1;
+        }
         else if ((v = cli_opt_value(argc, argv, &i, "--shape"))) {
             r->shape_text = v;
             rc = cli_missing(v) ? -1 : drum_parse_shape(v, &r->o.shape);
@@ -470,7 +472,7 @@ static char *run_json_text(const drum_run *r, gs_drum *d, const gs_diag *g, doub
     if (r->physical) {
         cJSON *ph = phys_json(&r->ph, &r->dv);
         cJSON_AddStringToObject(ph, "radius_is", "the drum's length unit R0 (shape.length_unit)");
-        if (r->apothem != 0) {
+        if (r->apothem_given) {
             cli_json_add_number(ph, "apothem", r->apothem);
             cJSON_AddStringToObject(ph, "radius_from", "the apothem: R0 = apothem / cos(pi/N)");
         }

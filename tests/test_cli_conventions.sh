@@ -139,6 +139,15 @@ for c in run sweep; do
   "$@" --progress --no-progress 2>"$tmp/pe" | cat >/dev/null
   [ ! -s "$tmp/pe" ] && ok "$c --no-progress: none" || bad "$c --no-progress: '$(cat "$tmp/pe")'"
 done
+# the same for a non-circular drum (drum_cmd.c)
+set -- "$bin" run --shape square --grid 16 --rotations 0.1 --no-figures --quiet --out "$tmp/dpg"
+"$@" 2>"$tmp/pe" | cat >/dev/null
+[ ! -s "$tmp/pe" ] && ok "run --shape in a pipe: no progress line" || bad "run --shape in a pipe: '$(cat "$tmp/pe")'"
+"$@" --progress 2>"$tmp/pe" | cat >/dev/null
+grep -Eq "^granseg: run [0-9.]+/[0-9.]+ rotations done, .* left$" "$tmp/pe" &&
+  ok "run --shape --progress in a pipe: '$(tail -1 "$tmp/pe")'" || bad "run --shape --progress: '$(cat "$tmp/pe")'"
+"$@" --progress --no-progress 2>"$tmp/pe" | cat >/dev/null
+[ ! -s "$tmp/pe" ] && ok "run --shape --no-progress: none" || bad "run --shape --no-progress: '$(cat "$tmp/pe")'"
 if command -v script >/dev/null; then
   script -qec "$bin run $quick --quiet --out $tmp/pty" /dev/null >"$tmp/pty.out" 2>&1
   grep -q "granseg: run .* rotations done" "$tmp/pty.out" && ok "run on a terminal (script): a progress line" \

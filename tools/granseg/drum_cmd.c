@@ -167,6 +167,7 @@ typedef struct {
     double snaps[MAX_SNAP]; /* sorted, within the run */
     int nsnap;
     int quiet, figures, json;
+    int progress; /* PROGRESS_AUTO, _ON (--progress), _OFF (--no-progress) */
     /* the physical parameters, when given instead of --lambda/--pe/--eps;
      * R0 (--radius) is the drum's length unit, or --apothem A of a regular
      * polygon gives R0 = A / cos(pi/N) */
@@ -230,6 +231,7 @@ static int parse(int argc, char **argv, drum_run *r)
     r->rotations = 8;
     r->every = 0.05;
     r->figures = 1;
+    r->progress = PROGRESS_AUTO;
     double def[] = {0.25, 0.5, 1, 4, 8}; /* the circle's default snapshots */
     memcpy(r->snaps, def, sizeof def);
     r->nsnap = 5;
@@ -267,11 +269,12 @@ static int parse(int argc, char **argv, drum_run *r)
         else if (strcmp(argv[i], "--quiet") == 0) r->quiet = 1;
         else if (strcmp(argv[i], "--json") == 0) r->json = 1;
         else if (strcmp(argv[i], "--no-figures") == 0) r->figures = 0;
+        else if (cli_progress_flag(argv[i], &r->progress)) rc = 0;
         else {
             cli_msg("%s is not available with --shape %s (accepted: --lambda --pe --eps or the "
                     "physical parameters (--ds --dl --radius or --apothem --omega --delta0 ...), "
                     "--mean --fill 0.5 --rotations --output-every --snapshots --checkpoint-every "
-                    "--grid --out --quiet --json --no-figures)",
+                    "--grid --out --quiet --json --no-figures --progress --no-progress)",
                     argv[i], r->shape_text ? r->shape_text : "(non-circular)");
             return -1;
         }
@@ -594,7 +597,7 @@ static int drum_resume(drum_state *s, const char *dir, checkpoint *ck)
 
 /* Step through the events (id.csv rows, snapshots, checkpoints) to the end;
  * a library status (GS_ECANCEL: a signal), *werr when a write failed. */
-static gs_status drum_loop(drum_state *s, int *werr)
+static gs_status drum_events(drum_state *s, int *werr, cli_progress *pg)
 {
     const drum_run *r = &s->r;
     double ck = r->checkpoint_every;
@@ -608,6 +611,7 @@ static gs_status drum_loop(drum_state *s, int *werr)
         if (t == INFINITY) return GS_OK;
         gs_status st = gs_drum_run_to(s->d, t * GS_TWO_PI);
         if (st != GS_OK) return st;
+        cli_progress_tick(pg, gs_drum_time(s->d) / GS_TWO_PI, 0);
         gs_diag g;
         while (s->js < r->nsnap && r->snaps[s->js] <= t) {
             if (snap_add_row(&s->sn, gs_drum_time(s->d) / GS_TWO_PI, gs_drum_conc(s->d),
@@ -633,6 +637,18 @@ static gs_status drum_loop(drum_state *s, int *werr)
             s->nck++;
         }
     }
+}
+
+/* drum_events with the progress line (ticked at every event, so at least
+ * every --output-every), ended however the run stops */
+static gs_status drum_loop(drum_state *s, int *werr)
+{
+    cli_progress pg;
+    cli_progress_init(&pg, s->r.progress, "run", "rotations", s->r.rotations,
+                      gs_drum_time(s->d) / GS_TWO_PI);
+    gs_status st = drum_events(s, werr, &pg);
+    cli_progress_end(&pg);
+    return st;
 }
 
 /* `granseg run --shape ...`, or its --resume from dir with the checkpoint's

@@ -115,6 +115,7 @@ static const char *usage_text3 =
     "                      R0 = A/cos(pi/N)),\n"
     "                      --mean --rotations --output-every --snapshots\n"
     "                      --checkpoint-every --out --quiet --json --no-figures\n"
+    "                      --progress --no-progress\n"
     "                      and --grid N (cells across the circumradius [100]);\n"
     "                      they write id.csv, fields.h5, run.json, a map, and\n"
     "                      resume with --resume DIR\n"

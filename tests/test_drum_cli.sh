@@ -83,6 +83,9 @@ check_refused "cannot read $tmp/none.csv" --shape "file:$tmp/none.csv"
 printf 'x,y\n1,0\n' >"$tmp/xy.csv"
 check_refused "no column 'z'" --shape "file:$tmp/xy.csv"
 check_refused "not a regular file" --shape "file:/dev/zero"
+if "$G" run --shape square --help >"$tmp/help" 2>&1 && grep -q -- "--apothem" "$tmp/help"; then
+  ok "run --shape square --help prints the run's help (exit 0)"
+else bad "run --shape square --help: $(head -c 200 "$tmp/help")"; fi
 check_refused "N = 5 is out of range: accepted an even number 4 to 4096" --shape polygon:5
 check_refused "accepted 1 to 10" --shape ellipse:0.5
 check_refused "rectangle:A takes a number" --shape rectangle:wide

@@ -661,6 +661,11 @@ int cmd_run_drum(int argc, char **argv, const char *resume, checkpoint *ck)
     drum_run *rr = &s->r;
     s->argc = argc;
     s->argv = argv;
+    for (int i = 2; i < argc && !resume; i++)
+        if (cli_is_help(argv[i])) { /* `granseg run --shape S --help`: the run's help */
+            run_usage(stdout);
+            return 0;
+        }
     if (parse(argc, argv, rr) != 0) return EXIT_USAGE;
     if (resume) rr->out = resume;
     char msg[256];

@@ -100,4 +100,17 @@ expect_usage maxrot "max-rotations = -1" --max-rotations -1
 expect_usage pe "pe = 0" --pe 0
 expect_usage advection "--advection = 2 is not solved directly" --advection 2
 "$bin" steady --help | grep -q "usage: granseg steady" && ok "steady --help" || bad "steady --help"
+
+# --no-relaxation: the same steady state and bar, no slowest_mode
+if "$bin" steady --lambda 1 --pe 5 --cells 20 --columns 32 --steps-per-rotation 100 \
+     --no-relaxation --no-figures --quiet --out "$tmp/nr" &&
+   python3 - "$out/run.json" "$tmp/nr/run.json" <<'EOF2'
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:])
+assert "slowest_mode" in a["steady"] and "slowest_mode" not in b["steady"]
+assert a["final"]["Id"] == b["final"]["Id"] and a["final"]["Id_err"] == b["final"]["Id_err"]
+assert b["complete"]
+EOF2
+then ok "--no-relaxation: the same Id and Id_err, no slowest_mode"
+else bad "--no-relaxation"; fi
 finish

@@ -19,8 +19,8 @@
 
 static const char *steady_help =
     "usage: granseg steady [case and resolution options of run] --out DIR\n"
-    "                      [--max-rotations R] [--no-error-estimate] [--no-figures]\n"
-    "                      [--quiet] [--json]\n"
+    "                      [--max-rotations R] [--no-error-estimate] [--no-relaxation]\n"
+    "                      [--no-figures] [--quiet] [--json]\n"
     "\n"
     "The steady state under constant rotation, solved directly: the fixed point\n"
     "of the time-step map, by Newton with a sparse LU (docs/method.md s.12) --\n"
@@ -35,12 +35,14 @@ static const char *steady_help =
     "  --max-rotations R   where Newton fails: time-step 5 rotations and retry,\n"
     "                      then after as many again as stepped (5, 10, 20, 40\n"
     "                      ...), up to R rotations in all (0: no fallback)   [200]\n"
+    "  --no-relaxation     skip the e-folding time of the approach (slowest_mode:\n"
+    "                      three eigenvalue solves, most of the command's time)\n"
     "\n"
     "Writes DIR/{fields.h5,fields.xmf,id.csv,run.json} as `granseg run` does, with one\n"
     "snapshot and one id.csv row at rotation -1 (the steady state), run.json\n"
     "\"steady\" (method, factorisations, residuals, and slowest_mode: the e-folding\n"
-    "time in rotations with which time stepping approaches this state) and \"final\"\n"
-    "(Id, Id_err);\n"
+    "time in rotations with which time stepping approaches this state; absent with\n"
+    "--no-relaxation) and \"final\" (Id, Id_err);\n"
     "figures map-steady.png, maps.pdf, profile.png.  Prints\n"
     "Id = 0.2984 +- 0.0048 (discretisation).\n"
     "\n"
@@ -55,8 +57,9 @@ void steady_usage(FILE *fp) { fputs(steady_help, fp); }
 static const char *time_opts[] = {"--rotations", "--snapshots", "--output-every",
                                   "--checkpoint-every", "--resume"};
 
-/* argv without --max-rotations (into *maxrot); -1 after a message. */
-static int steady_args(int argc, char **argv, char **av, int *ac, double *maxrot)
+/* argv without --max-rotations (into *maxrot) and --no-relaxation (*norelax);
+ * -1 after a message. */
+static int steady_args(int argc, char **argv, char **av, int *ac, double *maxrot, int *norelax)
 {
     *ac = 0;
     for (int i = 0; i < argc; i++) {
@@ -76,6 +79,10 @@ static int steady_args(int argc, char **argv, char **av, int *ac, double *maxrot
                         *maxrot);
                 return -1;
             }
+            continue;
+        }
+        if (i >= 2 && strcmp(argv[i], "--no-relaxation") == 0) {
+            *norelax = 1;
             continue;
         }
         av[(*ac)++] = argv[i];
@@ -100,7 +107,8 @@ int cmd_steady(int argc, char **argv)
     run_opts o;
     memset(&o, 0, sizeof o);
     cli_catch_signals(); /* a signal cancels the build and the solve: nothing written */
-    if (steady_args(argc, argv, av, &ac, &maxrot) != 0 || parse_run(ac, av, &o) != 0) {
+    int norelax = 0;
+    if (steady_args(argc, argv, av, &ac, &maxrot, &norelax) != 0 || parse_run(ac, av, &o) != 0) {
         free(av);
         run_opts_free(&o);
         return EXIT_USAGE;
@@ -182,7 +190,7 @@ int cmd_steady(int argc, char **argv)
         rc = EXIT_RUNTIME;
     }
     gs_relax rx;
-    int have_rx = rc == 0 && gs_sim_relaxation(s, &rx) == GS_OK;
+    int have_rx = rc == 0 && !norelax && gs_sim_relaxation(s, &rx) == GS_OK;
     if (cli_stop_signal) { /* during the relaxation rate (or just after) */
         gs_sim_free(s);
         int irc = steady_interrupted("computing the relaxation rate", t0, o.out);

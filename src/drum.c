@@ -256,12 +256,17 @@ static double depth_below(const gs_drum *d, double x, double ex, double ey, doub
 }
 
 /* psi_rel below the chord (z <= 0) at lab (x, z), chord half-length L. */
+/* psi_raw for |x| < L, with the lens depth del = eps sqrt(L^2 - x^2) at x */
+static double psi_raw_del(double gam, double L, double x, double z, double del)
+{
+    if (z <= -del) return 0;
+    return gam * (0.5 * z * z + del * z) + 0.5 * (L * L - x * x - z * z);
+}
+
 static double psi_raw(double gam, double eps, double L, double x, double z)
 {
     if (fabs(x) >= L) return 0;
-    double del = eps * sqrt(L * L - x * x);
-    if (z <= -del) return 0;
-    return gam * (0.5 * z * z + del * z) + 0.5 * (L * L - x * x - z * z);
+    return psi_raw_del(gam, L, x, z, eps * sqrt(L * L - x * x));
 }
 
 typedef struct {
@@ -281,9 +286,9 @@ static double psi_lower(const gs_drum *d, const gframe *f, double x, double z)
     /* below the deepest point of the lens, or beyond the chord's ends: the
      * bed, psi_rel = 0 (psi_raw's own answer there, without its root) */
     if (z < -eps * L || fabs(x) >= L) return 0;
-    double v = psi_raw(d->gam, eps, L, x, z);
-    if (v == 0) return 0;
     double del = eps * sqrt(L * L - x * x);
+    double v = psi_raw_del(d->gam, L, x, z, del);
+    if (v == 0) return 0;
     /* b >= sqrt(rin^2 - x^2) (the inscribed circle), so b < delta needs
      * x^2 > (rin^2 - eps^2 L^2) / (1 - eps^2) */
     if (x * x * (1 - eps * eps) <= d->rin * d->rin - eps * eps * L * L) return v;
@@ -407,6 +412,16 @@ static int clip_seg(const gs_drum *d, double ax, double ay, double bx, double by
     *s0 = lo;
     *s1 = hi;
     return hi > lo;
+}
+
+/* (i, j) -> (n-1-j, i), k times: the grid's quarter turn */
+static void quarter_turn(int n, int k, int *i, int *j)
+{
+    for (int q = 0; q < k; q++) {
+        int t = *i;
+        *i = n - 1 - *j;
+        *j = t;
+    }
 }
 
 static long find(long *own, long i)
@@ -553,22 +568,13 @@ static gs_status build_grid(gs_drum *d)
             for (int i = 0; i < n; i++) {
                 if (i < n / 2 && j < n / 2) continue;
                 int mi = i, mj = j, k = 0;
-                while (mi >= n / 2 || mj >= n / 2) { /* turned back: (i, j) -> (j, n-1-i) */
-                    int t = mi;
-                    mi = mj;
-                    mj = n - 1 - t;
-                    k++;
-                }
+                for (; mi >= n / 2 || mj >= n / 2; k++) quarter_turn(n, 3, &mi, &mj); /* back */
                 long m = (long)mj * n + mi;
                 long id = (long)j * n + i;
                 if (d->own[m] < 0) continue;
                 long r = find(d->own, m);
                 int ri = (int)(r % n), rj = (int)(r / n);
-                for (int q = 0; q < k; q++) { /* turned on: (i, j) -> (n-1-j, i) */
-                    int t = ri;
-                    ri = n - 1 - rj;
-                    rj = t;
-                }
+                quarter_turn(n, k, &ri, &rj); /* the root turned on as far */
                 d->own[id] = (long)rj * n + ri;
             }
     } else {
@@ -700,6 +706,14 @@ void gs_drum_free(gs_drum *d)
     free(d);
 }
 
+/* The mass, sum of area x c over the cells (compensated: gs_ksum). */
+static double drum_mass(const gs_drum *d)
+{
+    gs_ksum m = {0, 0};
+    for (long r = 0; r < d->nfv; r++) gs_ksum_add(&m, d->area[r] * d->c[r]);
+    return gs_ksum_value(&m);
+}
+
 gs_status gs_drum_new(const gs_params *p, const gs_drum_opts *o, gs_drum **out, char *msg,
                       size_t len)
 {
@@ -771,9 +785,7 @@ gs_status gs_drum_new(const gs_params *p, const gs_drum_opts *o, gs_drum **out, 
     d->M = M;
     d->dt = 2 * M_PI / (double)M;
     for (long r = 0; r < d->nfv; r++) d->c[r] = p->mean;
-    gs_ksum m = {0, 0};
-    for (long r = 0; r < d->nfv; r++) gs_ksum_add(&m, d->area[r] * d->c[r]);
-    d->mass0 = gs_ksum_value(&m);
+    d->mass0 = drum_mass(d);
     *out = d;
     return GS_OK;
 }
@@ -1213,18 +1225,17 @@ gs_status gs_drum_run_to(gs_drum *d, double t)
 void gs_drum_diag(const gs_drum *d, gs_diag *out)
 {
     double cb = d->p.mean, lo = INFINITY, hi = -INFINITY;
-    gs_ksum a = {0, 0}, v = {0, 0}, m = {0, 0};
+    gs_ksum a = {0, 0}, v = {0, 0};
     for (long i = 0; i < d->nfv; i++) {
         double ci = d->c[i], ai = d->area[i];
         gs_ksum_add(&a, ai);
-        gs_ksum_add(&m, ai * ci);
         gs_ksum_add(&v, ai * (ci - cb) * (ci - cb));
         if (ci < lo) lo = ci;
         if (ci > hi) hi = ci;
     }
     out->t = d->t;
     out->id = gs_ksum_value(&v) / (gs_ksum_value(&a) * cb * (1 - cb));
-    out->mass_rel_err = (gs_ksum_value(&m) - d->mass0) / d->mass0;
+    out->mass_rel_err = (drum_mass(d) - d->mass0) / d->mass0;
     out->c_min = lo;
     out->c_max = hi;
 }

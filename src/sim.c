@@ -678,19 +678,16 @@ gs_status gs_sim_set_conc(gs_sim *s, const double *c)
 void gs_sim_diag(const gs_sim *s, gs_diag *d)
 {
     double cb = s->p.mean, a = 0, v = 0, lo = INFINITY, hi = -INFINITY;
-    gs_ksum mk = {0, 0}; /* the mass as total_mass sums it */
     for (long i = 0; i < s->g->ncells; i++) {
         double ci = s->c[i], ai = s->g->area[i];
         a += ai;
-        gs_ksum_add(&mk, ai * ci);
         v += ai * (ci - cb) * (ci - cb);
         if (ci < lo) lo = ci;
         if (ci > hi) hi = ci;
     }
     d->t = s->t;
     d->id = v / (a * cb * (1 - cb));
-    double m = gs_ksum_value(&mk);
-    d->mass_rel_err = s->mass0 > 0 ? (m - s->mass0) / s->mass0 : 0;
+    d->mass_rel_err = s->mass0 > 0 ? (total_mass(s) - s->mass0) / s->mass0 : 0;
     d->c_min = lo;
     d->c_max = hi;
 }

@@ -120,11 +120,10 @@ assert abs(b["result"]["Id"] - a["result"]["Id"]) <= 1e-9 * a["result"]["Id"]
 EOF
 then ok "square with physical parameters: Lambda, Pe, eps as granseg params; --apothem gives R0 = A/cos(pi/4)"
 else bad "square with physical parameters"; fi
-# shellcheck disable=SC2086
-if "$G" run --shape square --grid 16 --rotations 0.1 --no-figures --quiet \
-    --lambda "$(python3 -c "import json;print(repr(json.load(open('$tmp/ph1/run.json'))['lambda']))")" \
-    --pe "$(python3 -c "import json;print(repr(json.load(open('$tmp/ph1/run.json'))['pe']))")" \
-    --eps "$(python3 -c "import json;print(repr(json.load(open('$tmp/ph1/run.json'))['eps']))")" \
+# the physical run's Lambda, Pe, eps as flags (repr: every digit)
+read -r -a lpe < <(python3 -c "import json,sys; j=json.load(open(sys.argv[1])); \
+print(*('--%s %r' % (k, j[k]) for k in ('lambda', 'pe', 'eps')))" "$tmp/ph1/run.json")
+if "$G" run --shape square --grid 16 --rotations 0.1 --no-figures --quiet "${lpe[@]}" \
     --out "$tmp/ph3" && cmp -s "$tmp/ph1/id.csv" "$tmp/ph3/id.csv"; then
   ok "the physical run's id.csv is the one of its Lambda, Pe, eps given directly"
 else bad "physical and dimensionless runs differ"; fi

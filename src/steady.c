@@ -25,11 +25,17 @@
  * each never-surfacing ring cycle): in each component one fixed-point
  * equation is replaced by its mass, sum area c = the initial guess's mass.
  *
+ * A cell outside the columns whose row of P is a pure shift (one entry, 1:
+ * most of the bed) equals its source's a at the fixed point; such copies
+ * are left out of the Newton matrix and follow what they copy.
+ *
  * Newton with the exact Jacobian, factorised by KLU (SuiteSparse; UMFPACK
  * only turns the triplets into columns, once); the ordering is computed
- * once, the factorisation every iteration.  Iterates are kept in [0, 1] and the step is halved while it
- * does not reduce the residual.  At the end the fixed point is checked with
- * the time stepping's own code: max |T(c) - c| is returned.
+ * once, the factors kept between iterations with Broyden's updates on them
+ * and refreshed only where a step fails.  Iterates are kept in [0, 1] and
+ * the step is halved while it does not reduce the residual.  At the end the
+ * fixed point is checked with the time stepping's own code: max |T(c) - c|
+ * is returned.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -64,6 +70,14 @@ typedef struct {
     unsigned char *hascol; /* per representative: the component has columns */
     long *reps;          /* representatives of the components with columns */
     int nrep;
+    /* unknowns that are copies: a bed cell whose row of P is a pure shift
+     * (one entry, 1) equals the unknown holding its source's a, so it is
+     * left out of the Newton matrix (the bed's rings are most of the grid,
+     * and most of their cells move by exactly one cell per step) */
+    long *ali;           /* unknown -> the unknown it equals (itself if none) */
+    long *red;           /* unknown -> its index in the Newton matrix, -1 for a copy */
+    long *fullof;        /* index in the Newton matrix -> unknown */
+    long nred;           /* unknowns in the Newton matrix */
     double *a, *b, *G;   /* work */
     double *y0, *R, *jl, *jd, *ju, *R0, *jl0, *jd0, *ju0;
     /* triplets */
@@ -112,6 +126,9 @@ static void sys_free(sys *S)
     free(S->hascol);
     free(S->reps);
     free(S->carea);
+    free(S->ali);
+    free(S->red);
+    free(S->fullof);
     free(S->a);
     free(S->b);
     free(S->G);
@@ -122,8 +139,64 @@ static void sys_free(sys *S)
     memset(S, 0, sizeof *S);
 }
 
+static long var_a(const sys *S, long k);
+
+/* S->ali, S->red, S->fullof: with alias, every cell outside the columns in
+ * a component with columns whose row of P is one entry 1 (a pure shift from
+ * cell e) is a copy of the unknown holding a_e, followed along the chain of
+ * such shifts to its end; par: the cells' components. */
+static gs_status find_copies(sys *S, const long *par, int alias)
+{
+    const gs_grid *g = S->g;
+    long N = S->N, nv = S->nvar;
+    S->ali = malloc((size_t)nv * sizeof(long));
+    S->red = malloc((size_t)nv * sizeof(long));
+    S->fullof = malloc((size_t)nv * sizeof(long));
+    if (!S->ali || !S->red || !S->fullof) return GS_ENOMEM;
+    for (long i = 0; i < nv; i++) S->ali[i] = i;
+    long *src = S->red; /* scratch: the pure shift's source, -1 none, -2 resolved */
+    for (long j = 0; j < N; j++) {
+        src[j] = -1;
+        if (!alias || S->colof[j] >= 0 || !S->hascol[par[j]]) continue;
+        long e = -1;
+        int nz = 0;
+        for (long k = g->rowptr[j]; k < g->rowptr[j + 1]; k++)
+            if (g->val[k] != 0) {
+                nz++;
+                e = g->val[k] == 1 ? g->colidx[k] : -1;
+            }
+        if (nz == 1 && e >= 0 && e != j) src[j] = e;
+    }
+    for (long j = 0; j < N; j++) {
+        if (src[j] < 0) continue;
+        /* the chain's end: a cell that is no copy, or one already resolved */
+        long e = j, steps = 0;
+        while (src[e] >= 0 && steps <= N) {
+            e = src[e];
+            steps++;
+        }
+        if (steps > N) { /* a closed ring of shifts (not in a component with columns) */
+            src[j] = -1;
+            continue;
+        }
+        long t = src[e] == -2 ? S->ali[e] : var_a(S, e);
+        for (long q = j; src[q] >= 0;) {
+            long nx = src[q];
+            S->ali[q] = t;
+            src[q] = -2;
+            q = nx;
+        }
+    }
+    S->nred = 0;
+    for (long i = 0; i < nv; i++) {
+        S->red[i] = S->ali[i] == i ? S->nred : -1;
+        if (S->ali[i] == i) S->fullof[S->nred++] = i;
+    }
+    return GS_OK;
+}
+
 static gs_status sys_build(sys *S, const gs_grid *g, const gs_segdiff *sd,
-                           double t, const double *c)
+                           double t, const double *c, int alias)
 {
     memset(S, 0, sizeof *S);
     S->g = g;
@@ -199,6 +272,20 @@ static gs_status sys_build(sys *S, const gs_grid *g, const gs_segdiff *sd,
             unite(par, col->members[0], col->members[q]);
     }
     for (long j = 0; j < N; j++) par[j] = find(par, j);
+    for (long j = 0; j < N; j++)
+        if (S->colof[j] >= 0) S->hascol[par[j]] = 1;
+    gs_status st = find_copies(S, par, alias);
+    if (st != GS_OK) return st;
+    /* each component's representative, whose row becomes the mass row: its
+     * first cell that is no copy (the root itself where nothing is one) */
+    long *first = malloc((size_t)N * sizeof(long));
+    if (!first) return GS_ENOMEM;
+    for (long j = 0; j < N; j++) first[j] = -1;
+    for (long j = 0; j < N; j++)
+        if (first[par[j]] < 0 && S->ali[j] == j) first[par[j]] = j;
+    for (long j = 0; j < N; j++) par[j] = first[par[j]];
+    free(first);
+    for (long j = 0; j < N; j++) S->hascol[j] = 0;
     for (long j = 0; j < N; j++) {
         S->cmass[par[j]] += g->area[j] * c[j];
         S->carea[par[j]] += g->area[j];
@@ -218,11 +305,15 @@ static gs_status sys_build(sys *S, const gs_grid *g, const gs_segdiff *sd,
     return GS_OK;
 }
 
+/* entry (i, j) of the Jacobian, as a triplet of the Newton matrix: the
+ * rows of the copies are left out (each is solved by its copy), their
+ * columns go to the unknowns they copy */
 static void push(sys *S, long i, long j, double v)
 {
+    if (S->red[i] < 0) return;
     if (S->nz < S->cap) {
-        S->Ti[S->nz] = (int)i;
-        S->Tj[S->nz] = (int)j;
+        S->Ti[S->nz] = (int)S->red[i];
+        S->Tj[S->nz] = (int)S->red[S->ali[j]];
         S->Tx[S->nz] = v;
     }
     S->nz++;
@@ -379,8 +470,8 @@ static double vdot_mass(const sys *S, int q, const double *v)
     long r = S->reps[q];
     double m = 0;
     for (long j = 0; j < S->N; j++)
-        if (S->rep[j] == r) m += S->g->area[j] * v[j];
-    return m / S->carea[r] - v[r];
+        if (S->rep[j] == r) m += S->g->area[j] * v[S->red[S->ali[j]]];
+    return m / S->carea[r] - v[S->red[r]];
 }
 /* Fill the stages of x from c by running the sub-steps forward (the map
  * itself), so Newton starts from a consistent point. */
@@ -389,6 +480,8 @@ static gs_status forward_stages(sys *S, double *x, double *work)
     const gs_grid *g = S->g;
     for (int half = 0; half < 2; half++) {
         if (half) {
+            /* the copies from what they copy (cells or first-half stages) */
+            for (long k = 0; k < S->N; k++) x[k] = x[S->ali[k]];
             for (long k = 0; k < S->N; k++) S->a[k] = x[var_a(S, k)];
             gs_grid_apply(g, S->a, S->b);
         }
@@ -445,12 +538,20 @@ static double norm_inf(const double *v, long n)
     return m;
 }
 
-/* Newton's linear algebra: the Jacobian's columns (pattern fixed after the
- * first call, Map[t] = slot of triplet t), its KLU ordering and factors,
- * and the Woodbury work for the mass rows. */
+/* Broyden updates kept per factorisation at most */
+#define BROYDEN_MAX 20
+
+/* Newton's linear algebra: the Newton matrix's columns (pattern fixed after
+ * the first call, Map[t] = slot of triplet t), its KLU ordering and factors,
+ * the Woodbury work for the mass rows, and Broyden's updates of the inverse
+ * since the last factorisation: H = (I + u_nb s_nb^T) ... (I + u_1 s_1^T) J^-1. */
 typedef struct {
     int *Ap, *Ai, *Map;
     double *Ax, *Z, *Mw, *xn, *dx; /* Mw: M, a copy, and w (2k^2 + k) */
+    double *r;            /* the solve's right-hand side and solution (nred) */
+    double *bu, *bs;      /* Broyden's u_i and s_i, BROYDEN_MAX x nvar each */
+    double *dprev, *sprev;/* the last direction -H G and the step taken along it */
+    int nb, hp;           /* updates kept; whether sprev follows from dprev */
     klu_symbolic *sym;
     klu_numeric *num;
     klu_common kc;
@@ -471,13 +572,18 @@ static void lin_free(lin *L)
     free(L->Mw);
     free(L->xn);
     free(L->dx);
+    free(L->r);
+    free(L->bu);
+    free(L->bs);
+    free(L->dprev);
+    free(L->sprev);
 }
 
 /* Factorise the Jacobian of the last evaluate(S, x, 1): J'' (the mass rows
  * replaced by e_r), Z = J''^{-1} U and the Woodbury matrix I + V^T Z. */
 static gs_status lin_factor(sys *S, lin *L)
 {
-    int n = (int)S->nvar;
+    int n = (int)S->nred;
     if (!L->sym) {
         if (umfpack_di_triplet_to_col(n, n, (int)S->nz, S->Ti, S->Tj, S->Tx, L->Ap, L->Ai,
                                       L->Ax, L->Map) != UMFPACK_OK)
@@ -501,33 +607,83 @@ static gs_status lin_factor(sys *S, lin *L)
     if (fresh && !(L->num = klu_factor(L->Ap, L->Ai, L->Ax, L->sym, &L->kc))) return GS_ECONV;
     L->factors++;
     L->ok = 1;
+    L->nb = L->hp = 0;
     int k = S->nrep;
-    memset(L->Z, 0, (size_t)k * (size_t)S->nvar * sizeof *L->Z);
-    for (int q = 0; q < k; q++) L->Z[(size_t)q * (size_t)S->nvar + (size_t)S->reps[q]] = 1;
+    size_t nr = (size_t)S->nred;
+    memset(L->Z, 0, (size_t)k * nr * sizeof *L->Z);
+    for (int q = 0; q < k; q++) L->Z[(size_t)q * nr + (size_t)S->red[S->reps[q]]] = 1;
     if (k > 0 && !klu_solve(L->sym, L->num, n, k, L->Z, &L->kc)) return GS_ECONV;
     for (int q = 0; q < k; q++)
         for (int p2 = 0; p2 < k; p2++)
-            L->Mw[q * k + p2] = (q == p2) + vdot_mass(S, q, L->Z + (size_t)p2 * (size_t)S->nvar);
+            L->Mw[q * k + p2] = (q == p2) + vdot_mass(S, q, L->Z + (size_t)p2 * nr);
     return GS_OK;
 }
 
 /* dx = -J'^{-1} G with the current factors (Sherman-Morrison-Woodbury for
- * the mass rows: dx = y - Z M^{-1} V^T y, y = J''^{-1} (-G)) */
+ * the mass rows: dx = y - Z M^{-1} V^T y, y = J''^{-1} (-G)), solved for
+ * the unknowns of the Newton matrix and given to every unknown (a copy
+ * moves with what it copies) */
 static gs_status lin_solve(sys *S, lin *L)
 {
-    int n = (int)S->nvar, k = S->nrep;
-    for (long i = 0; i < S->nvar; i++) L->dx[i] = -S->G[i];
-    if (!klu_solve(L->sym, L->num, n, 1, L->dx, &L->kc)) return GS_ECONV;
+    int n = (int)S->nred, k = S->nrep;
+    double *r = L->r;
+    for (long i = 0; i < S->nred; i++) r[i] = -S->G[S->fullof[i]];
+    if (!klu_solve(L->sym, L->num, n, 1, r, &L->kc)) return GS_ECONV;
     if (k > 0) {
         double *M = L->Mw + k * k, *w = M + k * k;
         memcpy(M, L->Mw, (size_t)(k * k) * sizeof *M);
-        for (int q = 0; q < k; q++) w[q] = vdot_mass(S, q, L->dx);
+        for (int q = 0; q < k; q++) w[q] = vdot_mass(S, q, r);
         if (small_solve(k, M, w) != 0) return GS_ECONV;
         for (int q = 0; q < k; q++) {
-            const double *zq = L->Z + (size_t)q * (size_t)S->nvar;
-            for (long i = 0; i < S->nvar; i++) L->dx[i] -= zq[i] * w[q];
+            const double *zq = L->Z + (size_t)q * (size_t)S->nred;
+            for (long i = 0; i < S->nred; i++) r[i] -= zq[i] * w[q];
         }
     }
+    for (long i = 0; i < S->nvar; i++) L->dx[i] = r[S->red[S->ali[i]]];
+    return GS_OK;
+}
+
+static double vdot(const double *a, const double *b, long n)
+{
+    double m = 0;
+    for (long i = 0; i < n; i++) m += a[i] * b[i];
+    return m;
+}
+
+/*
+ * The direction L->dx = -H G from the factors' -J^-1 G (lin_solve) and
+ * Broyden's updates since the factorisation ("good" Broyden, kept as
+ * H_{i+1} = (I + u_i s_i^T) H_i).  After a step s taken along the last
+ * direction d = -H G_old, the new update comes from the secant condition
+ * H_{new} y = s, y = G - G_old: H y = d - (-H G) needs no solve beyond
+ * this one, so each iteration costs one solve.
+ */
+static gs_status broyden_direction(sys *S, lin *L)
+{
+    gs_status st = lin_solve(S, L);
+    if (st != GS_OK) return st;
+    long n = S->nvar;
+    double *d = L->dx;
+    for (int i = 0; i < L->nb; i++) {
+        double a = vdot(L->bs + (size_t)i * (size_t)n, d, n);
+        const double *u = L->bu + (size_t)i * (size_t)n;
+        for (long j = 0; j < n; j++) d[j] += u[j] * a;
+    }
+    if (L->hp && L->nb < BROYDEN_MAX) {
+        /* H y = dprev - d;  u = (s - H y) / (s^T H y) */
+        double *u = L->bu + (size_t)L->nb * (size_t)n, *sv = L->bs + (size_t)L->nb * (size_t)n;
+        for (long j = 0; j < n; j++) u[j] = L->dprev[j] - d[j];
+        double den = vdot(L->sprev, u, n);
+        if (den != 0 && isfinite(den)) {
+            for (long j = 0; j < n; j++) u[j] = (L->sprev[j] - u[j]) / den;
+            memcpy(sv, L->sprev, (size_t)n * sizeof *sv);
+            double a = vdot(sv, d, n);
+            for (long j = 0; j < n; j++) d[j] += u[j] * a;
+            L->nb++;
+        }
+    }
+    L->hp = 0;
+    memcpy(L->dprev, d, (size_t)n * sizeof *d);
     return GS_OK;
 }
 
@@ -548,15 +704,18 @@ static void sys_set_lambda(sys *S, double lam)
 }
 
 /*
- * Newton-chord from x: the factors are kept while each step reduces the
- * residual at least fivefold, and refreshed (at the current point) when a
- * step does less; a step that fails to reduce it with fresh factors is
- * halved up to four times.  At most maxit factorisations and 8 maxit steps;
- * GS_OK when the residual is below tol, or below 100 tol where a step with
- * fresh factors no longer halves it (its round-off floor: 1.3e-13 to
- * 1.7e-13 at Lambda = 1, Pe = 1000, where six factorisations were spent
- * creeping down to it and the stage then failed), GS_ECONV otherwise.  Factors from a
- * previous call (another continuation stage) are used first.
+ * Newton from x with the factors kept and Broyden's updates on them: the
+ * factors are refreshed (at the current point) only when a step fails to
+ * reduce the residual or BROYDEN_MAX updates have been made; a step that
+ * fails to reduce it with fresh factors is halved up to four times.  At
+ * most maxit factorisations and 8 maxit steps; GS_OK when the residual is
+ * below tol, or below 100 tol where a step no longer halves it (its
+ * round-off floor: 1.3e-13 to 1.7e-13 at Lambda = 1, Pe = 1000), GS_ECONV
+ * otherwise.  Factors from a previous call (another continuation stage)
+ * are used first, without their updates (the stage's equations differ).
+ * Broyden in place of the plain chord steps (one factorisation reused)
+ * took the default case from two factorisations to one (docs/method.md
+ * s.12).
  */
 static gs_status newton(sys *S, lin *L, double *x, double tol, int maxit, int *iters,
                         double *res)
@@ -565,6 +724,7 @@ static gs_status newton(sys *S, lin *L, double *x, double tol, int maxit, int *i
     evaluate(S, x, 0);
     double gn = norm_inf(S->G, S->nvar);
     int fresh = 0, nf = 0;
+    L->nb = L->hp = 0;
     for (int it = 0;; it++) {
         *res = gn;
         if (!(gn == gn)) return GS_ENUMERIC;
@@ -579,7 +739,7 @@ static gs_status newton(sys *S, lin *L, double *x, double tol, int maxit, int *i
             fresh = 1;
             nf++;
         }
-        st = lin_solve(S, L);
+        st = broyden_direction(S, L);
         if (st != GS_OK) return st;
         ++*iters;
         double alpha = 1, gt;
@@ -593,24 +753,27 @@ static gs_status newton(sys *S, lin *L, double *x, double tol, int maxit, int *i
             if (gt < gn || !fresh || alpha < 1.0 / 16) break;
             alpha *= 0.5;
         }
+        /* within a hundred times tol, a step that no longer halves the
+         * residual: its round-off floor */
+        if (gn <= 100 * tol && !(gt <= 0.5 * gn)) {
+            if (gt < gn) {
+                memcpy(x, L->xn, (size_t)S->nvar * sizeof *x);
+                gn = gt;
+            }
+            *res = gn;
+            return GS_OK;
+        }
         if (gt < gn) {
+            for (long i = 0; i < S->nvar; i++) L->sprev[i] = L->xn[i] - x[i];
+            L->hp = 1;
             memcpy(x, L->xn, (size_t)S->nvar * sizeof *x);
-            /* fresh factors that halve the residual no more, within a
-             * hundred times tol: the residual's round-off floor */
-            if (fresh && gn <= 100 * tol && gt > 0.5 * gn) {
-                *res = gt;
-                return GS_OK;
-            }
-            /* slow contraction: refresh the factors for the next step */
-            if (gt > 0.2 * gn) {
-                L->ok = 0;
-            }
+            if (L->nb >= BROYDEN_MAX) L->ok = 0;
             fresh = 0;
             gn = gt;
             continue;
         }
         if (fresh) /* no descent even with fresh factors */
-            return gn <= 100 * tol ? GS_OK : GS_ECONV;
+            return GS_ECONV;
         /* stale factors: refresh and retry from the same point */
         L->ok = 0;
     }
@@ -633,20 +796,27 @@ static gs_status start_from(sys *S, lin *L, const double *v, double *x)
  * and the columns' storage for the fixed pattern, the Woodbury work.  On
  * failure the caller still frees with sys_free, lin_free, free(x). */
 static gs_status solver_setup(sys *S, lin *L, const gs_grid *g, const gs_segdiff *sd,
-                              const double *c, const double *guess, double **xo)
+                              const double *c, const double *guess, int alias, double **xo)
 {
     memset(L, 0, sizeof *L);
     klu_defaults(&L->kc);
     *xo = NULL;
-    gs_status st = sys_build(S, g, sd, 0.5 * g->dt, c);
+    gs_status st = sys_build(S, g, sd, 0.5 * g->dt, c, alias);
     if (st == GS_OK) {
-        size_t nv = (size_t)S->nvar;
+        size_t nv = (size_t)S->nvar, nr = (size_t)S->nred;
         *xo = malloc(nv * sizeof **xo);
         L->xn = malloc(nv * sizeof *L->xn);
         L->dx = malloc(nv * sizeof *L->dx);
-        L->Z = malloc((size_t)(S->nrep + 1) * nv * sizeof *L->Z);
+        L->r = malloc(nr * sizeof *L->r);
+        L->Z = malloc((size_t)(S->nrep + 1) * nr * sizeof *L->Z);
         L->Mw = malloc((size_t)(2 * S->nrep + 1) * (size_t)(S->nrep + 1) * sizeof *L->Mw);
-        if (!*xo || !L->xn || !L->dx || !L->Z || !L->Mw) st = GS_ENOMEM;
+        L->bu = malloc(BROYDEN_MAX * nv * sizeof *L->bu);
+        L->bs = malloc(BROYDEN_MAX * nv * sizeof *L->bs);
+        L->dprev = malloc(nv * sizeof *L->dprev);
+        L->sprev = malloc(nv * sizeof *L->sprev);
+        if (!*xo || !L->xn || !L->dx || !L->r || !L->Z || !L->Mw || !L->bu || !L->bs ||
+            !L->dprev || !L->sprev)
+            st = GS_ENOMEM;
     }
     if (st == GS_OK) st = start_from(S, L, guess ? guess : c, *xo);
     /* the pattern: count, allocate (KLU and UMFPACK take int indices) */
@@ -657,7 +827,7 @@ static gs_status solver_setup(sys *S, lin *L, const gs_grid *g, const gs_segdiff
         S->Ti = malloc((size_t)S->cap * sizeof(int));
         S->Tj = malloc((size_t)S->cap * sizeof(int));
         S->Tx = malloc((size_t)S->cap * sizeof(double));
-        L->Ap = malloc((size_t)(S->nvar + 1) * sizeof(int));
+        L->Ap = malloc((size_t)(S->nred + 1) * sizeof(int));
         L->Ai = malloc((size_t)S->cap * sizeof(int));
         L->Ax = malloc((size_t)S->cap * sizeof(double));
         L->Map = malloc((size_t)S->cap * sizeof(int));
@@ -733,11 +903,11 @@ gs_status gs_steady_solve(const gs_grid *g, const gs_segdiff *sd, double *c,
     sys S;
     lin L;
     double *x = NULL, *xs = NULL, *xp = NULL;
-    gs_status st = solver_setup(&S, &L, g, sd, c, guess, &x);
+    gs_status st = solver_setup(&S, &L, g, sd, c, guess, 1, &x);
     if (st == GS_OK && (!(xp = malloc((size_t)S.nvar * sizeof *xp)) ||
                         !(xs = malloc((size_t)S.nvar * sizeof *xs))))
         st = GS_ENOMEM;
-    info->unknowns = S.nvar;
+    info->unknowns = S.nred;
     int iters = 0;
     double res = INFINITY, lam = sd->lambda, kd = GS_STEADY_KD / sd->pe;
     if (st == GS_OK && guess) {
@@ -798,7 +968,8 @@ gs_status gs_steady_slowest(const gs_grid *g, const gs_segdiff *sd, const double
     double *x = NULL, *V = NULL, *resid = NULL, *workd = NULL, *workl = NULL;
     double *dr = NULL, *di = NULL, *workev = NULL;
     int *select = NULL;
-    gs_status st = solver_setup(&S, &L, g, sd, c, NULL, &x);
+    /* no copies: the operator's right-hand sides are on every cell's row */
+    gs_status st = solver_setup(&S, &L, g, sd, c, NULL, 0, &x);
     long N = S.N;
     int ncv = 3 * nev;
     if (ncv > N - 1) ncv = (int)(N - 1);

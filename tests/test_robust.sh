@@ -24,9 +24,11 @@ for sig in KILL TERM; do
   out="$tmp/$sig"
   "$bin" run "${args[@]}" --out "$out" &
   pid=$!
-  # wait until a checkpoint exists, then a little more, then signal
+  # wait until a checkpoint exists, then a little more (a rotation or two:
+  # 16 rotations take 1.3 s here, and 0.3 s once left the run a few
+  # rotations from its end on a fast minute), then signal
   for _ in $(seq 100); do [ -e "$out/checkpoint.h5" ] && break; sleep 0.05; done
-  sleep 0.3
+  sleep 0.05
   kill -s $sig $pid
   wait $pid
   rc=$?

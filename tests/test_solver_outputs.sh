@@ -116,7 +116,9 @@ r=$?
 if [ $r -ne 0 ] && [ "$(grep -c '' "$tmp/err")" -eq 1 ] && grep -q "solver = drum" "$tmp/err"; then
   ok "granseg plot refuses a drum's fields.h5 in one line (exit $r): $(cat "$tmp/err")"
 else bad "granseg plot on a drum's fields.h5: exit $r, $(head -3 "$tmp/err")"; fi
-resume_case drum INT 1 --shape square --rotations 30 --grid 20 --snapshots 0.5,3.3 --no-figures --quiet
+# (the signal at 0.5 s of a run of about 2 s on this machine, 1 s once for
+# 30 rotations, which a fast minute finished before a signal at 1 s)
+resume_case drum INT 0.5 --shape square --rotations 60 --grid 20 --snapshots 0.5,3.3 --no-figures --quiet
 
 # --- N species -------------------------------------------------------------------
 "$G" run --sizes 1,1.5,2 --fractions 0.3,0.3,0.4 --rotations 1 --snapshots 0.5 --no-figures --quiet --out "$tmp/ms"
@@ -146,5 +148,6 @@ assert f["snapshots/c_1"].attrs["units"] in (b"1", "1")
 PYEOF
 then ok "species: fields.h5 c_1..c_3 sum to 1 (1e-12), dbar = sum d_i c_i, masses and Id as run.json"
 else bad "species: fields.h5 content"; fi
-resume_case species TERM 1.5 --sizes 1,1.5,2 --fractions 0.3,0.3,0.4 --rotations 12 --snapshots 0.5,3.3 --no-figures --quiet
+# (0.5 s of about 3 s; 12 rotations took 1.5 s, as long as the old delay)
+resume_case species TERM 0.5 --sizes 1,1.5,2 --fractions 0.3,0.3,0.4 --rotations 24 --snapshots 0.5,3.3 --no-figures --quiet
 finish

@@ -425,8 +425,9 @@ typedef struct {
      * segregation the step map is far from normal and its eigenvalues near
      * the unit circle move by far more than the perturbation (docs/method.md
      * s.12); efold_lo..efold_hi is the range of the three, ill_conditioned
-     * 1 when it spans more than 10% of efold_rotations (the figure then
-     * says little about how long time stepping takes). */
+     * 1 when it spans more than 1e-4 of efold_rotations (a well-conditioned
+     * figure moves by about 1e-12 of itself; where it moves in its printed
+     * digits it says little about how long time stepping takes). */
     double efold_lo, efold_hi;
     int ill_conditioned;
 } gs_relax;

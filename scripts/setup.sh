@@ -7,14 +7,16 @@ set -euo pipefail
 # cairo, giflib, fonts: pictures; poppler-utils, libxml2-utils: the figure
 # files' check (pdfinfo, pdffonts, pdftotext, xmllint); libgsl-dev: granseg dem fits; zlib1g-dev: gzip
 # dumps; libsuitesparse-dev: the steady solver (KLU, UMFPACK); libarpack2-dev:
-# its slowest modes; liggghts: DEM runs (make validate, the smoke test);
+# its slowest modes; libopenblas0-serial: an optimised BLAS for ARPACK (Debian
+# makes it libblas.so.3; the serial build, so it starts no threads of its
+# own beside OpenMP's), which took granseg steady from 0.5 to 0.35 s; liggghts: DEM runs (make validate, the smoke test);
 # python3-numpy/-pytest/-matplotlib/
 # -setuptools/-h5py: the Python package (python/) and its tests, for Debian's
 # /usr/bin/python3; jupyter-nbconvert, python3-ipykernel: the notebook check.
 # --with-paraview also installs paraview (pvpython: the fields.xmf test).
 pkgs=(gcc make cmake pkg-config libhdf5-dev hdf5-tools libcjson-dev libopenmpi-dev openmpi-bin bc
       clang libclang-rt-14-dev valgrind libcairo2-dev libgif-dev fonts-dejavu-core poppler-utils libxml2-utils
-      libgsl-dev zlib1g-dev libsuitesparse-dev libarpack2-dev liggghts python3-numpy python3-pytest python3-matplotlib python3-setuptools
+      libgsl-dev zlib1g-dev libsuitesparse-dev libarpack2-dev libopenblas0-serial liggghts python3-numpy python3-pytest python3-matplotlib python3-setuptools
       python3-h5py jupyter-nbconvert python3-ipykernel)
 for a in "$@"; do
   case $a in

@@ -600,7 +600,11 @@ gs_status gs_sim_relaxation(const gs_sim *s, gs_relax *out)
     }
     free(c);
     if (st != GS_OK) return st;
-    out->ill_conditioned = out->efold_hi - out->efold_lo > 0.1 * out->efold_rotations;
+    /* a well-conditioned figure moves by about the perturbation (2e-13 to
+     * 1e-12 of itself at Lambda = 1, Pe = 5), an ill-conditioned one by
+     * percent (Lambda = Pe = 10): flagged when it moves in the digits that
+     * are printed (three; 1e-4 leaves a factor 10) */
+    out->ill_conditioned = out->efold_hi - out->efold_lo > 1e-4 * out->efold_rotations;
     return GS_OK;
 }
 

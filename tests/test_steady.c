@@ -248,7 +248,9 @@ int main(void)
         /* ill-conditioned: the decay is carried by Re(theta) - 1/2 ~ 2e-3 of
          * an eigenvalue theta ~ 0.5 - 8.3i in a cluster; states 1e-13 apart
          * give 104 to 702 rotations against the 260 measured here (263
-         * between rotations 800 and 1200), so the figure must be flagged */
+         * between rotations 800 and 1200), so the figure must be flagged
+         * (its three samples spread by 8% with OpenBLAS, 30% with the
+         * reference BLAS: the flag asks for 1e-4, docs/method.md s.12) */
         {10, 10, 300, 400, 0.15, 1, "Lambda = 10, Pe = 10"},
     };
     for (size_t k = 0; k < sizeof rx / sizeof rx[0]; k++) {

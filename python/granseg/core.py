@@ -350,7 +350,8 @@ class Simulation:
         the slowest mode of the linearised step map (gs_sim_relaxation) as a dict
         with efold_rotations, per_rotation, mu (complex, per time step), and the
         range efold_lo..efold_hi over the state perturbed by 1e-12 with
-        ill_conditioned (the range spans more than 10%: the figure says little)."""
+        ill_conditioned (the range spans more than 1e-4 of the value: the figure
+        says little)."""
         r = Relax()
         _check(lib.gs_sim_relaxation(self._handle(), ctypes.byref(r)), "gs_sim_relaxation")
         return {"efold_rotations": r.efold_rotations, "per_rotation": r.per_rotation,

@@ -410,6 +410,26 @@ static int draw_map(const char *dir, const char *name, gs_drum *d, const drum_ru
     return 0;
 }
 
+/* What a drum's Id is good to, from the layer's depth in cells where it is
+ * deepest, eps * grid (lengths in R0, the longest half-chord): measured on
+ * the 256-gon against the circular solver at eps = 0.1 (docs/method.md
+ * s.14), 95% low at 2.5 cells, 35% at 5, 7.7% to 11.5% at 10 to 40. */
+static void drum_accuracy(double eps, int grid, char *buf, size_t n)
+{
+    double lc = eps * grid;
+    int need = (int)ceil(10 / eps);
+    char fix[64] = "";
+    if (need <= 1000) snprintf(fix, sizeof fix, "; --grid %d makes it 10", need);
+    if (lc >= 10)
+        snprintf(buf, n, "good to about 10%%: docs/method.md s.14");
+    else if (lc >= 5)
+        snprintf(buf, n, "the layer is only %.3g cells deep: up to 35%% low%s; docs/method.md s.14",
+                 lc, fix);
+    else
+        snprintf(buf, n, "the layer is %.3g cells deep, under 5: not resolved, up to 95%% low%s; "
+                 "docs/method.md s.14", lc, fix);
+}
+
 int drum_movie(const gs_params *p, const char *shape_text, int grid, double rotations,
                int frames_per_rot, plot_cmap cm, const char *path)
 {
@@ -486,10 +506,10 @@ static char *run_json_text(const drum_run *r, gs_drum *d, const gs_diag *g, doub
     cli_json_add_number(j, "rotations", r->rotations);
     cJSON *res = cJSON_AddObjectToObject(j, "resolution");
     cJSON_AddStringToObject(res, "method", "drum-frame Cartesian finite volumes (docs/method.md s.14)");
-    cJSON_AddStringToObject(res, "accuracy",
-                            "Id good to about 10% at the default grid (a 256-gon against the "
-                            "circular solver: 7.6%; the square 3.7% from twice the grid), "
-                            "docs/method.md s.14");
+    char acc[256];
+    drum_accuracy(r->p.eps, r->o.cells, acc, sizeof acc);
+    cJSON_AddStringToObject(res, "accuracy", acc);
+    cli_json_add_number(res, "layer_cells", r->p.eps * r->o.cells);
     cli_json_add_number(res, "grid", r->o.cells);
     cli_json_add_number(res, "columns", r->o.columns);
     cli_json_add_number(res, "levels", r->o.levels);
@@ -733,11 +753,13 @@ int cmd_run_drum(int argc, char **argv, const char *resume, checkpoint *ck)
         cli_json_print(j);
         cJSON_Delete(j);
     } else if (rc == 0 && !r->quiet) {
+        char acc[256];
+        drum_accuracy(r->p.eps, r->o.cells, acc, sizeof acc);
         fprintf(stderr,
                 "granseg: %s drum, %zu cells, %ld steps/rotation: %g rotations in %.3g s: Id = %.4f "
-                "(good to about 10%%: docs/method.md s.14), mass error %.1e, c in [%.6f, %.6f]\n",
+                "(%s), mass error %.1e, c in [%.6f, %.6f]\n",
                 r->shape_text, gs_drum_ncells(d), gs_drum_steps_per_rotation(d), r->rotations, secs,
-                g.id, g.mass_rel_err, g.c_min, g.c_max);
+                g.id, acc, g.mass_rel_err, g.c_min, g.c_max);
         fprintf(stderr, "granseg: wrote %s/{id.csv,fields.h5,run.json%s%s}\n", r->out,
                 r->figures ? "," : "", r->figures ? name : "");
     }

@@ -175,8 +175,14 @@ static gs_status find_copies(sys *S, const long *par, int alias)
             e = src[e];
             steps++;
         }
-        if (steps > N) { /* a closed ring of shifts (not in a component with columns) */
-            src[j] = -1;
+        if (steps > N) {
+            /* a closed ring of shifts (cannot be in a component with
+             * columns): no cell on the path is a copy */
+            for (long q = j, k = 0; k <= N && src[q] >= 0; k++) {
+                long nx = src[q];
+                src[q] = -1;
+                q = nx;
+            }
             continue;
         }
         long t = src[e] == -2 ? S->ali[e] : var_a(S, e);

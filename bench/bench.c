@@ -112,7 +112,8 @@ static void advect(int cells, int cols, int steps, int m)
 }
 
 /* gs_sim_steady at the automatic resolution (or cells x scale when scale >
- * 0), solve time only; with the Id of 8 rotations of time stepping beside. */
+ * 0), solve time only (the least of three solves); with the Id of 8
+ * rotations of time stepping beside. */
 static void steady(double lambda, double pe, double fill, double scale)
 {
     gs_params p;
@@ -133,6 +134,16 @@ static void steady(double lambda, double pe, double fill, double scale)
     gs_status st = gs_sim_steady(s, 0, &in);
     gs_diag d;
     gs_sim_diag(s, &d);
+    /* the time: the least of three solves, each on a handle of its own (the
+     * first solve in the process, the table's first row, ran 1.5x slower
+     * than the same solve in a fresh granseg steady) */
+    for (int rep = 0; rep < 2 && st == GS_OK; rep++) {
+        gs_sim *t;
+        gs_steady_info ti;
+        if (gs_sim_new(&p, &t) != GS_OK) break;
+        if (gs_sim_steady(t, 0, &ti) == GS_OK && ti.seconds < in.seconds) in.seconds = ti.seconds;
+        gs_sim_free(t);
+    }
     printf("| %g | %g | %g | %d+%d | %zu | %ld | %ld | %d | %d | %.1f | %.6f | %.0e | %s |\n",
            lambda, pe, fill, p.cells, p.focus_cells, gs_sim_ncells(s), in.unknowns, in.nnz,
            in.factorisations, in.stages, 1e3 * in.seconds, d.id, in.residual,

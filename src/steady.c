@@ -555,7 +555,7 @@ typedef struct {
     int *Ap, *Ai, *Map;
     double *Ax, *Z, *Mw, *xn, *dx; /* Mw: M, a copy, and w (2k^2 + k) */
     double *r;            /* the solve's right-hand side and solution (nred) */
-    double *bu, *bs;      /* Broyden's u_i and s_i, BROYDEN_MAX x nvar each */
+    double *bu, *bs;      /* Broyden's u_i and s_i, BROYDEN_MAX x nred each */
     double *dprev, *sprev;/* the last direction -H G and the step taken along it */
     int nb, hp;           /* updates kept; whether sprev follows from dprev */
     klu_symbolic *sym;
@@ -625,11 +625,10 @@ static gs_status lin_factor(sys *S, lin *L)
     return GS_OK;
 }
 
-/* dx = -J'^{-1} G with the current factors (Sherman-Morrison-Woodbury for
- * the mass rows: dx = y - Z M^{-1} V^T y, y = J''^{-1} (-G)), solved for
- * the unknowns of the Newton matrix and given to every unknown (a copy
- * moves with what it copies) */
-static gs_status lin_solve(sys *S, lin *L)
+/* r = -J'^{-1} G with the current factors (Sherman-Morrison-Woodbury for
+ * the mass rows: r = y - Z M^{-1} V^T y, y = J''^{-1} (-G)), for the
+ * unknowns of the Newton matrix */
+static gs_status lin_solve_red(sys *S, lin *L)
 {
     int n = (int)S->nred, k = S->nrep;
     double *r = L->r;
@@ -645,8 +644,21 @@ static gs_status lin_solve(sys *S, lin *L)
             for (long i = 0; i < S->nred; i++) r[i] -= zq[i] * w[q];
         }
     }
-    for (long i = 0; i < S->nvar; i++) L->dx[i] = r[S->red[S->ali[i]]];
     return GS_OK;
+}
+
+/* L->dx for every unknown from L->r (a copy moves with what it copies) */
+static void expand_step(const sys *S, lin *L)
+{
+    for (long i = 0; i < S->nvar; i++) L->dx[i] = L->r[S->red[S->ali[i]]];
+}
+
+/* dx = -J'^{-1} G for every unknown */
+static gs_status lin_solve(sys *S, lin *L)
+{
+    gs_status st = lin_solve_red(S, L);
+    if (st == GS_OK) expand_step(S, L);
+    return st;
 }
 
 static double vdot(const double *a, const double *b, long n)
@@ -657,19 +669,20 @@ static double vdot(const double *a, const double *b, long n)
 }
 
 /*
- * The direction L->dx = -H G from the factors' -J^-1 G (lin_solve) and
+ * The direction L->dx = -H G from the factors' -J^-1 G (lin_solve_red) and
  * Broyden's updates since the factorisation ("good" Broyden, kept as
- * H_{i+1} = (I + u_i s_i^T) H_i).  After a step s taken along the last
- * direction d = -H G_old, the new update comes from the secant condition
- * H_{new} y = s, y = G - G_old: H y = d - (-H G) needs no solve beyond
- * this one, so each iteration costs one solve.
+ * H_{i+1} = (I + u_i s_i^T) H_i), on the unknowns of the Newton matrix.
+ * After a step s taken along the last direction d = -H G_old, the new
+ * update comes from the secant condition H_{new} y = s, y = G - G_old:
+ * H y = d - (-H G) needs no solve beyond this one, so each iteration costs
+ * one solve.
  */
 static gs_status broyden_direction(sys *S, lin *L)
 {
-    gs_status st = lin_solve(S, L);
+    gs_status st = lin_solve_red(S, L);
     if (st != GS_OK) return st;
-    long n = S->nvar;
-    double *d = L->dx;
+    long n = S->nred;
+    double *d = L->r;
     for (int i = 0; i < L->nb; i++) {
         double a = vdot(L->bs + (size_t)i * (size_t)n, d, n);
         const double *u = L->bu + (size_t)i * (size_t)n;
@@ -690,6 +703,7 @@ static gs_status broyden_direction(sys *S, lin *L)
     }
     L->hp = 0;
     memcpy(L->dprev, d, (size_t)n * sizeof *d);
+    expand_step(S, L);
     return GS_OK;
 }
 
@@ -770,7 +784,8 @@ static gs_status newton(sys *S, lin *L, double *x, double tol, int maxit, int *i
             return GS_OK;
         }
         if (gt < gn) {
-            for (long i = 0; i < S->nvar; i++) L->sprev[i] = L->xn[i] - x[i];
+            for (long i = 0; i < S->nred; i++)
+                L->sprev[i] = L->xn[S->fullof[i]] - x[S->fullof[i]];
             L->hp = 1;
             memcpy(x, L->xn, (size_t)S->nvar * sizeof *x);
             if (L->nb >= BROYDEN_MAX) L->ok = 0;
@@ -816,10 +831,10 @@ static gs_status solver_setup(sys *S, lin *L, const gs_grid *g, const gs_segdiff
         L->r = malloc(nr * sizeof *L->r);
         L->Z = malloc((size_t)(S->nrep + 1) * nr * sizeof *L->Z);
         L->Mw = malloc((size_t)(2 * S->nrep + 1) * (size_t)(S->nrep + 1) * sizeof *L->Mw);
-        L->bu = malloc(BROYDEN_MAX * nv * sizeof *L->bu);
-        L->bs = malloc(BROYDEN_MAX * nv * sizeof *L->bs);
-        L->dprev = malloc(nv * sizeof *L->dprev);
-        L->sprev = malloc(nv * sizeof *L->sprev);
+        L->bu = malloc(BROYDEN_MAX * nr * sizeof *L->bu);
+        L->bs = malloc(BROYDEN_MAX * nr * sizeof *L->bs);
+        L->dprev = malloc(nr * sizeof *L->dprev);
+        L->sprev = malloc(nr * sizeof *L->sprev);
         if (!*xo || !L->xn || !L->dx || !L->r || !L->Z || !L->Mw || !L->bu || !L->bs ||
             !L->dprev || !L->sprev)
             st = GS_ENOMEM;

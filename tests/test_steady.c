@@ -240,6 +240,20 @@ int main(void)
     /* the default case at the default resolution against 60 rotations */
     gs_params_default(&p);
     against_stepping(&p, "default case and resolution", 60);
+    /* its cost: one factorisation, carried by Broyden's updates
+     * (Newton-chord took two; the matrix without the pure-shift bed cells,
+     * 11 568 unknowns here against 13 392 with every cell) */
+    {
+        gs_sim *sd0 = NULL;
+        gs_steady_info in;
+        memset(&in, 0, sizeof in);
+        if (gs_sim_new(&p, &sd0) == GS_OK && gs_sim_steady(sd0, 0, &in) == GS_OK)
+            CHECK(in.factorisations == 1, "default case: %d factorisation(s) (1), %ld unknowns",
+                  in.factorisations, in.unknowns);
+        else
+            CHECK(0, "default case: steady solve");
+        gs_sim_free(sd0);
+    }
     /* the slowest mode of the linearised map against the decay the time
      * stepping shows (distance to the steady state between two rotations
      * late in the approach, where that mode dominates) */

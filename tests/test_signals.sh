@@ -49,10 +49,13 @@ interrupt TERM 1 "$bin" run "${big[@]}" --out "$tmp/run-term"
 check "run, SIGTERM during the build" "interrupted by signal 15 while building the grid" "$tmp/run-term"
 interrupt INT 1 "$bin" steady "${big[@]}" --out "$tmp/st-build"
 check "steady, SIGINT during the build" "interrupted by signal 2 while building the grid" "$tmp/st-build"
-# a 29000-cell steady solve (build 0.3 s, Newton 8 s in 12 factorisations;
-# the signal is seen between factorisations, KLU's cannot be interrupted: up
-# to 10 s allowed, for ASan builds on a loaded machine)
-interrupt INT 4 "$bin" steady --lambda 10 --pe 100 --cells 80 --columns 160 \
+# a 29000-cell steady solve (session 9: build 0.04 s, Newton 0.4 s in 2
+# factorisations, then 3 s of the relaxation rate; 8 s of Newton once, when
+# the signal came at 4 s, which the whole command now beats: at 1 s it
+# falls in the relaxation, or in Newton for an ASan build; the signal is
+# seen between factorisations, KLU's cannot be interrupted: up to 10 s
+# allowed, for ASan builds on a loaded machine)
+interrupt INT 1 "$bin" steady --lambda 10 --pe 100 --cells 80 --columns 160 \
   --steps-per-rotation 600 --no-error-estimate --no-figures --quiet --out "$tmp/st-solve"
 check "steady, SIGINT during the Newton solve (or the relaxation rate after it)" \
   "interrupted by signal 2 while (solving for the steady state|computing the relaxation rate)" \

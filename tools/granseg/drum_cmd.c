@@ -417,9 +417,9 @@ static int draw_map(const char *dir, const char *name, gs_drum *d, const drum_ru
 static void drum_accuracy(double eps, int grid, char *buf, size_t n)
 {
     double lc = eps * grid;
-    int need = (int)ceil(10 / eps);
+    double need = ceil(10 / eps); /* compared before the conversion: eps may be tiny */
     char fix[64] = "";
-    if (need <= 1000) snprintf(fix, sizeof fix, "; --grid %d makes it 10", need);
+    if (need <= 1000) snprintf(fix, sizeof fix, "; --grid %d makes it 10", (int)need);
     if (lc >= 10)
         snprintf(buf, n, "good to about 10%%: docs/method.md s.14");
     else if (lc >= 5)

@@ -36,6 +36,7 @@
  *    form that keeps each in [0, 1] and the group's mass exact.
  */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -756,6 +757,20 @@ gs_status gs_drum_new(const gs_params *p, const gs_drum_opts *o, gs_drum **out, 
     d->n = 2 * o->cells;
     d->hs = d->rc / o->cells;
     d->x0 = -d->rc;
+    /* the time step (below) follows the layer's speed, about 1/eps: refuse
+     * an eps so small that a rotation would take more than 1e9 steps (the
+     * step count overflowed at eps = 1e-300) */
+    double vmax = (1 - p->eps * p->eps) / p->eps * d->lmax + d->rc;
+    double mneed = 2 * M_PI * vmax / (o->cfl * d->hs);
+    if (!(mneed <= 1e9)) {
+        char range[160];
+        double emin = 2 * M_PI * d->lmax / (o->cfl * d->hs * 1e9);
+        snprintf(range, sizeof range,
+                 "eps >= %.2g at this grid and Courant number (a rotation would take %.3g "
+                 "steps; at most 1e9)", emin, mneed);
+        gs_drum_free(d);
+        return gs_range_msg(msg, len, "eps (non-circular drum)", p->eps, range);
+    }
     st = build_grid(d);
     /* segregation groups: 2 halves x columns x levels */
     size_t ng = 2 * (size_t)o->columns * (size_t)o->levels;
@@ -777,8 +792,7 @@ gs_status gs_drum_new(const gs_params *p, const gs_drum_opts *o, gs_drum **out, 
         gs_drum_free(d);
         return st;
     }
-    /* time step: Courant number cfl at the largest relative speed */
-    double vmax = (1 - p->eps * p->eps) / p->eps * d->lmax + d->rc;
+    /* time step: Courant number cfl at the largest relative speed (vmax) */
     double dt = o->cfl * d->hs / vmax;
     long M = (long)ceil(2 * M_PI / dt);
     M = ((M + o->seg_every - 1) / o->seg_every) * o->seg_every;

@@ -91,6 +91,10 @@ if [ "$(cut -d, -f3 "$tmp/f1/id.csv")" = "$(cut -d, -f3 "$tmp/f2/id.csv")" ] &&
 else bad "--shape file: square differs from --shape square"; fi
 printf 'x,z\n1,0\n0,2\n-1,0\n0,-1\n' >"$tmp/kite.csv"
 check_refused "point image" --shape "file:$tmp/kite.csv"
+# an eps whose time step would need more than 1e9 steps per rotation (the
+# count overflowed at 1e-300 and the run went on with a negative one)
+check_refused "eps (non-circular drum) = 1e-300 is out of range: accepted eps >= .* at most 1e9" \
+  --shape square --grid 20 --eps 1e-300 --rotations 0.05
 check_refused "cannot read $tmp/none.csv" --shape "file:$tmp/none.csv"
 printf 'x,y\n1,0\n' >"$tmp/xy.csv"
 check_refused "no column 'z'" --shape "file:$tmp/xy.csv"

@@ -15,6 +15,17 @@
  * that reach the layer is the fraction `mean` of their total, measured on
  * a small probe grid of uniform bands.
  *
+ * Below that (Lambda Pe <= 20, no focus) the variance of the field sits in
+ * layers at the top and bottom of the flowing layer that get thinner as
+ * diffusion weakens, and the band count follows Pe: 40 up to Pe = 10,
+ * doubled for every decade of Pe above it (80 at Pe = 100, 160 at 1000),
+ * at most BASE_MAX.  Measured (steady Id, 64 columns, 200 steps, Lambda Pe
+ * = 1): 40 bands are 0.3%, 1.8% and 10% low at Pe = 10, 100 and 1000, the
+ * rule's counts 0.3%, 0.4% and 0.2%, at eps 0.05 ... 0.25 alike
+ * (docs/method.md s.11, "Bands from Pe").  With the focus on, the base
+ * count moves Id by less than 0.5% from Lambda Pe = 30 (at Pe = 1000), and
+ * 40 stay.
+ *
  * Error.  The run and two companions with every resolution halved once and
  * twice (bands, focus bands, columns, steps) give Id_1, Id_2, Id_4.  The
  * scheme is first order overall (the along-stream remap of layer cells and
@@ -38,6 +49,21 @@
 #define FOCUS_W 2.0          /* half width of the focus, units 1/(Lambda Pe) */
 #define FOCUS_Q 2.0          /* bands per 1/(Lambda Pe) at the focus */
 #define GCI_FS 3.0
+#define BASE_BANDS 40   /* uniform bands up to Pe = BASE_PE */
+#define BASE_PE 10.0
+#define BASE_MAX 640    /* the Pe rule's largest count (Pe = 1e5 and above) */
+
+/* The uniform band count where there is no focus: BASE_BANDS, doubled per
+ * decade of Pe above BASE_PE, even (the companions halve it), at most
+ * BASE_MAX. */
+static int base_bands(double pe)
+{
+    if (!(pe > BASE_PE)) return BASE_BANDS;
+    double n = BASE_BANDS * pow(2.0, log10(pe / BASE_PE));
+    long h = lround(0.5 * n);
+    if (2 * h > BASE_MAX) return BASE_MAX;
+    return (int)(2 * h);
+}
 
 /*
  * The probe grid's bands: their surfacing areas and edges.  Of the probe's
@@ -154,11 +180,29 @@ gs_status gs_params_auto(gs_params *p, char *why, size_t len)
     *p = q;
     double k = p->lambda * p->pe;
     if (k <= FOCUS_LAMBDA_PE) {
-        if (why && len)
-            snprintf(why, len,
-                     "Lambda Pe = %g <= %g: the front is at least 4 bands wide; "
-                     "40 uniform bands, 64 columns, 200 steps per rotation, 2 column sub-steps",
-                     k, FOCUS_LAMBDA_PE);
+        int nb = base_bands(p->pe);
+        q = *p;
+        q.cells = nb;
+        if (gs_params_check(&q, msg, sizeof msg) != GS_OK) {
+            if (why && len) snprintf(why, len, "%s", msg);
+            return GS_EINVAL;
+        }
+        *p = q;
+        if (why && len) {
+            if (nb == BASE_BANDS)
+                snprintf(why, len,
+                         "Lambda Pe = %g <= %g: the front is at least 4 bands wide; "
+                         "%d uniform bands (Pe = %g <= %g), 64 columns, 200 steps per "
+                         "rotation, 2 column sub-steps",
+                         k, FOCUS_LAMBDA_PE, nb, p->pe, BASE_PE);
+            else
+                snprintf(why, len,
+                         "Lambda Pe = %g <= %g: the front is at least 4 bands wide; "
+                         "%d uniform bands (Pe = %g: %d doubled per decade of Pe above %g%s), "
+                         "64 columns, 200 steps per rotation, 2 column sub-steps",
+                         k, FOCUS_LAMBDA_PE, nb, p->pe, BASE_BANDS, BASE_PE,
+                         nb == BASE_MAX ? ", at most 640" : "");
+        }
         return GS_OK;
     }
     double xs;

@@ -185,6 +185,55 @@ int main(void)
     gs_sim *s = solve(&p, "Lambda Pe = 1000, automatic resolution", &id);
     CHECK(id > 0.99, "Lambda Pe = 1000: steady Id %.6f > 0.99", id);
     gs_sim_free(s);
+    /* bands from Pe where there is no focus (accuracy.c base_bands,
+     * docs/method.md s.11 "Bands from Pe"): 40 up to Pe = 10, doubled per
+     * decade above, at most 640; the focus regime keeps 40 base bands */
+    {
+        struct { double pe; int cells; } br[] = {{5, 40}, {10, 40}, {100, 80}, {1000, 160},
+                                                 {1e6, 640}};
+        for (size_t k = 0; k < sizeof br / sizeof br[0]; k++) {
+            gs_params_default(&p);
+            p.pe = br[k].pe;
+            p.lambda = 1 / br[k].pe;
+            gs_status st = gs_params_auto(&p, NULL, 0);
+            CHECK(st == GS_OK && p.cells == br[k].cells && p.focus_cells == 0,
+                  "automatic resolution at Lambda Pe = 1, Pe = %g: %d bands (expected %d)",
+                  br[k].pe, p.cells, br[k].cells);
+        }
+        gs_params_default(&p);
+        p.lambda = 1;
+        p.pe = 1000;
+        gs_params_auto(&p, NULL, 0);
+        CHECK(p.cells == 40 && p.focus_cells > 0,
+              "Lambda Pe = 1000, Pe = 1000: 40 base bands and %d focus bands", p.focus_cells);
+    }
+    /* ... and what they buy: at Lambda Pe = 1, Pe = 1000 the field's
+     * variance sits in thin layers at the top and bottom of the flowing
+     * layer.  The steady Id at the automatic resolution against 240 bands
+     * (the same columns and steps; 320 give 0.1% more): measured -0.13%,
+     * and 40 bands -10.1%.
+     * The bound is the issue's 0.5%; 40 bands must be more than 5% off, so
+     * that the case tells the rule from the old count. */
+    {
+        gs_params_default(&p);
+        p.lambda = 0.001;
+        p.pe = 1000;
+        gs_params_auto(&p, NULL, 0);
+        gs_params q = p;
+        double ia, ir, i40;
+        gs_sim *sa = solve(&p, "Lambda Pe = 1, Pe = 1000, automatic (160 bands)", &ia);
+        q.cells = 240;
+        gs_sim *sr = solve(&q, "Lambda Pe = 1, Pe = 1000, 240 bands", &ir);
+        q.cells = 40;
+        gs_sim *s4 = solve(&q, "Lambda Pe = 1, Pe = 1000, 40 bands", &i40);
+        CHECK(sa && sr && s4 && fabs(ia / ir - 1) < 5e-3 && i40 / ir - 1 < -0.05,
+              "Lambda Pe = 1, Pe = 1000: steady Id %.6f at the automatic resolution, %.6f at "
+              "240 bands (%+.2f%%, within 0.5%%), %.6f at 40 bands (%+.1f%%, beyond -5%%)",
+              ia, ir, 100 * (ia / ir - 1), i40, 100 * (i40 / ir - 1));
+        gs_sim_free(sa);
+        gs_sim_free(sr);
+        gs_sim_free(s4);
+    }
     /* grid sequencing (Lambda Pe > 10): Newton on the case from the half
      * resolution's steady state, with no continuation; from the mixed
      * state this case takes a continuation stage and 8 factorisations.

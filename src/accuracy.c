@@ -52,6 +52,8 @@
 #define BASE_BANDS 40   /* uniform bands up to Pe = BASE_PE */
 #define BASE_PE 10.0
 #define BASE_MAX 640    /* the Pe rule's largest count (Pe = 1e5 and above) */
+#define GS_STR_(x) #x
+#define GS_STR(x) GS_STR_(x)
 
 /* The uniform band count where there is no focus: BASE_BANDS, doubled per
  * decade of Pe above BASE_PE, even (the companions halve it), at most
@@ -201,7 +203,7 @@ gs_status gs_params_auto(gs_params *p, char *why, size_t len)
                          "%d uniform bands (Pe = %g: %d doubled per decade of Pe above %g%s), "
                          "64 columns, 200 steps per rotation, 2 column sub-steps",
                          k, FOCUS_LAMBDA_PE, nb, p->pe, BASE_BANDS, BASE_PE,
-                         nb == BASE_MAX ? ", at most 640" : "");
+                         nb == BASE_MAX ? ", at most " GS_STR(BASE_MAX) : "");
         }
         return GS_OK;
     }

@@ -210,7 +210,7 @@ int main(void)
     /* ... and what they buy: at Lambda Pe = 1, Pe = 1000 the field's
      * variance sits in thin layers at the top and bottom of the flowing
      * layer.  The steady Id at the automatic resolution against 240 bands
-     * (the same columns and steps; 320 give 0.1% more): measured -0.13%,
+     * (the same columns and steps; 320 give 0.1% more): measured -0.12%,
      * and 40 bands -10.1%.
      * The bound is the issue's 0.5%; 40 bands must be more than 5% off, so
      * that the case tells the rule from the old count. */

@@ -1,11 +1,11 @@
 /*
  * accuracy.c -- the accuracy map of docs/method.md s.11: for Lambda Pe =
  * 0.1 ... 1000 and eps = 0.05, 0.1, 0.25 (half full, mean 1/2, Pe = 10 and
- * Lambda = Lambda Pe / 10) at the automatic resolution, Id after R rotations
+ * Lambda = Lambda Pe / 10, or the Pe given) at the automatic resolution, Id after R rotations
  * with its error bar, against runs with every count doubled and quadrupled;
  * the error is taken against Id_x4 (as tests/test_errbar.c does) and against
  * the order-1 Richardson value 2 Id_x4 - Id_x2.  Prints a Markdown table.
- *   usage: gs_accuracy [rotations] [fill]       (default 2, 0.5)
+ *   usage: gs_accuracy [rotations] [fill] [pe]     (default 2, 0.5, 10)
  */
 #include <math.h>
 #include <stdio.h>
@@ -48,9 +48,14 @@ int main(int argc, char **argv)
 {
     double rot = argc > 1 ? atof(argv[1]) : 2;
     double fill = argc > 2 ? atof(argv[2]) : 0.5;
+    double pe = argc > 3 ? atof(argv[3]) : 10;
+    if (!(rot > 0) || !(fill > 0 && fill < 1) || !(pe > 0)) {
+        fprintf(stderr, "gs_accuracy: expected rotations > 0, 0 < fill < 1, pe > 0\n");
+        return 2;
+    }
     const double lp[] = {0.1, 1, 10, 100, 1000}, eps[] = {0.05, 0.1, 0.25};
-    printf("Id after %g rotations, fill %g, mean 0.5, Pe = 10; e4 = |Id - Id_x4|, "
-           "eR = |Id - (2 Id_x4 - Id_x2)|\n\n", rot, fill);
+    printf("Id after %g rotations, fill %g, mean 0.5, Pe = %g; e4 = |Id - Id_x4|, "
+           "eR = |Id - (2 Id_x4 - Id_x2)|\n\n", rot, fill, pe);
     printf("| Lambda Pe | eps | bands | Id (auto) | bar | Id x2 | Id x4 | e4 / Id | "
            "e4 / (1 - Id) | bar / e4 | eR / Id | bar / eR | wall s (with bar) |\n");
     printf("|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
@@ -58,8 +63,8 @@ int main(int argc, char **argv)
         for (int i = 0; i < 5; i++) {
             gs_params p;
             gs_params_default(&p);
-            p.pe = 10;
-            p.lambda = lp[i] / 10;
+            p.pe = pe;
+            p.lambda = lp[i] / pe;
             p.eps = eps[j];
             p.fill = fill;
             if (gs_params_auto(&p, NULL, 0) != GS_OK) continue;

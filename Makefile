@@ -35,8 +35,10 @@ convergence: build
 # accuracy map at the automatic resolution: error, error bar and cost for
 # Lambda Pe = 0.1 ... 1000, eps = 0.05, 0.1, 0.25 (docs/method.md s.11)
 ACC_ROTATIONS ?= 2
+ACC_FILL ?= 0.5
+ACC_PE ?= 10
 accuracy: build
-	OMP_NUM_THREADS=1 $(BUILD)/bench/gs_accuracy $(ACC_ROTATIONS)
+	OMP_NUM_THREADS=1 $(BUILD)/bench/gs_accuracy $(ACC_ROTATIONS) $(ACC_FILL) $(ACC_PE)
 
 soak: build
 	$(BUILD)/bench/gs_soak

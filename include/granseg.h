@@ -154,7 +154,7 @@ gs_status gs_params_check(const gs_params *p, char *msg, size_t len);
  * added about the streamline of the steady front where Lambda Pe > 20;
  * where Lambda Pe <= 20 the uniform band count is 40 up to Pe = 10 and
  * doubles per decade of Pe above it (80 at Pe = 100, 160 at 1000, at most
- * 640).
+ * 320, reached at Pe = 1e4).
  * When why is not NULL a one-line account of the choice is written there
  * (at most len bytes).  GS_EINVAL (and the message in why) if *p is bad.
  */

@@ -51,7 +51,7 @@
 #define GCI_FS 3.0
 #define BASE_BANDS 40   /* uniform bands up to Pe = BASE_PE */
 #define BASE_PE 10.0
-#define BASE_MAX 640    /* the Pe rule's largest count (Pe = 1e5 and above) */
+#define BASE_MAX 320    /* the Pe rule's largest count (Pe = 1e4 and above) */
 #define GS_STR_(x) #x
 #define GS_STR(x) GS_STR_(x)
 

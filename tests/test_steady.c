@@ -187,10 +187,10 @@ int main(void)
     gs_sim_free(s);
     /* bands from Pe where there is no focus (accuracy.c base_bands,
      * docs/method.md s.11 "Bands from Pe"): 40 up to Pe = 10, doubled per
-     * decade above, at most 640; the focus regime keeps 40 base bands */
+     * decade above, at most 320; the focus regime keeps 40 base bands */
     {
         struct { double pe; int cells; } br[] = {{5, 40}, {10, 40}, {100, 80}, {1000, 160},
-                                                 {1e6, 640}};
+                                                 {1e4, 320}, {1e6, 320}};
         for (size_t k = 0; k < sizeof br / sizeof br[0]; k++) {
             gs_params_default(&p);
             p.pe = br[k].pe;

@@ -169,7 +169,8 @@ gs_status gs_params_auto(gs_params *p, char *why, size_t len)
 {
     if (!p) return GS_EINVAL;
     gs_params q = *p; /* the counts set here need not be valid on entry */
-    q.cells = 40;
+    /* uniform bands: from Pe where there is no focus, else the focus's base */
+    q.cells = q.lambda * q.pe <= FOCUS_LAMBDA_PE ? base_bands(q.pe) : BASE_BANDS;
     q.columns = 64;
     q.steps_per_rotation = 200;
     q.max_substeps = 2;
@@ -182,28 +183,19 @@ gs_status gs_params_auto(gs_params *p, char *why, size_t len)
     *p = q;
     double k = p->lambda * p->pe;
     if (k <= FOCUS_LAMBDA_PE) {
-        int nb = base_bands(p->pe);
-        q = *p;
-        q.cells = nb;
-        if (gs_params_check(&q, msg, sizeof msg) != GS_OK) {
-            if (why && len) snprintf(why, len, "%s", msg);
-            return GS_EINVAL;
-        }
-        *p = q;
         if (why && len) {
-            if (nb == BASE_BANDS)
-                snprintf(why, len,
-                         "Lambda Pe = %g <= %g: the front is at least 4 bands wide; "
-                         "%d uniform bands (Pe = %g <= %g), 64 columns, 200 steps per "
-                         "rotation, 2 column sub-steps",
-                         k, FOCUS_LAMBDA_PE, nb, p->pe, BASE_PE);
+            char rule[128];
+            if (p->cells == BASE_BANDS)
+                snprintf(rule, sizeof rule, "Pe = %g <= %g", p->pe, BASE_PE);
             else
-                snprintf(why, len,
-                         "Lambda Pe = %g <= %g: the front is at least 4 bands wide; "
-                         "%d uniform bands (Pe = %g: %d doubled per decade of Pe above %g%s), "
-                         "64 columns, 200 steps per rotation, 2 column sub-steps",
-                         k, FOCUS_LAMBDA_PE, nb, p->pe, BASE_BANDS, BASE_PE,
-                         nb == BASE_MAX ? ", at most " GS_STR(BASE_MAX) : "");
+                snprintf(rule, sizeof rule, "Pe = %g: %d doubled per decade of Pe above %g%s",
+                         p->pe, BASE_BANDS, BASE_PE,
+                         p->cells == BASE_MAX ? ", at most " GS_STR(BASE_MAX) : "");
+            snprintf(why, len,
+                     "Lambda Pe = %g <= %g: the front is at least 4 bands wide; "
+                     "%d uniform bands (%s), 64 columns, 200 steps per rotation, "
+                     "2 column sub-steps",
+                     k, FOCUS_LAMBDA_PE, p->cells, rule);
         }
         return GS_OK;
     }

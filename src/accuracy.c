@@ -18,13 +18,21 @@
  * Below that (Lambda Pe <= 20, no focus) the variance of the field sits in
  * layers at the top and bottom of the flowing layer that get thinner as
  * diffusion weakens, and the band count follows Pe: 40 up to Pe = 10,
- * doubled for every decade of Pe above it (80 at Pe = 100, 160 at 1000),
- * at most BASE_MAX.  Measured (steady Id, 64 columns, 200 steps, Lambda Pe
- * = 1): 40 bands are 0.3%, 1.8% and 10% low at Pe = 10, 100 and 1000, the
- * rule's counts 0.3%, 0.4% and 0.2%, at eps 0.05 ... 0.25 alike
- * (docs/method.md s.11, "Bands from Pe").  With the focus on, the base
- * count moves Id by less than 0.5% from Lambda Pe = 30 (at Pe = 1000), and
- * 40 stay.
+ * doubled for every decade of Pe above it (80 at Pe = 100, 160 at 1000).
+ * Measured (steady Id, 64 columns, 200 steps, Lambda Pe = 1): 40 bands are
+ * 0.3%, 1.8% and 10% low at Pe = 10, 100 and 1000 against the same columns
+ * with more bands, the rule's counts 0.3%, 0.4% and 0.2% (docs/method.md
+ * s.11, "Bands from Pe").  The band error also grows with eps, about as
+ * eps / bands (40 bands at 256 columns and 800 steps, Lambda = 1, Pe = 5:
+ * -0.4%, -0.8%, -1.5%, -1.8% at eps = 0.05, 0.1, 0.2, 0.25), so above
+ * eps = 0.1 the count is multiplied by eps / 0.1 (100 bands at 0.25), which
+ * keeps it where it is at eps = 0.1; at most BASE_MAX in all ("Bands from
+ * eps, columns from Pe").  The column error grows with Pe (64 columns,
+ * Lambda Pe = 1, eps = 0.1: steady Id +0.5%, +1.4%, +2% at Pe = 10, 100,
+ * 1000), so the columns are 64 up to Pe = 5 and sqrt(Pe / 5) times as many
+ * above, in multiples of 16, at most COL_MAX (96 at Pe = 10, 256 from
+ * Pe = 80).  With the focus on, the base count moves Id by less than 0.5%
+ * from Lambda Pe = 30 (at Pe = 1000), and 40 bands and 64 columns stay.
  *
  * Error.  The run and two companions with every resolution halved once and
  * twice (bands, focus bands, columns, steps) give Id_1, Id_2, Id_4.  The
@@ -51,20 +59,37 @@
 #define GCI_FS 3.0
 #define BASE_BANDS 40   /* uniform bands up to Pe = BASE_PE */
 #define BASE_PE 10.0
-#define BASE_MAX 320    /* the Pe rule's largest count (Pe = 1e4 and above) */
+#define BASE_MAX 320    /* the Pe and eps rule's largest count */
+#define BASE_EPS 0.1    /* bands times eps / BASE_EPS above it */
+#define COL_BASE 64     /* columns up to Pe = COL_PE */
+#define COL_PE 5.0
+#define COL_MAX 256     /* the Pe rule's largest column count (Pe = 80 and above) */
 #define GS_STR_(x) #x
 #define GS_STR(x) GS_STR_(x)
 
 /* The uniform band count where there is no focus: BASE_BANDS, doubled per
- * decade of Pe above BASE_PE, even (the companions halve it), at most
- * BASE_MAX. */
-static int base_bands(double pe)
+ * decade of Pe above BASE_PE, times eps / BASE_EPS above BASE_EPS, even
+ * (the companions halve it), at most BASE_MAX. */
+static int base_bands(double pe, double eps)
 {
-    if (!(pe > BASE_PE)) return BASE_BANDS;
-    double n = BASE_BANDS * pow(2.0, log10(pe / BASE_PE));
+    double n = BASE_BANDS;
+    if (pe > BASE_PE) n *= pow(2.0, log10(pe / BASE_PE));
+    if (eps > BASE_EPS) n *= eps / BASE_EPS;
     long h = lround(0.5 * n);
     if (2 * h > BASE_MAX) return BASE_MAX;
     return (int)(2 * h);
+}
+
+/* The column count where there is no focus: COL_BASE up to Pe = COL_PE,
+ * sqrt(Pe / COL_PE) times as many above, up to a multiple of 16, at most
+ * COL_MAX. */
+static int base_columns(double pe)
+{
+    if (!(pe > COL_PE)) return COL_BASE;
+    double n = COL_BASE * sqrt(pe / COL_PE);
+    if (!(n < COL_MAX)) return COL_MAX;
+    int c = 16 * (int)ceil(n / 16 - 1e-9);
+    return c > COL_MAX ? COL_MAX : c;
 }
 
 /*
@@ -170,8 +195,9 @@ gs_status gs_params_auto(gs_params *p, char *why, size_t len)
     if (!p) return GS_EINVAL;
     gs_params q = *p; /* the counts set here need not be valid on entry */
     /* uniform bands: from Pe where there is no focus, else the focus's base */
-    q.cells = q.lambda * q.pe <= FOCUS_LAMBDA_PE ? base_bands(q.pe) : BASE_BANDS;
-    q.columns = 64;
+    int weak = q.lambda * q.pe <= FOCUS_LAMBDA_PE;
+    q.cells = weak ? base_bands(q.pe, q.eps) : BASE_BANDS;
+    q.columns = weak ? base_columns(q.pe) : COL_BASE;
     q.steps_per_rotation = 200;
     q.max_substeps = 2;
     q.focus_cells = 0;
@@ -184,18 +210,26 @@ gs_status gs_params_auto(gs_params *p, char *why, size_t len)
     double k = p->lambda * p->pe;
     if (k <= FOCUS_LAMBDA_PE) {
         if (why && len) {
-            char rule[128];
+            char rule[160], crule[96];
             if (p->cells == BASE_BANDS)
-                snprintf(rule, sizeof rule, "Pe = %g <= %g", p->pe, BASE_PE);
+                snprintf(rule, sizeof rule, "Pe = %g <= %g, eps = %g <= %g", p->pe, BASE_PE,
+                         p->eps, BASE_EPS);
             else
-                snprintf(rule, sizeof rule, "Pe = %g: %d doubled per decade of Pe above %g%s",
-                         p->pe, BASE_BANDS, BASE_PE,
+                snprintf(rule, sizeof rule,
+                         "Pe = %g, eps = %g: %d, doubled per decade of Pe above %g, times "
+                         "eps/%g above %g%s",
+                         p->pe, p->eps, BASE_BANDS, BASE_PE, BASE_EPS, BASE_EPS,
                          p->cells == BASE_MAX ? ", at most " GS_STR(BASE_MAX) : "");
+            if (p->columns == COL_BASE)
+                snprintf(crule, sizeof crule, "Pe <= %g", COL_PE);
+            else
+                snprintf(crule, sizeof crule, "%d sqrt(Pe/%g) in multiples of 16%s", COL_BASE,
+                         COL_PE, p->columns == COL_MAX ? ", at most " GS_STR(COL_MAX) : "");
             snprintf(why, len,
                      "Lambda Pe = %g <= %g: the front is at least 4 bands wide; "
-                     "%d uniform bands (%s), 64 columns, 200 steps per rotation, "
+                     "%d uniform bands (%s), %d columns (%s), 200 steps per rotation, "
                      "2 column sub-steps",
-                     k, FOCUS_LAMBDA_PE, p->cells, rule);
+                     k, FOCUS_LAMBDA_PE, p->cells, rule, p->columns, crule);
         }
         return GS_OK;
     }

@@ -21,18 +21,18 @@ done
 
 # the documented numbers (docs/gallery.md), to the digits quoted there
 want() { grep -qF -- "$2" "$tmp/out.txt" && ok "$1: $2" || bad "$1: '$2' not in the output"; }
-want density "density    Id = 0.5623 +- 0.0065, c in [0.0194, 0.9998]"
-want "size-density below c*" "sd-0.3     Id = 0.1304 +- 0.0005, c in [0.0006, 0.4786]"
+want density "density    Id = 0.5618 +- 0.0099, c in [0.0195, 0.9998]"
+want "size-density below c*" "sd-0.3     Id = 0.1302 +- 0.0013, c in [0.0005, 0.4785]"
 want "size-density at c*" "sd-0.5     Id = 0.0000 +- 0.0000, c in [0.5000, 0.5000]"
-want "size-density above c*" "sd-0.7     Id = 0.1304 +- 0.0005, c in [0.5214, 0.9994]"
+want "size-density above c*" "sd-0.7     Id = 0.1302 +- 0.0013, c in [0.5215, 0.9995]"
 if python3 - "$tmp/out.txt" <<'PY'
 import re, sys
 t = open(sys.argv[1]).read()
 m = re.search(r"rotation 100: Id = ([0-9.]+), per species ([0-9.e-]+) ([0-9.e-]+) ([0-9.e-]+), mass ([0-9.e+-]+)", t)
 v = [float(x) for x in m.groups()]
-assert abs(v[0] - 0.29598) < 5e-6 and abs(v[1] - 0.4432) < 5e-5 and abs(v[2] - 0.0882) < 5e-5
-assert abs(v[3] - 0.3565) < 5e-5 and abs(v[4]) < 1e-13, v
+assert abs(v[0] - 0.29542) < 5e-6 and abs(v[1] - 0.4426) < 5e-5 and abs(v[2] - 0.0878) < 5e-5
+assert abs(v[3] - 0.3559) < 5e-5 and abs(v[4]) < 1e-13, v
 PY
-then ok "tridisperse: Id 0.29598 (0.4432, 0.0882, 0.3565), mass < 1e-13"
+then ok "tridisperse: Id 0.29542 (0.4426, 0.0878, 0.3559), mass < 1e-13"
 else bad "tridisperse numbers differ from docs/gallery.md"; fi
 finish

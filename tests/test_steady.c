@@ -185,35 +185,47 @@ int main(void)
     gs_sim *s = solve(&p, "Lambda Pe = 1000, automatic resolution", &id);
     CHECK(id > 0.99, "Lambda Pe = 1000: steady Id %.6f > 0.99", id);
     gs_sim_free(s);
-    /* bands from Pe where there is no focus (accuracy.c base_bands,
-     * docs/method.md s.11 "Bands from Pe"): 40 up to Pe = 10, doubled per
-     * decade above, at most 320; the focus regime keeps 40 base bands */
+    /* bands from Pe and eps, columns from Pe, where there is no focus
+     * (accuracy.c base_bands, base_columns; docs/method.md s.11 "Bands from
+     * Pe" and "Bands from eps, columns from Pe"): 40 bands up to Pe = 10,
+     * doubled per decade above, times eps / 0.1 above eps = 0.1, at most
+     * 320; 64 columns up to Pe = 5, sqrt(Pe / 5) times as many above in
+     * multiples of 16, at most 256; the focus regime keeps 40 and 64 */
     {
-        struct { double pe; int cells; } br[] = {{5, 40}, {10, 40}, {100, 80}, {1000, 160},
-                                                 {1e4, 320}, {1e6, 320}};
+        struct { double pe, eps; int cells, columns; } br[] = {
+            {5, 0.1, 40, 64},     {10, 0.1, 40, 96},    {20, 0.1, 50, 128},
+            {100, 0.1, 80, 256},  {1000, 0.1, 160, 256}, {1e4, 0.1, 320, 256},
+            {1e6, 0.1, 320, 256}, {5, 0.05, 40, 64},    {5, 0.25, 100, 64},
+            {10, 0.2, 80, 96},    {1000, 0.25, 320, 256}};
         for (size_t k = 0; k < sizeof br / sizeof br[0]; k++) {
             gs_params_default(&p);
             p.pe = br[k].pe;
+            p.eps = br[k].eps;
             p.lambda = 1 / br[k].pe;
             gs_status st = gs_params_auto(&p, NULL, 0);
-            CHECK(st == GS_OK && p.cells == br[k].cells && p.focus_cells == 0,
-                  "automatic resolution at Lambda Pe = 1, Pe = %g: %d bands (expected %d)",
-                  br[k].pe, p.cells, br[k].cells);
+            CHECK(st == GS_OK && p.cells == br[k].cells && p.columns == br[k].columns &&
+                      p.focus_cells == 0,
+                  "automatic resolution at Lambda Pe = 1, Pe = %g, eps = %g: %d bands, %d "
+                  "columns (expected %d, %d)",
+                  br[k].pe, br[k].eps, p.cells, p.columns, br[k].cells, br[k].columns);
         }
         gs_params_default(&p);
         p.lambda = 1;
         p.pe = 1000;
+        p.eps = 0.25;
         gs_params_auto(&p, NULL, 0);
-        CHECK(p.cells == 40 && p.focus_cells > 0,
-              "Lambda Pe = 1000, Pe = 1000: 40 base bands and %d focus bands", p.focus_cells);
+        CHECK(p.cells == 40 && p.columns == 64 && p.focus_cells > 0,
+              "Lambda Pe = 1000, Pe = 1000, eps = 0.25: 40 base bands, %d columns and %d focus "
+              "bands",
+              p.columns, p.focus_cells);
     }
     /* ... and what they buy: at Lambda Pe = 1, Pe = 1000 the field's
      * variance sits in thin layers at the top and bottom of the flowing
-     * layer.  The steady Id at the automatic resolution against 240 bands
-     * (the same columns and steps; 320 give 0.1% more): measured -0.12%,
-     * and 40 bands -10.1%.
-     * The bound is the issue's 0.5%; 40 bands must be more than 5% off, so
-     * that the case tells the rule from the old count. */
+     * layer.  The steady Id at the automatic resolution (160 bands, 256
+     * columns) against 240 bands (the same columns and steps): measured
+     * -0.20%; the resolution before the rules, 40 bands and 64 columns,
+     * -8.5%.  The bound is the issue's 0.5%; the old resolution must be
+     * more than 5% off, so that the case tells the rules from it. */
     {
         gs_params_default(&p);
         p.lambda = 0.001;
@@ -221,14 +233,16 @@ int main(void)
         gs_params_auto(&p, NULL, 0);
         gs_params q = p;
         double ia, ir, i40;
-        gs_sim *sa = solve(&p, "Lambda Pe = 1, Pe = 1000, automatic (160 bands)", &ia);
+        gs_sim *sa = solve(&p, "Lambda Pe = 1, Pe = 1000, automatic (160 bands, 256 columns)", &ia);
         q.cells = 240;
         gs_sim *sr = solve(&q, "Lambda Pe = 1, Pe = 1000, 240 bands", &ir);
         q.cells = 40;
-        gs_sim *s4 = solve(&q, "Lambda Pe = 1, Pe = 1000, 40 bands", &i40);
+        q.columns = 64;
+        gs_sim *s4 = solve(&q, "Lambda Pe = 1, Pe = 1000, 40 bands, 64 columns", &i40);
         CHECK(sa && sr && s4 && fabs(ia / ir - 1) < 5e-3 && i40 / ir - 1 < -0.05,
               "Lambda Pe = 1, Pe = 1000: steady Id %.6f at the automatic resolution, %.6f at "
-              "240 bands (%+.2f%%, within 0.5%%), %.6f at 40 bands (%+.1f%%, beyond -5%%)",
+              "240 bands (%+.2f%%, within 0.5%%), %.6f at 40 bands and 64 columns (%+.1f%%, "
+              "beyond -5%%)",
               ia, ir, 100 * (ia / ir - 1), i40, 100 * (i40 / ir - 1));
         gs_sim_free(sa);
         gs_sim_free(sr);

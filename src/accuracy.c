@@ -28,7 +28,7 @@
  * eps = 0.1 the count is multiplied by eps / 0.1 (100 bands at 0.25), which
  * keeps it where it is at eps = 0.1; at most BASE_MAX in all ("Bands from
  * eps, columns from Pe").  The column error grows with Pe (64 columns,
- * Lambda Pe = 1, eps = 0.1: steady Id +0.5%, +1.4%, +2% at Pe = 10, 100,
+ * Lambda Pe = 1, eps = 0.1: steady Id +0.5%, +1.1%, +1.5% at Pe = 10, 100,
  * 1000), so the columns are 64 up to Pe = 5 and sqrt(Pe / 5) times as many
  * above, in multiples of 16, at most COL_MAX (96 at Pe = 10, 256 from
  * Pe = 80).  With the focus on, the base count moves Id by less than 0.5%
@@ -211,7 +211,7 @@ gs_status gs_params_auto(gs_params *p, char *why, size_t len)
     if (k <= FOCUS_LAMBDA_PE) {
         if (why && len) {
             char rule[160], crule[96];
-            if (p->cells == BASE_BANDS)
+            if (!(p->pe > BASE_PE) && !(p->eps > BASE_EPS))
                 snprintf(rule, sizeof rule, "Pe = %g <= %g, eps = %g <= %g", p->pe, BASE_PE,
                          p->eps, BASE_EPS);
             else
@@ -220,7 +220,7 @@ gs_status gs_params_auto(gs_params *p, char *why, size_t len)
                          "eps/%g above %g%s",
                          p->pe, p->eps, BASE_BANDS, BASE_PE, BASE_EPS, BASE_EPS,
                          p->cells == BASE_MAX ? ", at most " GS_STR(BASE_MAX) : "");
-            if (p->columns == COL_BASE)
+            if (!(p->pe > COL_PE))
                 snprintf(crule, sizeof crule, "Pe <= %g", COL_PE);
             else
                 snprintf(crule, sizeof crule, "%d sqrt(Pe/%g) in multiples of 16%s", COL_BASE,

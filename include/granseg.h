@@ -151,10 +151,12 @@ gs_status gs_params_check(const gs_params *p, char *msg, size_t len);
  * columns, steps_per_rotation, max_substeps and the band focus of *p from
  * Lambda Pe, eps, fill and mean (whatever they held); the other fields are
  * kept.  Bands are
- * added about the streamline of the steady front where Lambda Pe > 20;
- * where Lambda Pe <= 20 the uniform band count is 40 up to Pe = 10 and
- * doubles per decade of Pe above it (80 at Pe = 100, 160 at 1000, at most
- * 320, reached at Pe = 1e4).
+ * added about the streamline of the steady front where Lambda Pe > 20
+ * (with 40 uniform bands and 64 columns); where Lambda Pe <= 20 the uniform
+ * band count is 40 up to Pe = 10, doubles per decade of Pe above it and is
+ * multiplied by eps / 0.1 above eps = 0.1 (at most 320), and the columns
+ * are 64 up to Pe = 5 and 64 sqrt(Pe / 5) above it in multiples of 16 (at
+ * most 256).
  * When why is not NULL a one-line account of the choice is written there
  * (at most len bytes).  GS_EINVAL (and the message in why) if *p is bad.
  */

@@ -75,9 +75,8 @@ static int base_bands(double pe, double eps)
     double n = BASE_BANDS;
     if (pe > BASE_PE) n *= pow(2.0, log10(pe / BASE_PE));
     if (eps > BASE_EPS) n *= eps / BASE_EPS;
-    long h = lround(0.5 * n);
-    if (2 * h > BASE_MAX) return BASE_MAX;
-    return (int)(2 * h);
+    if (!(n < BASE_MAX)) return BASE_MAX; /* also before lround of an infinite n */
+    return 2 * (int)lround(0.5 * n);
 }
 
 /* The column count where there is no focus: COL_BASE up to Pe = COL_PE,
@@ -88,8 +87,7 @@ static int base_columns(double pe)
     if (!(pe > COL_PE)) return COL_BASE;
     double n = COL_BASE * sqrt(pe / COL_PE);
     if (!(n < COL_MAX)) return COL_MAX;
-    int c = 16 * (int)ceil(n / 16 - 1e-9);
-    return c > COL_MAX ? COL_MAX : c;
+    return 16 * (int)ceil(n / 16 - 1e-9); /* n < COL_MAX, a multiple of 16 */
 }
 
 /*
@@ -194,8 +192,10 @@ gs_status gs_params_auto(gs_params *p, char *why, size_t len)
 {
     if (!p) return GS_EINVAL;
     gs_params q = *p; /* the counts set here need not be valid on entry */
-    /* uniform bands: from Pe where there is no focus, else the focus's base */
-    int weak = q.lambda * q.pe <= FOCUS_LAMBDA_PE;
+    /* uniform bands and columns: from Pe and eps where there is no focus,
+     * else the focus's base */
+    const double k = q.lambda * q.pe;
+    const int weak = k <= FOCUS_LAMBDA_PE;
     q.cells = weak ? base_bands(q.pe, q.eps) : BASE_BANDS;
     q.columns = weak ? base_columns(q.pe) : COL_BASE;
     q.steps_per_rotation = 200;
@@ -207,8 +207,7 @@ gs_status gs_params_auto(gs_params *p, char *why, size_t len)
         return GS_EINVAL;
     }
     *p = q;
-    double k = p->lambda * p->pe;
-    if (k <= FOCUS_LAMBDA_PE) {
+    if (weak) {
         if (why && len) {
             char rule[160], crule[96];
             if (!(p->pe > BASE_PE) && !(p->eps > BASE_EPS))
@@ -244,11 +243,12 @@ gs_status gs_params_auto(gs_params *p, char *why, size_t len)
     if (why && len)
         snprintf(why, len,
                  "Lambda Pe = %g > %g: the front (%.3g of the layer) is thinner than "
-                 "4 bands; 40 bands plus %d about the streamline X/L = %.4f that "
+                 "4 bands; %d bands plus %d about the streamline X/L = %.4f that "
                  "encloses the fraction mean = %g of the surfacing area (half width "
-                 "%.3g), %.0f bands per 1/(Lambda Pe) there; 64 columns, 200 steps "
+                 "%.3g), %.0f bands per 1/(Lambda Pe) there; %d columns, 200 steps "
                  "per rotation, 2 column sub-steps",
-                 k, FOCUS_LAMBDA_PE, 4.4 / k, fc, xs, p->mean, w, FOCUS_Q);
+                 k, FOCUS_LAMBDA_PE, 4.4 / k, p->cells, fc, xs, p->mean, w, FOCUS_Q,
+                 p->columns);
     return GS_OK;
 }
 

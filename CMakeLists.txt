@@ -51,7 +51,8 @@ find_path(ARPACK_INCLUDE_DIR arpack/arpack.h REQUIRED)
 include(GNUInstallDirs)
 set(GS_LIB_SOURCES src/flow.c src/grid.c src/segdiff.c src/sim.c src/params.c src/multi.c
                    src/accuracy.c src/physics.c src/remap.c src/lobes.c
-                   src/schedule.c src/steady.c src/drum.c)
+                   src/schedule.c src/steady.c src/drum.c
+                   src/drumlayer.c)
 set(GS_LIB_DEPS GSL::gsl ${KLU_LIBRARY} ${UMFPACK_LIBRARY} ${ARPACK_LIBRARY} m)
 if(OpenMP_C_FOUND)
   list(APPEND GS_LIB_DEPS OpenMP::OpenMP_C)

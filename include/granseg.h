@@ -793,6 +793,7 @@ typedef struct {
     int levels;    /* segregation levels across the layer                  [16] */
     double cfl;    /* Courant number at the fastest relative speed, <= 0.5 [0.4] */
     int seg_every; /* advection steps per segregation step                 [16] */
+    int method;    /* 0: drum-frame Cartesian grid; 1: layer-fitted grid    [0] */
 } gs_drum_opts;
 
 void gs_drum_opts_default(gs_drum_opts *o);

@@ -41,51 +41,11 @@
 #include <string.h>
 
 #include "gs_internal.h"
+#include "drum_internal.h"
 
-#define MAXV GS_DRUM_MAXV /* vertices a drum's polygon can have (gs_shape_check: N <= 4096) */
 #define SMOOTHV 1024 /* vertices of the polygon standing in for an ellipse or circle */
 
-struct gs_drum {
-    gs_params p;
-    gs_drum_opts o;
-    /* the polygon in the drum frame, counter-clockwise: vertices, outward
-     * unit normals and support distances of the edges */
-    int nv;
-    double vx[MAXV], vy[MAXV], nx[MAXV], ny[MAXV], hd[MAXV];
-    double rc, rin, lmax, area_drum;
-    double gam;
-    /* grid */
-    int n;          /* n x n cells of spacing hs over [-rc, rc]^2 */
-    double hs, x0;
-    long *own;      /* grid cell -> FV cell, -1 outside */
-    double *garea;  /* area of each grid cell inside the drum */
-    /* vertical faces (between (i, j) and (i+1, j)): clipped ends and which
-     * end lies on the wall; horizontal likewise */
-    double *vfa, *vfb, *hfa, *hfb;
-    unsigned char *vfw, *hfw; /* bit 1: a on the wall, bit 2: b on the wall */
-    long nfv;       /* FV cells */
-    double *area, *xc, *yc, *c, *dm, *c1;
-    long *touch, *readl, ntouch, nread; /* cells a step changes / reads */
-    unsigned char *mark;
-    long *rowlo, *rowhi; /* per row the advection's band of cells (this block) */
-    long *slo, *shi;     /* per row the segregation step's band */
-    /* the band's open faces in rhs's order (made with the touched lists):
-     * the cells either side, the psi vertices whose difference is the
-     * flux from fa to fb (the zero slot (n + 1)^2 for an end on the wall),
-     * and the far upwind cell for either sign of the flux (-1: upwind) */
-    struct dface { long a, b, far_a, far_b; size_t vp, vm; } *faces;
-    long nface, face_cap;
-    long ablock;         /* the step that block starts at (-1: none yet) */
-    double *psi;    /* (n + 1)^2 vertices: psi_rel at the stage being taken */
-    double *psi2;   /* the other stage's; after a step, psi at its end */
-    long psi2_step; /* the step whose start psi2 holds (-1: none) */
-    /* segregation columns: 2 halves x ncol x nlev groups */
-    double *garea_s, *gmass, *gnew, *gold, *work, *hcol, *ccol, *cold;
-    int *gidx;
-    long *cgroup;   /* FV cell -> group or -1 (this segregation step) */
-    double t, dt, mass0;
-    long nsteps, M;
-};
+
 
 /* ---- the shape ------------------------------------------------------------ */
 
@@ -270,9 +230,7 @@ static double psi_raw(double gam, double eps, double L, double x, double z)
     return psi_raw_del(gam, L, x, z, eps * sqrt(L * L - x * x));
 }
 
-typedef struct {
-    double ex, ey, nx, ny, L;
-} gframe;
+
 
 static void gframe_at(const gs_drum *d, double t, gframe *f)
 {
@@ -299,6 +257,23 @@ static double psi_lower(const gs_drum *d, const gframe *f, double x, double z)
         v += pw * z / b;
     }
     return v;
+}
+
+void gs__drum_frame(const gs_drum *d, double t, gframe *f) { gframe_at(d, t, f); }
+
+double gs__drum_psi_lower(const gs_drum *d, const gframe *f, double x, double z)
+{
+    return psi_lower(d, f, x, z);
+}
+
+double gs__drum_depth(const gs_drum *d, const gframe *f, double x)
+{
+    double eps = d->p.eps, L = f->L;
+    if (fabs(x) >= L) return 0;
+    double del = eps * sqrt(L * L - x * x);
+    if (x * x * (1 - eps * eps) <= d->rin * d->rin - eps * eps * L * L) return del;
+    double b = depth_below(d, x, f->ex, f->ey, f->nx, f->ny);
+    return b > 0 && b < del ? b : del;
 }
 
 /* psi_rel anywhere in the drum: lab (x, z); above the chord the mirror. */
@@ -648,6 +623,7 @@ void gs_drum_opts_default(gs_drum_opts *o)
     o->levels = 16;
     o->cfl = 0.4;
     o->seg_every = 16;
+    o->method = 0;
 }
 
 gs_status gs_drum_opts_check(const gs_drum_opts *o, char *msg, size_t len)
@@ -664,12 +640,16 @@ gs_status gs_drum_opts_check(const gs_drum_opts *o, char *msg, size_t len)
         return gs_range_msg(msg, len, "drum cfl", o->cfl, "0 < cfl <= 0.5");
     if (o->seg_every < 1 || o->seg_every > 1000)
         return gs_range_msg(msg, len, "drum seg_every", o->seg_every, "1 to 1000");
+    if (o->method != 0 && o->method != 1)
+        return gs_range_msg(msg, len, "drum method", o->method,
+                            "0 (drum-frame grid) or 1 (layer-fitted grid)");
     return GS_OK;
 }
 
 void gs_drum_free(gs_drum *d)
 {
     if (!d) return;
+    gs__dl_free(d);
     free(d->own);
     free(d->garea);
     free(d->vfa);
@@ -794,12 +774,27 @@ gs_status gs_drum_new(const gs_params *p, const gs_drum_opts *o, gs_drum **out, 
     }
     /* time step: Courant number cfl at the largest relative speed (vmax) */
     double dt = o->cfl * d->hs / vmax;
+    for (long r = 0; r < d->nfv; r++) d->c[r] = p->mean;
+    if (o->method == 1) {
+        /* the layer-fitted grid: the Courant number over the largest rate
+         * at which a layer cell empties */
+        if ((st = gs__dl_new(d)) != GS_OK) {
+            gs_drum_free(d);
+            return st;
+        }
+        double rate = gs__dl_max_rate(d);
+        if (!(rate > 0) || !(2 * M_PI * rate / o->cfl <= 1e9)) {
+            gs_drum_free(d);
+            return gs_range_msg(msg, len, "eps (non-circular drum, layer grid)", p->eps,
+                                "a time step of at least 2 pi / 1e9");
+        }
+        dt = o->cfl / rate;
+    }
     long M = (long)ceil(2 * M_PI / dt);
     M = ((M + o->seg_every - 1) / o->seg_every) * o->seg_every;
     d->M = M;
     d->dt = 2 * M_PI / (double)M;
-    for (long r = 0; r < d->nfv; r++) d->c[r] = p->mean;
-    d->mass0 = drum_mass(d);
+    d->mass0 = d->ly ? gs__dl_mass(d) : drum_mass(d);
     *out = d;
     return GS_OK;
 }
@@ -1207,6 +1202,7 @@ static gs_status segregate(gs_drum *d, double tseg)
 gs_status gs_drum_step(gs_drum *d)
 {
     if (!d) return GS_EINVAL;
+    if (d->ly) return gs__dl_step(d);
     int K = d->o.seg_every;
     gs_status st = GS_OK;
     if (d->nsteps % K == 0) st = segregate(d, 0.5 * K * d->dt);
@@ -1238,6 +1234,10 @@ gs_status gs_drum_run_to(gs_drum *d, double t)
 
 void gs_drum_diag(const gs_drum *d, gs_diag *out)
 {
+    if (d->ly) {
+        gs__dl_diag(d, out);
+        return;
+    }
     double cb = d->p.mean, lo = INFINITY, hi = -INFINITY;
     gs_ksum a = {0, 0}, v = {0, 0};
     for (long i = 0; i < d->nfv; i++) {
@@ -1258,7 +1258,11 @@ double gs_drum_time(const gs_drum *d) { return d->t; }
 long gs_drum_steps(const gs_drum *d) { return d->nsteps; }
 long gs_drum_steps_per_rotation(const gs_drum *d) { return d->M; }
 size_t gs_drum_ncells(const gs_drum *d) { return (size_t)d->nfv; }
-double *gs_drum_conc(gs_drum *d) { return d->c; }
+double *gs_drum_conc(gs_drum *d)
+{
+    if (d->ly) gs__dl_sync(d); /* the layer's and the bed's parts of each cell */
+    return d->c;
+}
 const double *gs_drum_area(const gs_drum *d) { return d->area; }
 const double *gs_drum_xc(const gs_drum *d) { return d->xc; }
 const double *gs_drum_yc(const gs_drum *d) { return d->yc; }
@@ -1278,7 +1282,7 @@ gs_status gs_drum_restore(gs_drum *d, const double *c, size_t n, long nsteps)
     d->t = (double)nsteps * d->dt;
     d->ablock = -1;
     d->psi2_step = -1;
-    return GS_OK;
+    return d->ly ? gs__dl_import(d) : GS_OK;
 }
 
 long gs_drum_locate(const gs_drum *d, double x, double z)
@@ -1320,6 +1324,7 @@ static long cell_at(const gs_drum *d, double X, double Y)
 void gs_drum_lobes(const gs_drum *d, gs_lobes *out)
 {
     enum { NP = 256, KM = 16 };
+    if (d->ly) gs__dl_sync((gs_drum *)d); /* a cache of the state, not the state */
     double power[KM + 1], rms2 = 0;
     int nrms = 0;
     memset(power, 0, sizeof power);

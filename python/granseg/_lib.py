@@ -97,7 +97,7 @@ class Lobes(ctypes.Structure):
 
 class DrumOpts(ctypes.Structure):
     _fields_ = [("shape", Shape), ("cells", c_int), ("columns", c_int), ("levels", c_int),
-                ("cfl", c_double), ("seg_every", c_int)]
+                ("cfl", c_double), ("seg_every", c_int), ("method", c_int)]
 
 
 # the signatures: (name, restype, argtypes)

@@ -1,0 +1,79 @@
+/*
+ * drum_internal.h -- the drum solver's state, shared by its two methods:
+ * the drum-frame Cartesian grid (drum.c) and the layer-fitted grid
+ * (drumlayer.c).  Not installed.
+ */
+#ifndef GS_DRUM_INTERNAL_H
+#define GS_DRUM_INTERNAL_H
+
+#include "gs_internal.h"
+
+#define MAXV GS_DRUM_MAXV /* vertices a drum's polygon can have (gs_shape_check: N <= 4096) */
+
+struct gs_drum {
+    gs_params p;
+    gs_drum_opts o;
+    /* the polygon in the drum frame, counter-clockwise: vertices, outward
+     * unit normals and support distances of the edges */
+    int nv;
+    double vx[MAXV], vy[MAXV], nx[MAXV], ny[MAXV], hd[MAXV];
+    double rc, rin, lmax, area_drum;
+    double gam;
+    /* grid */
+    int n;          /* n x n cells of spacing hs over [-rc, rc]^2 */
+    double hs, x0;
+    long *own;      /* grid cell -> FV cell, -1 outside */
+    double *garea;  /* area of each grid cell inside the drum */
+    /* vertical faces (between (i, j) and (i+1, j)): clipped ends and which
+     * end lies on the wall; horizontal likewise */
+    double *vfa, *vfb, *hfa, *hfb;
+    unsigned char *vfw, *hfw; /* bit 1: a on the wall, bit 2: b on the wall */
+    long nfv;       /* FV cells */
+    double *area, *xc, *yc, *c, *dm, *c1;
+    long *touch, *readl, ntouch, nread; /* cells a step changes / reads */
+    unsigned char *mark;
+    long *rowlo, *rowhi; /* per row the advection's band of cells (this block) */
+    long *slo, *shi;     /* per row the segregation step's band */
+    /* the band's open faces in rhs's order (made with the touched lists):
+     * the cells either side, the psi vertices whose difference is the
+     * flux from fa to fb (the zero slot (n + 1)^2 for an end on the wall),
+     * and the far upwind cell for either sign of the flux (-1: upwind) */
+    struct dface { long a, b, far_a, far_b; size_t vp, vm; } *faces;
+    long nface, face_cap;
+    long ablock;         /* the step that block starts at (-1: none yet) */
+    double *psi;    /* (n + 1)^2 vertices: psi_rel at the stage being taken */
+    double *psi2;   /* the other stage's; after a step, psi at its end */
+    long psi2_step; /* the step whose start psi2 holds (-1: none) */
+    /* segregation columns: 2 halves x ncol x nlev groups */
+    double *garea_s, *gmass, *gnew, *gold, *work, *hcol, *ccol, *cold;
+    int *gidx;
+    long *cgroup;   /* FV cell -> group or -1 (this segregation step) */
+    double t, dt, mass0;
+    long nsteps, M;
+    struct gs_dlayer *ly; /* the layer-fitted method (drumlayer.c), or NULL */
+};
+
+/* The chord at time t: its direction (ex, ey) and normal (nx, ny) in the
+ * drum frame, and its half-length L. */
+typedef struct {
+    double ex, ey, nx, ny, L;
+} gframe;
+
+void gs__drum_frame(const gs_drum *d, double t, gframe *f);
+/* psi_rel at lab (x, z) below the chord, with the corner correction */
+double gs__drum_psi_lower(const gs_drum *d, const gframe *f, double x, double z);
+/* The layer's depth at lab x: the lens eps sqrt(L^2 - x^2), or the drum's
+ * depth below the chord where that is less (a corner), 0 beyond the ends */
+double gs__drum_depth(const gs_drum *d, const gframe *f, double x);
+
+/* drumlayer.c */
+gs_status gs__dl_new(gs_drum *d);
+void gs__dl_free(gs_drum *d);
+gs_status gs__dl_step(gs_drum *d);
+void gs__dl_diag(const gs_drum *d, gs_diag *out);
+void gs__dl_sync(gs_drum *d);
+gs_status gs__dl_import(gs_drum *d);
+double gs__dl_mass(const gs_drum *d);
+double gs__dl_max_rate(gs_drum *d);
+
+#endif

@@ -831,10 +831,17 @@ const double *gs_drum_xc(const gs_drum *d);
 const double *gs_drum_yc(const gs_drum *d);
 double gs_drum_area_total(const gs_drum *d); /* |D| of the polygon */
 double gs_drum_spacing(const gs_drum *d);    /* grid spacing (R0)        */
-/* Checkpoints: the initial mass, and a saved field (gs_drum_conc, ncells
- * values in [0, 1]) and step count put back into a handle built from the
- * same inputs (GS_EINVAL otherwise); the run then continues bit for bit. */
+/* Checkpoints: the initial mass, and the raw state (gs_drum_state: n
+ * values; method 0 the cells' field, method 1 the layer cells' masses and
+ * the bed's areas and masses) and step count put back into a handle built
+ * from the same inputs (GS_EINVAL otherwise); the run then continues bit for
+ * bit.  gs_drum_restore also takes a cells' field (gs_drum_ncells values in
+ * [0, 1]) as the state to go on from: the way to set an initial field with
+ * method 1 (writing gs_drum_conc's array before the next step does the
+ * same).  Method 1 reads such a field below the chord only, the material
+ * above it being the image of that below. */
 double gs_drum_mass0(const gs_drum *d);
+const double *gs_drum_state(gs_drum *d, size_t *n);
 gs_status gs_drum_restore(gs_drum *d, const double *c, size_t n, long nsteps);
 /* The cell holding lab point (x, z) at the current time, -1 outside. */
 long gs_drum_locate(const gs_drum *d, double x, double z);

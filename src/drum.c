@@ -1270,18 +1270,45 @@ double gs_drum_area_total(const gs_drum *d) { return d->area_drum; }
 double gs_drum_mass0(const gs_drum *d) { return d->mass0; }
 double gs_drum_spacing(const gs_drum *d) { return d->hs; }
 
-/* Only c and the step count are state: every other array is rebuilt per
- * step, and the initial mass is that of the construction (c = mean). */
+/* Method 0: only c and the step count are state (every other array is
+ * rebuilt per step; the initial mass is that of the construction, c =
+ * mean).  Method 1: the layer's masses and the bed's areas and masses
+ * (gs_drum_state), or a cells' field to start from (gs__dl_import). */
+const double *gs_drum_state(gs_drum *d, size_t *n)
+{
+    if (!d || !n) return NULL;
+    if (!d->ly) {
+        *n = (size_t)d->nfv;
+        return d->c;
+    }
+    *n = gs__dl_state_size(d);
+    return gs__dl_state(d);
+}
+
 gs_status gs_drum_restore(gs_drum *d, const double *c, size_t n, long nsteps)
 {
-    if (!d || !c || nsteps < 0 || n != (size_t)d->nfv) return GS_EINVAL;
-    for (size_t q = 0; q < n; q++)
-        if (!(c[q] >= -1e-9 && c[q] <= 1 + 1e-9)) return GS_EINVAL;
-    memcpy(d->c, c, n * sizeof(double));
+    if (!d || !c || nsteps < 0) return GS_EINVAL;
+    int raw = d->ly && n == gs__dl_state_size(d);
+    if (!raw) {
+        if (n != (size_t)d->nfv) return GS_EINVAL;
+        for (size_t q = 0; q < n; q++)
+            if (!(c[q] >= -1e-9 && c[q] <= 1 + 1e-9)) return GS_EINVAL;
+    }
+    long n0 = d->nsteps;
+    double t0 = d->t;
     d->nsteps = nsteps;
     d->t = (double)nsteps * d->dt;
     d->ablock = -1;
     d->psi2_step = -1;
+    if (raw) {
+        gs_status st = gs__dl_set_state(d, c);
+        if (st != GS_OK) {
+            d->nsteps = n0; /* the layer's node cache is rebuilt at the next step */
+            d->t = t0;
+        }
+        return st;
+    }
+    memcpy(d->c, c, n * sizeof(double));
     return d->ly ? gs__dl_import(d) : GS_OK;
 }
 

@@ -75,5 +75,8 @@ void gs__dl_sync(gs_drum *d);
 gs_status gs__dl_import(gs_drum *d);
 double gs__dl_mass(const gs_drum *d);
 double gs__dl_max_rate(gs_drum *d);
+size_t gs__dl_state_size(const gs_drum *d);
+const double *gs__dl_state(gs_drum *d);
+gs_status gs__dl_set_state(gs_drum *d, const double *v);
 
 #endif

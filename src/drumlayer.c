@@ -61,6 +61,7 @@ struct gs_dlayer {
     long nxch, xcap;
     double *h, *cc, *c0, *work;       /* one column's scratch */
     double *csync;                    /* the composite field last handed out */
+    double *state;                    /* gs_drum_state's buffer (NULL until asked) */
     long cache;                       /* the step whose start X0.. hold (-1: none) */
     int handed;                       /* d->c handed out (may have been written) */
 };
@@ -276,6 +277,7 @@ void gs__dl_free(gs_drum *d)
                      ly->Fv, ly->Fh, ly->h, ly->cc, ly->c0, ly->work, ly->csync};
     for (size_t q = 0; q < sizeof arr / sizeof *arr; q++) free(arr[q]);
     free(ly->x);
+    free(ly->state);
     free(ly->bA);
     free(ly->bM);
     free(ly);
@@ -784,4 +786,65 @@ double gs__dl_max_rate(gs_drum *d)
     ly->nxch = 0;
     ly->cache = -1;
     return rmax;
+}
+
+/* ---- the raw state (checkpoints) ---------------------------------------------- */
+
+/* The layer cells' masses, then per drum cell the bed's area and mass as
+ * their compensated pairs: what a step reads, so that a run restored from it
+ * goes on bit for bit. */
+size_t gs__dl_state_size(const gs_drum *d) { return d->ly->ncell + 4 * (size_t)d->nfv; }
+
+const double *gs__dl_state(gs_drum *d)
+{
+    struct gs_dlayer *ly = d->ly;
+    if (!ly->state && !(ly->state = malloc(gs__dl_state_size(d) * sizeof(double)))) return NULL;
+    double *v = ly->state;
+    memcpy(v, ly->m, ly->ncell * sizeof(double));
+    v += ly->ncell;
+    for (long r = 0; r < d->nfv; r++, v += 4) {
+        v[0] = ly->bA[r].s;
+        v[1] = ly->bA[r].c;
+        v[2] = ly->bM[r].s;
+        v[3] = ly->bM[r].c;
+    }
+    return ly->state;
+}
+
+/* The inverse, after d->nsteps and d->t are set; GS_EINVAL (nothing
+ * changed) unless every value is finite, every layer cell's concentration
+ * and every bed part's within [0, 1] (to 1e-9) and every bed area within
+ * its cell's. */
+gs_status gs__dl_set_state(gs_drum *d, const double *v)
+{
+    struct gs_dlayer *ly = d->ly;
+    nodes_at(d, ly, d->t, ly->X0, ly->Y0, ly->p0);
+    ly->cache = d->nsteps;
+    cell_areas(ly, ly->X0, ly->Y0, ly->V0);
+    for (size_t q = 0; q < ly->ncell; q++) {
+        double c = v[q] / ly->V0[q];
+        if (!isfinite(v[q]) || !(c >= -1e-9 && c <= 1 + 1e-9)) {
+            ly->cache = -1;
+            return GS_EINVAL;
+        }
+    }
+    const double *b = v + ly->ncell;
+    for (long r = 0; r < d->nfv; r++) {
+        const double *e = b + 4 * r;
+        double a = e[0] + e[1], m = e[2] + e[3], tol = 1e-9 * d->area[r];
+        if (!isfinite(a) || !isfinite(m) || a > d->area[r] + tol || a < -tol || m < -tol ||
+            m > a + tol) {
+            ly->cache = -1;
+            return GS_EINVAL;
+        }
+    }
+    memcpy(ly->m, v, ly->ncell * sizeof(double));
+    for (size_t q = 0; q < ly->ncell; q++) ly->c[q] = ly->m[q] / ly->V0[q];
+    for (long r = 0; r < d->nfv; r++) {
+        const double *e = b + 4 * r;
+        ly->bA[r] = (gs_ksum){e[0], e[1]};
+        ly->bM[r] = (gs_ksum){e[2], e[3]};
+    }
+    ly->handed = 0;
+    return GS_OK;
 }

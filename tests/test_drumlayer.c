@@ -126,6 +126,28 @@ static void test_restore(void)
           "restored c = 0.25 stays uniform over a rotation: [%.15f, %.15f]", g.c_min, g.c_max);
     free(c);
     gs_drum_free(d);
+    /* the raw state restored into a new handle: the run goes on bit for bit */
+    gs_drum *a = make(GS_SHAPE_POLYGON, 4, 1, 16, 16, 6, 1, 0.5);
+    gs_drum *b = make(GS_SHAPE_POLYGON, 4, 1, 16, 16, 6, 1, 0.5);
+    gs_drum_run_to(a, 1.3 * GS_TWO_PI);
+    size_t ns = 0;
+    const double *v = gs_drum_state(a, &ns);
+    st = gs_drum_restore(b, v, ns, gs_drum_steps(a));
+    gs_drum_run_to(a, 2 * GS_TWO_PI);
+    gs_drum_run_to(b, 2 * GS_TWO_PI);
+    gs_diag ga, gb;
+    gs_drum_diag(a, &ga);
+    gs_drum_diag(b, &gb);
+    CHECK(st == GS_OK && ns > n && ga.id == gb.id && ga.mass_rel_err == gb.mass_rel_err,
+          "state of %zu values restored at 1.3 rotations: Id at 2 rotations %.15f and %.15f", ns,
+          ga.id, gb.id);
+    double *bad = malloc(ns * sizeof *bad);
+    memcpy(bad, gs_drum_state(a, &ns), ns * sizeof *bad);
+    bad[ns - 3] = -1; /* a bed area below zero */
+    CHECK(gs_drum_restore(b, bad, ns, 0) == GS_EINVAL, "a state with a negative bed area is refused");
+    free(bad);
+    gs_drum_free(a);
+    gs_drum_free(b);
 }
 
 /* The 256-gon approaches the circular solver's Id after half a rotation

@@ -571,8 +571,11 @@ typedef struct {
 
 static int drum_ckpt(const drum_state *s)
 {
-    ckpt_state cs = {gs_drum_conc(s->d), gs_drum_ncells(s->d), gs_drum_steps(s->d),
-                     gs_drum_mass0(s->d), gs_drum_ncells(s->d)};
+    ckpt_state cs = {NULL, 0, gs_drum_steps(s->d), gs_drum_mass0(s->d), gs_drum_ncells(s->d)};
+    if (!(cs.state = gs_drum_state(s->d, &cs.nstate))) {
+        cli_msg("out of memory for a checkpoint");
+        return -1;
+    }
     return ckpt_write(s->r.out, s->argc, s->argv, &cs, s->rb.v, s->rb.n, s->rb.len, &s->sn);
 }
 
@@ -587,7 +590,11 @@ static int drum_resume(drum_state *s, const char *dir, checkpoint *ck)
     double now = (double)ck->nsteps / (double)M, tol = 0.5 / (double)M + 1e-9, rot;
     ckpt_shape w;
     memset(&w, 0, sizeof w);
-    w.state_max = w.ncells = gs_drum_ncells(s->d);
+    w.ncells = gs_drum_ncells(s->d);
+    if (!gs_drum_state(s->d, &w.state_max)) {
+        cli_msg("out of memory for a checkpoint");
+        return -1;
+    }
     w.state_exact = 1;
     w.rowlen = s->rb.len;
     /* rows: the first, then one per output time reached */
@@ -601,8 +608,8 @@ static int drum_resume(drum_state *s, const char *dir, checkpoint *ck)
     }
     if (ckpt_read_data(dir, ck, &w) != 0) return -1;
     if (gs_drum_restore(s->d, ck->c, (size_t)ck->ncells, ck->nsteps) != GS_OK) {
-        cli_msg("--resume: the field in the checkpoint in %s does not fit its run (values outside "
-                "[0, 1])", dir);
+        cli_msg("--resume: the state in the checkpoint in %s does not fit its run (values outside "
+                "[0, 1], or bed areas outside their cells)", dir);
         return -1;
     }
     s->rb.v = ck->rows;

@@ -4,7 +4,7 @@ BUILD ?= build
 ASAN_BUILD ?= build-asan
 JOBS ?= $(shell nproc)
 
-.PHONY: all setup build demo test test-asan bench convergence accuracy soak fuzz fuzz-long valgrind sweep-bench validate clean
+.PHONY: all setup build demo test test-asan bench convergence accuracy drum-bench soak fuzz fuzz-long valgrind sweep-bench validate clean
 
 all: build
 
@@ -39,6 +39,13 @@ ACC_FILL ?= 0.5
 ACC_PE ?= 10
 accuracy: build
 	OMP_NUM_THREADS=1 $(BUILD)/bench/gs_accuracy $(ACC_ROTATIONS) $(ACC_FILL) $(ACC_PE)
+
+# the non-circular drum (issue 16): the square at the default resolution
+# and three finer ones, Id, CPU s and peak memory (docs/method.md s.14;
+# about 4 minutes, most of it the finest row)
+DRUM_RES ?= 100:32:16 100:64:16 200:64:16 200:128:32
+drum-bench: build
+	OMP_NUM_THREADS=1 $(BUILD)/bench/gs_drum $(DRUM_RES)
 
 soak: build
 	$(BUILD)/bench/gs_soak

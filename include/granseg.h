@@ -785,15 +785,21 @@ typedef struct {
  * range: odd N (its chord leaves the centre) is refused, not implemented. */
 gs_status gs_shape_check(const gs_shape *s, char *msg, size_t len);
 
-/* Resolution of the drum solver (docs/method.md s.14). */
+/* Resolution of the drum solver (docs/method.md s.14).  Method 1 (the
+ * default) puts the flowing layer on its own grid, fitted to it in the lab
+ * frame (columns x levels), and the bed on the drum-frame cells; method 0,
+ * the first one, puts everything on the drum-frame cells (columns x levels
+ * are then its segregation bins, 64 x 16 in its measurements), and does not
+ * converge to the circle (method.md s.14). */
 typedef struct {
     gs_shape shape;
-    int cells;     /* grid cells across the circumradius (spacing 1/cells) [100] */
-    int columns;   /* segregation columns along the chord                  [64] */
-    int levels;    /* segregation levels across the layer                  [16] */
-    double cfl;    /* Courant number at the fastest relative speed, <= 0.5 [0.4] */
-    int seg_every; /* advection steps per segregation step                 [16] */
-    int method;    /* 0: drum-frame Cartesian grid; 1: layer-fitted grid    [0] */
+    int cells;     /* drum-frame cells across the circumradius (spacing 1/cells) [100] */
+    int columns;   /* layer columns along the chord                      [32] */
+    int levels;    /* layer levels across its depth                      [16] */
+    double cfl;    /* Courant number (method 1: of the fastest-emptying
+                      layer cell; 0: at the fastest speed), <= 0.5        [0.4] */
+    int seg_every; /* advection steps per segregation step               [16] */
+    int method;    /* 1: layer-fitted grid; 0: drum-frame grid only       [1] */
 } gs_drum_opts;
 
 void gs_drum_opts_default(gs_drum_opts *o);

@@ -619,11 +619,11 @@ void gs_drum_opts_default(gs_drum_opts *o)
     o->shape.sides = 4;
     o->shape.ratio = 1;
     o->cells = 100;
-    o->columns = 64;
+    o->columns = 32;
     o->levels = 16;
     o->cfl = 0.4;
     o->seg_every = 16;
-    o->method = 0;
+    o->method = 1;
 }
 
 gs_status gs_drum_opts_check(const gs_drum_opts *o, char *msg, size_t len)
@@ -1235,6 +1235,10 @@ gs_status gs_drum_run_to(gs_drum *d, double t)
 void gs_drum_diag(const gs_drum *d, gs_diag *out)
 {
     if (d->ly) {
+        /* a field written into gs_drum_conc's array is the state from now
+         * on: taken in first, as a step would (the handle's own bookkeeping,
+         * not a change the caller sees) */
+        gs__dl_absorb((gs_drum *)d);
         gs__dl_diag(d, out);
         return;
     }

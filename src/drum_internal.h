@@ -72,6 +72,7 @@ void gs__dl_free(gs_drum *d);
 gs_status gs__dl_step(gs_drum *d);
 void gs__dl_diag(const gs_drum *d, gs_diag *out);
 void gs__dl_sync(gs_drum *d);
+void gs__dl_absorb(gs_drum *d);
 gs_status gs__dl_import(gs_drum *d);
 double gs__dl_mass(const gs_drum *d);
 double gs__dl_max_rate(gs_drum *d);

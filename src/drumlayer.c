@@ -64,6 +64,7 @@ struct gs_dlayer {
     double *state;                    /* gs_drum_state's buffer (NULL until asked) */
     long cache;                       /* the step whose start X0.. hold (-1: none) */
     int handed;                       /* d->c handed out (may have been written) */
+    long synced;                      /* the step d->c is the field of (-1: none) */
 };
 
 #define NODE(ly, i, k) ((size_t)(i) * (size_t)((ly)->nz + 1) + (size_t)(k))
@@ -324,6 +325,9 @@ gs_status gs__dl_new(gs_drum *d)
     /* the grid at t = 0; the bed's areas: each cell less the lens */
     nodes_at(d, ly, d->t, ly->X0, ly->Y0, ly->p0);
     ly->cache = d->nsteps;
+    /* d->c (the mean everywhere) is the field now, exactly */
+    memcpy(ly->csync, d->c, nfv * sizeof(double));
+    ly->synced = d->nsteps;
     bed_areas(d);
     for (size_t r = 0; r < nfv; r++) ly->bM[r] = (gs_ksum){gs_ksum_value(&ly->bA[r]) * d->c[r], 0};
     for (size_t q = 0; q < ncell; q++) {
@@ -335,9 +339,29 @@ gs_status gs__dl_new(gs_drum *d)
 
 /* ---- the composite field on the drum cells ----------------------------------- */
 
+/* Where the caller has written the field handed out (gs_drum_conc), that
+ * field becomes the state (gs__dl_import); then nothing is handed out until
+ * the next gs_drum_conc.  Called before a step, a diagnostic and a sync. */
+void gs__dl_absorb(gs_drum *d)
+{
+    struct gs_dlayer *ly = d->ly;
+    if (!ly->handed) return;
+    ly->handed = 0;
+    if (memcmp(ly->csync, d->c, (size_t)d->nfv * sizeof(double)) == 0) return;
+    gs__dl_import(d);
+    memcpy(ly->csync, d->c, (size_t)d->nfv * sizeof(double));
+    ly->synced = d->nsteps; /* what was written is the field now */
+}
+
+/* d->c: the field of the drum cells, each the mass of its bed part and of
+ * the layer cells over it (and their image) over its area.  Made once per
+ * step, when asked for. */
 void gs__dl_sync(gs_drum *d)
 {
     struct gs_dlayer *ly = d->ly;
+    gs__dl_absorb(d);
+    ly->handed = 1;
+    if (ly->synced == d->nsteps) return;
     size_t nfv = (size_t)d->nfv;
     double *acc = d->dm; /* drum.c's scratch, unused by this method */
     for (size_t r = 0; r < nfv; r++) acc[r] = gs_ksum_value(&ly->bM[r]);
@@ -360,7 +384,7 @@ void gs__dl_sync(gs_drum *d)
         d->c[r] = v < 0 ? 0 : v > 1 ? 1 : v;
         ly->csync[r] = d->c[r];
     }
-    ly->handed = 1;
+    ly->synced = d->nsteps;
 }
 
 /* The end columns, where the layer thins to nothing, are each one finite
@@ -434,6 +458,7 @@ gs_status gs__dl_import(gs_drum *d)
         }
     merge_ends(ly, ly->c, ly->m, ly->V0);
     ly->handed = 0;
+    ly->synced = -1;
     return GS_OK;
 }
 
@@ -528,14 +553,17 @@ static void add_xch(void *ctx, long sq, double a)
     e->b = 0;
 }
 
-/* The volumes through the faces over [t0, t0 + dt] (Fv, Fh) and the bottom
- * faces' sweeps cut by the drum cells (x), X0.. holding the nodes at t0. */
-static gs_status fluxes(gs_drum *d, double t0, double dt)
+/* The volumes through the faces over [t0, t1] (Fv, Fh) and the bottom
+ * faces' sweeps cut by the drum cells (x), X0.. holding the nodes at t0.
+ * The nodes at t1 are those a restored run computes at its start (the same
+ * t1, bit for bit). */
+static gs_status fluxes(gs_drum *d, double t0, double t1)
 {
     struct gs_dlayer *ly = d->ly;
     int nx = ly->nx, nz = ly->nz;
+    double dt = t1 - t0;
     nodes_at(d, ly, t0 + 0.5 * dt, ly->Xm, ly->Ym, ly->pm);
-    nodes_at(d, ly, t0 + dt, ly->X1, ly->Y1, ly->p1);
+    nodes_at(d, ly, t1, ly->X1, ly->Y1, ly->p1);
     for (size_t q = 0; q < ly->nn; q++)
         ly->Psi[q] = dt / 6 * (ly->p0[q] + 4 * ly->pm[q] + ly->p1[q]);
     /* the top, chained from the right end so that nothing crosses the chord:
@@ -582,7 +610,7 @@ static gs_status advect(gs_drum *d)
         ly->cache = d->nsteps;
     }
     /* the end of the step from its count, as drum.c's t */
-    gs_status st = fluxes(d, t0, (double)(d->nsteps + 1) * dt - t0);
+    gs_status st = fluxes(d, t0, (double)(d->nsteps + 1) * dt);
     if (st != GS_OK) return st;
     for (long q = 0; q < ly->nxch; q++) {
         struct xch *e = &ly->x[q];
@@ -677,13 +705,7 @@ static gs_status segregate(gs_drum *d, double tseg)
 gs_status gs__dl_step(gs_drum *d)
 {
     struct gs_dlayer *ly = d->ly;
-    if (ly->handed) {
-        ly->handed = 0;
-        if (memcmp(ly->csync, d->c, (size_t)d->nfv * sizeof(double)) != 0) {
-            gs_status st = gs__dl_import(d);
-            if (st != GS_OK) return st;
-        }
-    }
+    gs__dl_absorb(d);
     int K = d->o.seg_every;
     gs_status st = GS_OK;
     if (d->nsteps % K == 0) st = segregate(d, 0.5 * K * d->dt);
@@ -751,7 +773,7 @@ double gs__dl_max_rate(gs_drum *d)
     for (int s = 0; s < 256; s++) {
         double t = 2 * M_PI * s / 256;
         nodes_at(d, ly, t, ly->X0, ly->Y0, ly->p0);
-        if (fluxes(d, t, h) != GS_OK) return INFINITY;
+        if (fluxes(d, t, t + h) != GS_OK) return INFINITY;
         cell_areas(ly, ly->X0, ly->Y0, ly->V0);
         memset(ly->dm, 0, ly->ncell * sizeof(double));
         for (int i = 1; i < nx; i++)
@@ -790,10 +812,11 @@ double gs__dl_max_rate(gs_drum *d)
 
 /* ---- the raw state (checkpoints) ---------------------------------------------- */
 
-/* The layer cells' masses, then per drum cell the bed's area and mass as
- * their compensated pairs: what a step reads, so that a run restored from it
- * goes on bit for bit. */
-size_t gs__dl_state_size(const gs_drum *d) { return d->ly->ncell + 4 * (size_t)d->nfv; }
+/* The layer cells' masses and concentrations (both: a step reads both, and
+ * the second is not the first over the area to the last bit), then per drum
+ * cell the bed's area and mass as their compensated pairs: what a step
+ * reads, so that a run restored from it goes on bit for bit. */
+size_t gs__dl_state_size(const gs_drum *d) { return 2 * d->ly->ncell + 4 * (size_t)d->nfv; }
 
 const double *gs__dl_state(gs_drum *d)
 {
@@ -801,7 +824,8 @@ const double *gs__dl_state(gs_drum *d)
     if (!ly->state && !(ly->state = malloc(gs__dl_state_size(d) * sizeof(double)))) return NULL;
     double *v = ly->state;
     memcpy(v, ly->m, ly->ncell * sizeof(double));
-    v += ly->ncell;
+    memcpy(v + ly->ncell, ly->c, ly->ncell * sizeof(double));
+    v += 2 * ly->ncell;
     for (long r = 0; r < d->nfv; r++, v += 4) {
         v[0] = ly->bA[r].s;
         v[1] = ly->bA[r].c;
@@ -822,13 +846,13 @@ gs_status gs__dl_set_state(gs_drum *d, const double *v)
     ly->cache = d->nsteps;
     cell_areas(ly, ly->X0, ly->Y0, ly->V0);
     for (size_t q = 0; q < ly->ncell; q++) {
-        double c = v[q] / ly->V0[q];
-        if (!isfinite(v[q]) || !(c >= -1e-9 && c <= 1 + 1e-9)) {
+        double c = v[q] / ly->V0[q], cq = v[ly->ncell + q];
+        if (!isfinite(v[q]) || !(c >= -1e-9 && c <= 1 + 1e-9) || !(fabs(cq - c) <= 1e-9)) {
             ly->cache = -1;
             return GS_EINVAL;
         }
     }
-    const double *b = v + ly->ncell;
+    const double *b = v + 2 * ly->ncell;
     for (long r = 0; r < d->nfv; r++) {
         const double *e = b + 4 * r;
         double a = e[0] + e[1], m = e[2] + e[3], tol = 1e-9 * d->area[r];
@@ -839,12 +863,13 @@ gs_status gs__dl_set_state(gs_drum *d, const double *v)
         }
     }
     memcpy(ly->m, v, ly->ncell * sizeof(double));
-    for (size_t q = 0; q < ly->ncell; q++) ly->c[q] = ly->m[q] / ly->V0[q];
+    memcpy(ly->c, v + ly->ncell, ly->ncell * sizeof(double));
     for (long r = 0; r < d->nfv; r++) {
         const double *e = b + 4 * r;
         ly->bA[r] = (gs_ksum){e[0], e[1]};
         ly->bM[r] = (gs_ksum){e[2], e[3]};
     }
     ly->handed = 0;
+    ly->synced = -1;
     return GS_OK;
 }

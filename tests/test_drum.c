@@ -13,6 +13,10 @@
 #include "check.h"
 #include "granseg.h"
 
+/* the method make() builds: the default (1, the layer-fitted grid), or 0
+ * (the drum-frame grid) for the conservation tests' second pass */
+static int g_method = 1;
+
 static gs_drum *make(int kind, int sides, double ratio, int cells, double lambda, double mean)
 {
     gs_params p;
@@ -25,6 +29,8 @@ static gs_drum *make(int kind, int sides, double ratio, int cells, double lambda
     o.shape.sides = sides;
     o.shape.ratio = ratio;
     o.cells = cells;
+    o.method = g_method;
+    if (g_method == 0) o.columns = 64; /* its segregation bins, as measured */
     gs_drum *d = NULL;
     char msg[256];
     if (gs_drum_new(&p, &o, &d, msg, sizeof msg) != GS_OK) printf("gs_drum_new: %s\n", msg);
@@ -328,8 +334,9 @@ static void test_vertices(void)
 }
 
 /* The many-sided polygon against the circular solver at half a rotation:
- * the gap shrinks as the grid is refined (docs/method.md s.14 gives its
- * size; the issue's 0.5% is not reached at an affordable grid). */
+ * the gap shrinks as the drum grid is refined (the layer's grid at its
+ * default; docs/method.md s.14 gives the sizes, and test_drumlayer.c the
+ * issue's 0.5% at finer grids). */
 static void test_circle_limit(void)
 {
     gs_params p;
@@ -371,8 +378,9 @@ static void test_circle_limit(void)
     CHECK(gap[1] < gap[0] && gap[2] < gap[1],
           "256-gon Id approaches the circle's as the grid is refined: gaps %.3f, %.3f, %.3f", gap[0],
           gap[1], gap[2]);
-    /* the default grid's gap (measured 8.1%, docs/method.md s.14) */
-    CHECK(gap[2] < 0.10, "256-gon at the default grid 100 within 10%% of the circle: %.3f", gap[2]);
+    /* the default resolution's gap (drum cells 100, layer 32 x 16: measured
+     * 2.1%, docs/method.md s.14; the drum-frame method's was 8.1%) */
+    CHECK(gap[2] < 0.03, "256-gon at the default resolution within 3%% of the circle: %.3f", gap[2]);
 }
 
 /* Lobe count (gs_drum_lobes): synthetic fields with a known number of
@@ -439,6 +447,12 @@ int main(void)
     test_volume_balance();
     test_uniform();
     test_conservation();
+    /* the same for the drum-frame method (gs_drum_opts.method = 0) */
+    g_method = 0;
+    printf("method 0 (the drum-frame grid):\n");
+    test_uniform();
+    test_conservation();
+    g_method = 1;
     test_refuse();
     test_vertices();
     test_lobes();

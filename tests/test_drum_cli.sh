@@ -29,17 +29,35 @@ else bad "run.json lacks the shape or the mass is off"; fi
 head -1 "$tmp/sq/id.csv" | grep -q '^rotation,t,Id,mass_rel_err,c_min,c_max$' &&
   ok "id.csv header as the circle's" || bad "id.csv header: $(head -1 "$tmp/sq/id.csv")"
 
-# the accuracy printed follows the layer's depth in cells (eps * grid): grid 20
-# at eps = 0.1 is 2 cells, not resolved; grid 60 at eps = 0.2 is 12 cells
+# the accuracy printed: the layer-fitted method's measured error at its
+# default resolution, and no claim for a coarser one
+out=$("$G" run --shape square --rotations 0.05 --no-figures --out "$tmp/acc0" 2>&1)
+if echo "$out" | grep -q "the default resolution: about 2.5% low after half a rotation" &&
+  python3 -c "import json,sys; r=json.load(open(sys.argv[1]))['resolution']; \
+assert r['drum_method']=='layer' and r['columns']==32 and r['levels']==16 and 'layer_cells' not in r, r" \
+  "$tmp/acc0/run.json"; then
+  ok "default resolution: its measured error reported (stderr and run.json: layer grid 32 x 16)"
+else bad "default: accuracy not reported: $out"; fi
 out=$("$G" run --shape square --rotations 0.05 --grid 20 --no-figures --out "$tmp/acc1" 2>&1)
+echo "$out" | grep -q "coarser than the default resolution.*not measured" &&
+  ok "grid 20: coarser than the default, its error said to be unmeasured" ||
+  bad "grid 20: accuracy not reported: $out"
+# the drum-frame method's: it follows the layer's depth in cells (eps * grid):
+# grid 20 at eps = 0.1 is 2 cells, not resolved; grid 60 at eps = 0.2 is 12 cells
+out=$("$G" run --shape square --drum-method cartesian --rotations 0.05 --grid 20 --no-figures \
+  --out "$tmp/acc1" 2>&1)
 if echo "$out" | grep -q "the layer is 2 cells deep, under 5: not resolved.*--grid 100 makes it 10" &&
   python3 -c "import json,sys; r=json.load(open(sys.argv[1]))['resolution']; \
-assert abs(r['layer_cells']-2)<1e-12 and 'not resolved' in r['accuracy'], r" "$tmp/acc1/run.json"; then
-  ok "grid 20, eps 0.1: the 2-cell layer is reported unresolved (stderr and run.json)"
-else bad "grid 20: accuracy not reported: $out"; fi
-out=$("$G" run --shape square --eps 0.2 --rotations 0.05 --grid 60 --no-figures --out "$tmp/acc2" 2>&1)
-echo "$out" | grep -q "good to about 10%" && ok "grid 60, eps 0.2 (12 cells): good to about 10%" ||
-  bad "grid 60, eps 0.2: $out"
+assert abs(r['layer_cells']-2)<1e-12 and 'not resolved' in r['accuracy'] and r['columns']==64, r" "$tmp/acc1/run.json"; then
+  ok "cartesian, grid 20, eps 0.1: the 2-cell layer is reported unresolved (stderr and run.json)"
+else bad "cartesian, grid 20: accuracy not reported: $out"; fi
+out=$("$G" run --shape square --drum-method cartesian --eps 0.2 --rotations 0.05 --grid 60 \
+  --no-figures --out "$tmp/acc2" 2>&1)
+echo "$out" | grep -q "good to about 10%" && ok "cartesian, grid 60, eps 0.2 (12 cells): good to about 10%" ||
+  bad "cartesian, grid 60, eps 0.2: $out"
+"$G" run --shape square --drum-method bogus --out "$tmp/acc3" 2>"$tmp/err"; rc=$?
+[ $rc -eq 2 ] && grep -q "drum-method = bogus.*accepted layer" "$tmp/err" && [ ! -e "$tmp/acc3/run.json" ] &&
+  ok "--drum-method bogus: exit 2 naming the accepted values" || bad "--drum-method bogus: rc $rc $(cat "$tmp/err")"
 
 # analyze on a drum run: the square's pattern has 4 lobes (eps = 0.2 so that
 # grid 30 resolves the layer; 4 rotations, about 1 s)

@@ -41,6 +41,12 @@ static gs_drum *make(int sides, int cells)
     o.shape.sides = sides;
     o.shape.ratio = 1;
     o.cells = cells;
+    /* the layer's grid refined with the drum cells (the default method's
+     * layer grid is its own; fixed, it would set a floor on the hexagon's
+     * comparison, whose interpolation between drum cells sees the layer
+     * cells' steps) */
+    o.columns = cells;
+    o.levels = cells / 2;
     char msg[256];
     for (int k = 0; k < 400; k++, o.cfl *= 0.999) {
         gs_drum *d = NULL;
@@ -147,6 +153,7 @@ static sym_result measure(int sides, int cells, int rot, int use_interp)
     /* how periodic: the change over the next full rotation */
     memcpy(c0, c, n * sizeof *c0);
     gs_drum_run_to(d, t0 + th + GS_TWO_PI);
+    c = gs_drum_conc(d); /* the field now (the array is refreshed by the call) */
     double dr = 0;
     for (size_t i = 0; i < n; i++) dr += a[i] * fabs(c[i] - c0[i]);
     r.sym = s[0] / w[0];

@@ -129,18 +129,25 @@ static void test_restore(void)
     /* the raw state restored into a new handle: the run goes on bit for bit */
     gs_drum *a = make(GS_SHAPE_POLYGON, 4, 1, 16, 16, 6, 1, 0.5);
     gs_drum *b = make(GS_SHAPE_POLYGON, 4, 1, 16, 16, 6, 1, 0.5);
-    gs_drum_run_to(a, 1.3 * GS_TWO_PI);
+    /* stopped just after a segregation step (a multiple of its 16 steps),
+     * where the concentrations are not the masses over the areas to the
+     * last bit */
+    long k = 16 * (long)(1.3 * (double)gs_drum_steps_per_rotation(a) / 16);
+    while (gs_drum_steps(a) < k) gs_drum_step(a);
     size_t ns = 0;
     const double *v = gs_drum_state(a, &ns);
     st = gs_drum_restore(b, v, ns, gs_drum_steps(a));
-    gs_drum_run_to(a, 2 * GS_TWO_PI);
-    gs_drum_run_to(b, 2 * GS_TWO_PI);
+    gs_drum_run_to(a, 4 * GS_TWO_PI);
+    gs_drum_run_to(b, 4 * GS_TWO_PI);
     gs_diag ga, gb;
     gs_drum_diag(a, &ga);
     gs_drum_diag(b, &gb);
-    CHECK(st == GS_OK && ns > n && ga.id == gb.id && ga.mass_rel_err == gb.mass_rel_err,
-          "state of %zu values restored at 1.3 rotations: Id at 2 rotations %.15f and %.15f", ns,
-          ga.id, gb.id);
+    size_t na = 0, nb = 0;
+    const double *va = gs_drum_state(a, &na), *vb = gs_drum_state(b, &nb);
+    CHECK(st == GS_OK && ns > n && na == nb && memcmp(va, vb, na * sizeof *va) == 0 &&
+              ga.id == gb.id,
+          "state of %zu values restored at step %ld: the same state bit for bit 2.7 rotations "
+          "later (Id %.15f and %.15f)", ns, k, ga.id, gb.id);
     double *bad = malloc(ns * sizeof *bad);
     memcpy(bad, gs_drum_state(a, &ns), ns * sizeof *bad);
     bad[ns - 3] = -1; /* a bed area below zero */

@@ -106,10 +106,12 @@ m = (a * c).sum(axis=1)
 assert np.all(np.abs(m / m[0] - 1) < 1e-12), m
 mean = j["mean"]
 Id = (a * (c[-1] - mean) ** 2).sum() / (a.sum() * mean * (1 - mean))
-assert abs(Id - j["result"]["Id"]) <= 1e-12 * max(1, Id), (Id, j["result"]["Id"])
+# the cells' field is the area-weighted mean of the layer-fitted method's
+# finer pieces (docs/formats.md): its Id is at most the run's
+assert 0 < Id <= j["result"]["Id"] * (1 + 1e-9), (Id, j["result"]["Id"])
 assert f["grid/wall_x"].shape == (4,) and abs(max(f["grid/wall_x"][:]) - math.sqrt(0.5)) < 1e-12
 PYEOF
-then ok "drum: fields.h5 holds 3 snapshots on the run's cells (area sum 2), mass to 1e-12, Id as run.json"
+then ok "drum: fields.h5 holds 3 snapshots on the run's cells (area sum 2), mass to 1e-12, Id at most the run's"
 else bad "drum: fields.h5 content"; fi
 "$G" plot "$tmp/sq" >/dev/null 2>"$tmp/err"
 r=$?

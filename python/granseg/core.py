@@ -392,7 +392,7 @@ def run(lambda_=1.0, pe=5.0, eps=0.1, rotations=8, fill=0.5, mean=0.5, auto=True
 # ---- non-circular drums ---------------------------------------------------------
 
 _SHAPE_KIND = {"polygon": 1, "rectangle": 2, "ellipse": 3}
-DRUM_RESOLUTION = ("grid", "columns", "levels", "cfl", "seg_every")
+DRUM_RESOLUTION = ("grid", "columns", "levels", "cfl", "seg_every", "method")
 
 
 def _vertices(path):
@@ -453,11 +453,15 @@ class DrumSimulation:
     """A non-circular drum, half full (gs_drum, docs/model.md s.14, method.md
     s.14): shape as `granseg run --shape` ("square", "polygon:6",
     "rectangle:1.5", "ellipse:2"), lengths by the circumradius.  Resolution:
-    grid (cells across the circumradius, `--grid`) [100], columns, levels,
-    cfl, seg_every as gs_drum_opts.  The cells are in the drum's frame at
-    t = 0 (x, y, area); c per cell; Id, mass_rel_err, c_min, c_max as
-    Simulation's (Id good to about 10% at the default grid); lobes() the
-    lobe analysis of run.json's `lobes`.
+    grid (drum-frame cells across the circumradius, `--grid`) [100],
+    columns, levels (the flowing layer's grid) [32, 16], cfl, seg_every,
+    method (1: the layer on its own lab-fitted grid, the default; 0: all on
+    the drum-frame grid) as gs_drum_opts.  The cells are in the drum's frame
+    at t = 0 (x, y, area); c per cell (with method 1 the mean of the layer's
+    and the bed's parts over each cell); Id, mass_rel_err, c_min, c_max as
+    Simulation's (method 1 at the default resolution: about 2.5% low after
+    half a rotation at eps = 0.1, 0.3% in the periodic state; docs/method.md
+    s.14); lobes() the lobe analysis of run.json's `lobes`.
 
         sim = granseg.DrumSimulation("square", lambda_=1, pe=5, grid=40)
         sim.run_rotations(2); sim.id, sim.c, sim.lobes().dominant_mode

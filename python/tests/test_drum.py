@@ -27,9 +27,11 @@ def test_square_matches_cli_and_keeps_mass(cli, tmp_path):
     assert abs(m / sim.mass0 - 1) < 1e-12 and abs(sim.mass0 - 0.5 * 2) < 1e-12
     assert abs(sim.diag().mass_rel_err) < 1e-12
     assert 0 <= c.min() <= c.max() <= 1
-    # Id from the field (eq. 5.1 over the whole drum)
+    # Id from the cells' field (eq. 5.1 over the whole drum): at most the
+    # run's, which the layer-fitted method takes over its finer pieces (the
+    # cells' field is their area-weighted mean, docs/formats.md)
     idf = (a * (c - 0.5) ** 2).sum() / (a.sum() * 0.25)
-    assert abs(idf - sim.id) <= 1e-12 * sim.id
+    assert 0.9 * sim.id < idf <= sim.id * (1 + 1e-9)  # measured 3% below at grid 20
 
 
 def test_mass_over_rotations_and_uniform_stays_uniform():

@@ -235,7 +235,7 @@ static int parse(int argc, char **argv, drum_run *r)
     double def[] = {0.25, 0.5, 1, 4, 8}; /* the circle's default snapshots */
     memcpy(r->snaps, def, sizeof def);
     r->nsnap = 5;
-    int snaps_given = 0, model = 0;
+    int snaps_given = 0, model = 0, cols_given = 0;
     unsigned seen = 0;
     gs_physical_default(&r->ph);
     for (int i = 2; i < argc; i++) {
@@ -259,6 +259,18 @@ static int parse(int argc, char **argv, drum_run *r)
         else if ((v = cli_opt_value(argc, argv, &i, "--rotations"))) rc = cli_real("--rotations", v, &r->rotations);
         else if ((v = cli_opt_value(argc, argv, &i, "--output-every"))) rc = cli_real("--output-every", v, &r->every);
         else if ((v = cli_opt_value(argc, argv, &i, "--grid"))) rc = cli_int("--grid", v, &r->o.cells);
+        else if ((v = cli_opt_value(argc, argv, &i, "--columns")))
+            rc = cli_int("--columns", v, &r->o.columns), cols_given = 1;
+        else if ((v = cli_opt_value(argc, argv, &i, "--levels"))) rc = cli_int("--levels", v, &r->o.levels);
+        else if ((v = cli_opt_value(argc, argv, &i, "--drum-method"))) {
+            if (strcmp(v, "layer") == 0) r->o.method = 1;
+            else if (strcmp(v, "cartesian") == 0) r->o.method = 0;
+            else {
+                cli_msg("--drum-method = %s is not known: accepted layer (the default) or cartesian",
+                        v);
+                rc = -1;
+            }
+        }
         else if ((v = cli_opt_value(argc, argv, &i, "--checkpoint-every")))
             rc = cli_real("--checkpoint-every", v, &r->checkpoint_every);
         else if ((v = cli_opt_value(argc, argv, &i, "--snapshots"))) {
@@ -274,13 +286,16 @@ static int parse(int argc, char **argv, drum_run *r)
             cli_msg("%s is not available with --shape %s (accepted: --lambda --pe --eps or the "
                     "physical parameters (--ds --dl --radius or --apothem --omega --delta0 ...), "
                     "--mean --fill 0.5 --rotations --output-every --snapshots --checkpoint-every "
-                    "--grid --out --quiet --json --no-figures --progress --no-progress)",
+                    "--grid --columns --levels --drum-method --out --quiet --json --no-figures "
+                    "--progress --no-progress)",
                     argv[i], r->shape_text ? r->shape_text : "(non-circular)");
             return -1;
         }
         if (rc != 0) return -1;
     }
     if (drum_physical(r, seen, model) != 0) return -1;
+    /* the drum-frame method's segregation bins, as it was measured */
+    if (r->o.method == 0 && !cols_given) r->o.columns = 64;
     if (!r->out) {
         cli_msg("--out DIR is required");
         return -1;
@@ -414,7 +429,7 @@ static int draw_map(const char *dir, const char *name, gs_drum *d, const drum_ru
  * deepest, eps * grid (lengths in R0, the longest half-chord): measured on
  * the 256-gon against the circular solver at eps = 0.1 (docs/method.md
  * s.14), 95% low at 2.5 cells, 35% at 5, 7.7% to 11.5% at 10 to 40. */
-static void drum_accuracy(double eps, int grid, char *buf, size_t n)
+static void drum_accuracy_cartesian(double eps, int grid, char *buf, size_t n)
 {
     double lc = eps * grid;
     double need = ceil(10 / eps); /* compared before the conversion: eps may be tiny */
@@ -428,6 +443,29 @@ static void drum_accuracy(double eps, int grid, char *buf, size_t n)
     else
         snprintf(buf, n, "the layer is %.3g cells deep, under 5: not resolved, up to 95%% low%s; "
                  "docs/method.md s.14", lc, fix);
+}
+
+/* What a drum's Id is good to.  The layer-fitted method (the default):
+ * measured at its default resolution (drum cells 100, layer 32 x 16) on the
+ * 256-gon against the converged circle after half a rotation, 2.5% low at
+ * eps = 0.1 (4.9% at 0.05, 1.4% at 0.2), and on the square after 8
+ * rotations within 0.3% of runs with the grids refined (docs/method.md
+ * s.14); finer grids are closer, coarser ones not measured. */
+static void drum_accuracy(const gs_drum_opts *o, double eps, char *buf, size_t n)
+{
+    if (o->method == 0) {
+        drum_accuracy_cartesian(eps, o->cells, buf, n);
+        return;
+    }
+    if (o->cells >= 100 && o->columns >= 32 && o->levels >= 16)
+        snprintf(buf, n, "%s: about 2.5%% low after half a rotation at eps = 0.1 (5%% at 0.05), "
+                 "0.3%% in the periodic state; docs/method.md s.14",
+                 o->cells == 100 && o->columns == 32 && o->levels == 16
+                     ? "the default resolution"
+                     : "finer than the default resolution, whose error is");
+    else
+        snprintf(buf, n, "coarser than the default resolution (--grid 100 --columns 32 --levels "
+                 "16): its error is not measured; docs/method.md s.14");
 }
 
 int drum_movie(const gs_params *p, const char *shape_text, int grid, double rotations,
@@ -505,11 +543,15 @@ static char *run_json_text(const drum_run *r, gs_drum *d, const gs_diag *g, doub
     cli_json_add_number(j, "fill", r->p.fill);
     cli_json_add_number(j, "rotations", r->rotations);
     cJSON *res = cJSON_AddObjectToObject(j, "resolution");
-    cJSON_AddStringToObject(res, "method", "drum-frame Cartesian finite volumes (docs/method.md s.14)");
+    cJSON_AddStringToObject(res, "method",
+                            r->o.method ? "layer-fitted grid in the lab frame, bed at rest on the "
+                                          "drum-frame cells (docs/method.md s.14)"
+                                        : "drum-frame Cartesian finite volumes (docs/method.md s.14)");
+    cJSON_AddStringToObject(res, "drum_method", r->o.method ? "layer" : "cartesian");
     char acc[256];
-    drum_accuracy(r->p.eps, r->o.cells, acc, sizeof acc);
+    drum_accuracy(&r->o, r->p.eps, acc, sizeof acc);
     cJSON_AddStringToObject(res, "accuracy", acc);
-    cli_json_add_number(res, "layer_cells", r->p.eps * r->o.cells);
+    if (r->o.method == 0) cli_json_add_number(res, "layer_cells", r->p.eps * r->o.cells);
     cli_json_add_number(res, "grid", r->o.cells);
     cli_json_add_number(res, "columns", r->o.columns);
     cli_json_add_number(res, "levels", r->o.levels);
@@ -761,7 +803,7 @@ int cmd_run_drum(int argc, char **argv, const char *resume, checkpoint *ck)
         cJSON_Delete(j);
     } else if (rc == 0 && !r->quiet) {
         char acc[256];
-        drum_accuracy(r->p.eps, r->o.cells, acc, sizeof acc);
+        drum_accuracy(&r->o, r->p.eps, acc, sizeof acc);
         fprintf(stderr,
                 "granseg: %s drum, %zu cells, %ld steps/rotation: %g rotations in %.3g s: Id = %.4f "
                 "(%s), mass error %.1e, c in [%.6f, %.6f]\n",

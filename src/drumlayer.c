@@ -40,7 +40,9 @@ struct xch {
     long sq;   /* grid square (its FV cell own[sq], its image own[nc - 1 - sq]) */
     int col;   /* the layer column whose bottom face swept it */
     double s;  /* signed area: > 0 layer -> bed, < 0 bed -> layer */
+    double u;  /* where along the face (-1/2 .. 1/2, towards node i + 1) */
     double b;  /* the bed's concentration there (start of the step) */
+    double v[2]; /* the layer's value given there, at Heun's two stages */
 };
 
 struct gs_dlayer {
@@ -178,7 +180,7 @@ static double poly_area(const double *x, const double *y, int n)
 /* For the convex polygon (px, py, n <= 8; either orientation), call
  * add(sq, signed overlap) for every grid square it meets: row by row, the
  * polygon cut to the row's slab, then to each square of the row it spans. */
-typedef void (*overlap_fn)(void *ctx, long sq, double a);
+typedef void (*overlap_fn)(void *ctx, long sq, double a, double cx, double cy);
 
 static void overlaps(const gs_drum *d, const double *px, const double *py, int n, overlap_fn add,
                      void *ctx)
@@ -214,16 +216,25 @@ static void overlaps(const gs_drum *d, const double *px, const double *py, int n
             if (d->own[sq] < 0) continue;
             int nq = clip_slab(rx, ry, nr, 0, x0 + (double)i * h, x0 + (double)(i + 1) * h, cx, cy);
             if (nq < 3) continue;
-            double a = poly_area(cx, cy, nq);
-            if (a > 0) add(ctx, sq, sg * a);
+            double a = 0, mx = 0, my = 0;
+            for (int v = 0; v < nq; v++) {
+                int w = v + 1 == nq ? 0 : v + 1;
+                double cr = cx[v] * cy[w] - cx[w] * cy[v];
+                a += cr;
+                mx += (cx[v] + cx[w]) * cr;
+                my += (cy[v] + cy[w]) * cr;
+            }
+            if (a > 0) add(ctx, sq, sg * 0.5 * a, mx / (3 * a), my / (3 * a));
         }
     }
 }
 
 /* ---- construction ---------------------------------------------------------- */
 
-static void add_area(void *ctx, long sq, double a)
+static void add_area(void *ctx, long sq, double a, double cx, double cy)
 {
+    (void)cx;
+    (void)cy;
     gs_drum *d = ctx;
     long nc = (long)d->n * d->n;
     gs_ksum_add(&d->ly->bA[d->own[sq]], -a);
@@ -236,8 +247,10 @@ struct massctx {
     double c;
 };
 
-static void add_mass(void *ctx, long sq, double a)
+static void add_mass(void *ctx, long sq, double a, double cx, double cy)
 {
+    (void)cx;
+    (void)cy;
     struct massctx *m = ctx;
     long nc = (long)m->d->n * m->d->n;
     m->acc[m->d->own[sq]] += a * m->c;
@@ -415,8 +428,10 @@ struct impctx {
     double sum, cov;
 };
 
-static void add_import(void *ctx, long sq, double a)
+static void add_import(void *ctx, long sq, double a, double cx, double cy)
 {
+    (void)cx;
+    (void)cy;
     struct impctx *m = ctx;
     m->sum += a * m->d->c[m->d->own[sq]];
     m->cov += a;
@@ -484,7 +499,22 @@ static double face_value(const struct gs_dlayer *ly, const double *c, size_t u, 
 
 /* the mass change of every layer cell for field c (the bed at the step's
  * start), into dm */
-static void layer_rhs(const struct gs_dlayer *ly, const double *c, double *dm)
+/* The layer's value leaving through the bottom of column i at u along its
+ * face (-1/2 .. 1/2): the bottom cell's, with a slope along the bottom
+ * limited as MC between its neighbours' (none in the merged end columns
+ * and beside them), so that the bed is not given a staircase of the
+ * columns' values; within the neighbours' range. */
+static double bottom_value(const struct gs_dlayer *ly, const double *c, int i, double u)
+{
+    double ci = c[CELL(ly, i, 0)];
+    if (i <= 1 || i >= ly->nx - 2) return ci;
+    double dl = ci - c[CELL(ly, i - 1, 0)], dr = c[CELL(ly, i + 1, 0)] - ci;
+    if (dl * dr <= 0) return ci;
+    double m = fmin(fmin(2 * fabs(dl), 2 * fabs(dr)), 0.5 * fabs(dl + dr));
+    return ci + (dl > 0 ? m : -m) * u;
+}
+
+static void layer_rhs(struct gs_dlayer *ly, const double *c, double *dm, int stage)
 {
     int nx = ly->nx, nz = ly->nz;
     memset(dm, 0, ly->ncell * sizeof *dm);
@@ -514,26 +544,31 @@ static void layer_rhs(const struct gs_dlayer *ly, const double *c, double *dm)
         }
     /* the bottom: the swept regions */
     for (long q = 0; q < ly->nxch; q++) {
-        const struct xch *e = &ly->x[q];
+        struct xch *e = &ly->x[q];
         size_t b = CELL(ly, e->col, 0);
-        dm[b] -= e->s > 0 ? e->s * c[b] : e->s * e->b;
+        e->v[stage] = e->s > 0 ? bottom_value(ly, c, e->col, e->u) : 0;
+        dm[b] -= e->s > 0 ? e->s * e->v[stage] : e->s * e->b;
     }
 }
 
 struct xctx {
     gs_drum *d;
     int col;
-    long first; /* this face's entries start here */
+    long first;             /* this face's entries start here */
+    double mx, my, tx, ty;  /* the face's middle, and its direction over its length^2 */
     int fail;
 };
 
-static void add_xch(void *ctx, long sq, double a)
+static void add_xch(void *ctx, long sq, double a, double cx, double cy)
 {
     struct xctx *x = ctx;
     struct gs_dlayer *ly = x->d->ly;
+    /* the piece's position along the face, from its centroid */
+    double u = (cx - x->mx) * x->tx + (cy - x->my) * x->ty;
     for (long q = x->first; q < ly->nxch; q++)
         if (ly->x[q].sq == sq) {
             ly->x[q].s += a;
+            ly->x[q].u += a * u; /* the first moment, divided out below */
             return;
         }
     if (ly->nxch == ly->xcap) {
@@ -550,6 +585,7 @@ static void add_xch(void *ctx, long sq, double a)
     e->sq = sq;
     e->col = x->col;
     e->s = a;
+    e->u = a * u;
     e->b = 0;
 }
 
@@ -587,16 +623,29 @@ static gs_status fluxes(gs_drum *d, double t0, double t1)
         }
     /* the bottom faces' sweeps, cut by the drum cells */
     ly->nxch = 0;
-    struct xctx xc = {d, 0, 0, 0};
+    struct xctx xc = {d, 0, 0, 0, 0, 0, 0, 0};
     for (int i = 0; i < nx; i++) {
         size_t a = NODE(ly, i + 1, 0), b = NODE(ly, i, 0);
         xc.col = i;
         xc.first = ly->nxch;
+        /* the face at mid-step: from node i (b) to node i + 1 (a) */
+        double ax = 0.5 * (ly->X0[a] + ly->X1[a]), ay = 0.5 * (ly->Y0[a] + ly->Y1[a]);
+        double bx = 0.5 * (ly->X0[b] + ly->X1[b]), by = 0.5 * (ly->Y0[b] + ly->Y1[b]);
+        double l2 = (ax - bx) * (ax - bx) + (ay - by) * (ay - by);
+        xc.mx = 0.5 * (ax + bx);
+        xc.my = 0.5 * (ay + by);
+        xc.tx = l2 > 0 ? (ax - bx) / l2 : 0;
+        xc.ty = l2 > 0 ? (ay - by) / l2 : 0;
         double tx[3] = {ly->X0[a], ly->X1[a], ly->X1[b]}, ty[3] = {ly->Y0[a], ly->Y1[a], ly->Y1[b]};
         overlaps(d, tx, ty, 3, add_xch, &xc);
         double ux[3] = {ly->X0[a], ly->X1[b], ly->X0[b]}, uy[3] = {ly->Y0[a], ly->Y1[b], ly->Y0[b]};
         overlaps(d, ux, uy, 3, add_xch, &xc);
         if (xc.fail) return GS_ENOMEM;
+        for (long q = xc.first; q < ly->nxch; q++) {
+            struct xch *e = &ly->x[q];
+            double u = e->s != 0 ? e->u / e->s : 0;
+            e->u = u < -0.5 ? -0.5 : u > 0.5 ? 0.5 : u;
+        }
     }
     return GS_OK;
 }
@@ -619,20 +668,19 @@ static gs_status advect(gs_drum *d)
     }
     /* Heun's method: the first stage's values c1, then the mean of the two
      * stages' changes */
-    layer_rhs(ly, ly->c, ly->dm);
+    layer_rhs(ly, ly->c, ly->dm, 0);
     for (size_t q = 0; q < ly->ncell; q++) {
         ly->dm1[q] = ly->m[q] + ly->dm[q];
         ly->c1[q] = ly->dm1[q] / ly->V1[q];
     }
     merge_ends(ly, ly->c1, ly->dm1, ly->V1);
-    layer_rhs(ly, ly->c1, ly->dm1);
+    layer_rhs(ly, ly->c1, ly->dm1, 1);
     /* the bed: what the layer took and gave (at the mean of the two
      * stages' values), at the cell and at its image */
     long nc = (long)d->n * d->n;
     for (long q = 0; q < ly->nxch; q++) {
         const struct xch *e = &ly->x[q];
-        size_t bc = CELL(ly, e->col, 0);
-        double mass = e->s * (e->s > 0 ? 0.5 * (ly->c[bc] + ly->c1[bc]) : e->b);
+        double mass = e->s * (e->s > 0 ? 0.5 * (e->v[0] + e->v[1]) : e->b);
         long rr[2] = {d->own[e->sq], d->own[nc - 1 - e->sq]};
         for (int u = 0; u < 2; u++) {
             gs_ksum_add(&ly->bA[rr[u]], e->s);

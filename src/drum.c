@@ -276,6 +276,27 @@ double gs__drum_depth(const gs_drum *d, const gframe *f, double x)
     return b > 0 && b < del ? b : del;
 }
 
+/* One column of the layer advanced by the circle's scheme (gs_segdiff_column)
+ * from c0 (a copy of c) to c.  The scheme conserves mass except where a
+ * Newton iterate is clipped to [0, 1]: any such remainder goes to the cell
+ * with the most room.  Both methods' segregation steps. */
+gs_status gs__drum_column(int n, const double *h, double seg, double dif, double t, int cap,
+                          double *c, const double *c0, double *work)
+{
+    gs_status st = gs_segdiff_column(n, h, seg, dif, t, cap, c, work);
+    if (st != GS_OK) return st;
+    double m0 = 0, m1 = 0, room = 0;
+    int qb = -1;
+    for (int q = 0; q < n; q++) {
+        m0 += h[q] * c0[q];
+        m1 += h[q] * c[q];
+        double r = h[q] * fmin(c[q], 1 - c[q]);
+        if (r > room) room = r, qb = q;
+    }
+    if (qb >= 0 && fabs(m0 - m1) < room) c[qb] += (m0 - m1) / h[qb];
+    return GS_OK;
+}
+
 /* psi_rel anywhere in the drum: lab (x, z); above the chord the mirror. */
 static double psi_rel_lab(const gs_drum *d, const gframe *f, double x, double z)
 {
@@ -1158,21 +1179,9 @@ static gs_status segregate(gs_drum *d, double tseg)
         }
         for (int q = 0; q < m; q++) d->cold[q] = d->ccol[q];
         if (m >= 2) {
-            gs_status st = gs_segdiff_column(m, d->hcol, seg, dif, tseg, d->p.max_substeps,
-                                             d->ccol, d->work);
+            gs_status st = gs__drum_column(m, d->hcol, seg, dif, tseg, d->p.max_substeps,
+                                           d->ccol, d->cold, d->work);
             if (st != GS_OK) return st;
-            /* the column scheme conserves mass except where a Newton
-             * iterate is clipped to [0, 1]; give any such remainder to the
-             * group with the most room */
-            double m0 = 0, m1 = 0, room = 0;
-            int qb = -1;
-            for (int q = 0; q < m; q++) {
-                m0 += d->hcol[q] * d->cold[q];
-                m1 += d->hcol[q] * d->ccol[q];
-                double r = d->hcol[q] * fmin(d->ccol[q], 1 - d->ccol[q]);
-                if (r > room) room = r, qb = q;
-            }
-            if (qb >= 0 && fabs(m0 - m1) < room) d->ccol[qb] += (m0 - m1) / d->hcol[qb];
         }
         for (int k = 0; k < nlev; k++) {
             long g = (long)hc * nlev + k;

@@ -66,6 +66,10 @@ double gs__drum_psi_lower(const gs_drum *d, const gframe *f, double x, double z)
  * depth below the chord where that is less (a corner), 0 beyond the ends */
 double gs__drum_depth(const gs_drum *d, const gframe *f, double x);
 
+/* a layer column's segregation and diffusion, mass kept (both methods) */
+gs_status gs__drum_column(int n, const double *h, double seg, double dif, double t, int cap,
+                          double *c, const double *c0, double *work);
+
 /* drumlayer.c */
 gs_status gs__dl_new(gs_drum *d);
 void gs__dl_free(gs_drum *d);

@@ -727,20 +727,9 @@ static gs_status segregate(gs_drum *d, double tseg)
             ly->h[k] = ly->V0[q] / w;
             ly->cc[k] = ly->c0[k] = ly->c[q];
         }
-        gs_status st = gs_segdiff_column(nz, ly->h, seg, dif, tseg, d->p.max_substeps, ly->cc,
-                                         ly->work);
+        gs_status st = gs__drum_column(nz, ly->h, seg, dif, tseg, d->p.max_substeps, ly->cc,
+                                       ly->c0, ly->work);
         if (st != GS_OK) return st;
-        /* the column conserves mass except where a Newton iterate is
-         * clipped to [0, 1]: any remainder to the cell with most room */
-        double m0 = 0, m1 = 0, room = 0;
-        int qb = -1;
-        for (int k = 0; k < nz; k++) {
-            m0 += ly->h[k] * ly->c0[k];
-            m1 += ly->h[k] * ly->cc[k];
-            double r = ly->h[k] * fmin(ly->cc[k], 1 - ly->cc[k]);
-            if (r > room) room = r, qb = k;
-        }
-        if (qb >= 0 && fabs(m0 - m1) < room) ly->cc[qb] += (m0 - m1) / ly->h[qb];
         for (int k = 0; k < nz; k++) {
             size_t q = CELL(ly, i, k);
             ly->c[q] = ly->cc[k];

@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "check.h"
+#include "drum_make.h"
 #include "granseg.h"
 
 /* the method make() builds: the default (1, the layer-fitted grid), or 0
@@ -19,22 +20,8 @@ static int g_method = 1;
 
 static gs_drum *make(int kind, int sides, double ratio, int cells, double lambda, double mean)
 {
-    gs_params p;
-    gs_params_default(&p);
-    p.lambda = lambda;
-    p.mean = mean;
-    gs_drum_opts o;
-    gs_drum_opts_default(&o);
-    o.shape.kind = kind;
-    o.shape.sides = sides;
-    o.shape.ratio = ratio;
-    o.cells = cells;
-    o.method = g_method;
-    if (g_method == 0) o.columns = 64; /* its segregation bins, as measured */
-    gs_drum *d = NULL;
-    char msg[256];
-    if (gs_drum_new(&p, &o, &d, msg, sizeof msg) != GS_OK) printf("gs_drum_new: %s\n", msg);
-    return d;
+    /* the drum-frame method with its 64 segregation bins, as measured */
+    return drum_make(kind, sides, ratio, cells, g_method, g_method == 0 ? 64 : 0, 0, lambda, mean);
 }
 
 /* The square of circumradius 1: L(t) = (1/sqrt 2) / max(|cos t|, |sin t|). */
@@ -379,7 +366,8 @@ static void test_circle_limit(void)
           "256-gon Id approaches the circle's as the grid is refined: gaps %.3f, %.3f, %.3f", gap[0],
           gap[1], gap[2]);
     /* the default resolution's gap (drum cells 100, layer 32 x 16: measured
-     * 2.1%, docs/method.md s.14; the drum-frame method's was 8.1%) */
+     * 1.6%, and 2.0% against the converged circle, docs/method.md s.14; the
+     * drum-frame method's was 8.1%) */
     CHECK(gap[2] < 0.03, "256-gon at the default resolution within 3%% of the circle: %.3f", gap[2]);
 }
 

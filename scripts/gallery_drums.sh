@@ -7,27 +7,26 @@
 # 0.3 and 0.7).
 #
 #   scripts/gallery_drums.sh [GRANSEG [OUTDIR [GRID [ROTATIONS]]]]
-#     GRANSEG defaults to build/granseg, OUTDIR to docs/gallery, GRID (cells
-#     across the circumradius) to 50, ROTATIONS to 12
+#     GRANSEG defaults to build/granseg, OUTDIR to docs/gallery, GRID (drum
+#     cells across the circumradius) to 100, ROTATIONS to 12
 #     (tests/test_gallery_drums.sh runs it at grid 16 for 2 rotations
 #     elsewhere and checks the pictures and the lines printed)
 #
-# Every case is eps = 0.2 (a layer 0.2 R0 deep at the axis: 10 cells across
-# it at grid 50; docs/method.md s.14 finds Id collapsing below about 10),
-# mixed at the start.  Each case runs twice, to ROTATIONS (the picture, at
-# the drum's angle 0, and run.json's lobes) and to ROTATIONS + 1/8 (the
-# lobes at another phase: the pattern turns with the drum and its lobe
-# shares swing over the period).  Printed per case: Id one rotation before
-# the end and at the end (their difference: how near periodic), Id at the
-# phase 1/8 later, and run.json's lobes at both phases (the dominant mode,
-# 0 when none stands out; the peak mode and its share of the power; the
-# RMS).  The runs go to a temporary directory; only the maps are copied,
-# each through a temporary name and a rename.  About 5 minutes of CPU at
-# grid 50 (305 s user, 349 s wall on the 2-core machine, session 7).
+# Every case is eps = 0.2 (a layer 0.2 R0 deep at the axis), mixed at the
+# start, at the default method and layer grid (the layer-fitted grid, 32 x
+# 16; docs/method.md s.14).  Each case runs twice, to ROTATIONS (the
+# picture, at the drum's angle 0, and run.json's lobes) and to ROTATIONS +
+# 1/8 (the lobes at another phase: the pattern turns with the drum and its
+# lobe shares swing over the period).  Printed per case: Id one rotation
+# before the end and at the end (their difference: how near periodic), Id at
+# the phase 1/8 later, and run.json's lobes at both phases (the dominant
+# mode, 0 when none stands out; the peak mode and its share of the power;
+# the RMS).  The runs go to a temporary directory; only the maps are copied,
+# each through a temporary name and a rename.
 set -euo pipefail
 G=$(realpath -m "${1:-$(dirname "$0")/../build/granseg}")
 OUT=$(realpath -m "${2:-$(dirname "$0")/../docs/gallery}")
-GRID=${3:-50}
+GRID=${3:-100}
 ROT=${4:-12}
 [ -x "$G" ] && [ -d "$OUT" ] || { echo "gallery_drums.sh: $G is not an executable granseg (build first) or $OUT no directory" >&2; exit 2; }
 T=$(mktemp -d)

@@ -32,7 +32,7 @@ head -1 "$tmp/sq/id.csv" | grep -q '^rotation,t,Id,mass_rel_err,c_min,c_max$' &&
 # the accuracy printed: the layer-fitted method's measured error at its
 # default resolution, and no claim for a coarser one
 out=$("$G" run --shape square --rotations 0.05 --no-figures --out "$tmp/acc0" 2>&1)
-if echo "$out" | grep -q "the default resolution: about 2.5% low after half a rotation" &&
+if echo "$out" | grep -q "the default resolution: 2% low after half a rotation" &&
   python3 -c "import json,sys; r=json.load(open(sys.argv[1]))['resolution']; \
 assert r['drum_method']=='layer' and r['columns']==32 and r['levels']==16 and 'layer_cells' not in r, r" \
   "$tmp/acc0/run.json"; then

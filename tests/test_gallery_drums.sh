@@ -5,12 +5,12 @@
 # the drum's colours in them), one well-formed line per case with its lobes,
 # and the three refusals (a triangle, fills 0.3 and 0.7: exit 2, quoted).
 # About 10 s of CPU.  GALLERY_DRUMS_FULL=1 runs the page's resolution instead
-# (grid 50, 12 rotations, 14 minutes wall on the shared machine) and checks that every line printed
+# (grid 100, 12 rotations, about 2 minutes wall) and checks that every line printed
 # is the one docs/gallery.md quotes.
 G=${1:?usage: test_gallery_drums.sh path/to/granseg}
 here=$(cd "$(dirname "$0")" && pwd)
 . "$here/lib.sh"
-if [ "${GALLERY_DRUMS_FULL:-0}" = 1 ]; then res="50 12"; else res="16 2"; fi
+if [ "${GALLERY_DRUMS_FULL:-0}" = 1 ]; then res="100 12"; else res="16 2"; fi
 
 # shellcheck disable=SC2086
 if bash "$here/../scripts/gallery_drums.sh" "$G" "$tmp" $res >"$tmp/out.txt" 2>"$tmp/err.txt"; then

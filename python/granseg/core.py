@@ -459,9 +459,10 @@ class DrumSimulation:
     the drum-frame grid) as gs_drum_opts.  The cells are in the drum's frame
     at t = 0 (x, y, area); c per cell (with method 1 the mean of the layer's
     and the bed's parts over each cell); Id, mass_rel_err, c_min, c_max as
-    Simulation's (method 1 at the default resolution: about 2.5% low after
-    half a rotation at eps = 0.1, 0.3% in the periodic state; docs/method.md
-    s.14); lobes() the lobe analysis of run.json's `lobes`.
+    Simulation's (method 1 at the default resolution: 2% low after half a
+    rotation at eps = 0.1; in the square's periodic state 0.6% high at
+    Lambda Pe = 5, 3% at 20; docs/method.md s.14); lobes() the lobe
+    analysis of run.json's `lobes`.
 
         sim = granseg.DrumSimulation("square", lambda_=1, pe=5, grid=40)
         sim.run_rotations(2); sim.id, sim.c, sim.lobes().dominant_mode

@@ -447,10 +447,11 @@ static void drum_accuracy_cartesian(double eps, int grid, char *buf, size_t n)
 
 /* What a drum's Id is good to.  The layer-fitted method (the default):
  * measured at its default resolution (drum cells 100, layer 32 x 16) on the
- * 256-gon against the converged circle after half a rotation, 2.5% low at
- * eps = 0.1 (4.9% at 0.05, 1.4% at 0.2), and on the square after 8
- * rotations within 0.3% of runs with the grids refined (docs/method.md
- * s.14); finer grids are closer, coarser ones not measured. */
+ * 256-gon against the converged circle after half a rotation, 2.0% low at
+ * eps = 0.1 (4.3% at 0.05, 0.9% at 0.2), and on the square after 8
+ * rotations against runs with the grids refined, 0.6% high at Lambda Pe = 5
+ * and about 3% high at Lambda Pe = 20 (docs/method.md s.14); finer grids
+ * are closer, coarser ones not measured. */
 static void drum_accuracy(const gs_drum_opts *o, double eps, char *buf, size_t n)
 {
     if (o->method == 0) {
@@ -458,8 +459,9 @@ static void drum_accuracy(const gs_drum_opts *o, double eps, char *buf, size_t n
         return;
     }
     if (o->cells >= 100 && o->columns >= 32 && o->levels >= 16)
-        snprintf(buf, n, "%s: about 2.5%% low after half a rotation at eps = 0.1 (5%% at 0.05), "
-                 "0.3%% in the periodic state; docs/method.md s.14",
+        snprintf(buf, n, "%s: 2%% low after half a rotation at eps = 0.1 (4%% at 0.05); in the "
+                 "square's periodic state 0.6%% high at Lambda Pe = 5, 3%% at 20; "
+                 "docs/method.md s.14",
                  o->cells == 100 && o->columns == 32 && o->levels == 16
                      ? "the default resolution"
                      : "finer than the default resolution, whose error is");

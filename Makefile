@@ -74,6 +74,7 @@ valgrind: build
 	OMP_NUM_THREADS=1 $(VG) $(BUILD)/granseg run --eps-low 0.05 --forcing-frequency 2 --rotations 0.25 --raster 20 --no-figures --quiet --out $(BUILD)/vg-mod
 	OMP_NUM_THREADS=1 $(VG) $(BUILD)/granseg steady --lambda 10 --pe 10 --cells 10 --columns 16 --steps-per-rotation 50 --raster 20 --no-figures --quiet --out $(BUILD)/vg-steady
 	OMP_NUM_THREADS=1 $(VG) $(BUILD)/granseg params --ds 1mm --dl 3mm --omega 0.4 --radius 140mm --delta0 21.98mm >/dev/null
+	OMP_NUM_THREADS=1 $(VG) $(BUILD)/granseg run --shape square --rotations 0.05 --grid 16 --columns 8 --levels 4 --checkpoint-every 0.02 --snapshots 0.03 --quiet --out $(BUILD)/vg-drum
 	@echo "valgrind: no errors, no leaks"
 
 sweep-bench: build

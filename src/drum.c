@@ -830,7 +830,7 @@ gs_status gs_drum_new(const gs_params *p, const gs_drum_opts *o, gs_drum **out, 
  * (min and max swapped for dd < 0), which needs no division and no
  * branch.  Upwind where the slopes differ in sign (an extremum) or where
  * the stencil is not a full one (second = 0). */
-static double limited(double cu, double cuu, double cd, int second)
+double gs__drum_limited(double cu, double cuu, double cd, int second)
 {
     if (!second) return cu;
     double dd = cd - cu, du = cu - cuu;
@@ -982,7 +982,7 @@ static void rhs(gs_drum *d, const double *c, const double *psi)
         if (F == 0) continue;
         long u = F > 0 ? f->a : f->b, dn = F > 0 ? f->b : f->a;
         long far = F > 0 ? f->far_a : f->far_b;
-        double m = F * limited(c[u], far >= 0 ? c[far] : 0, c[dn], far >= 0);
+        double m = F * gs__drum_limited(c[u], far >= 0 ? c[far] : 0, c[dn], far >= 0);
         dm[f->a] -= m;
         dm[f->b] += m;
     }

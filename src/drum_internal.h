@@ -66,6 +66,9 @@ double gs__drum_psi_lower(const gs_drum *d, const gframe *f, double x, double z)
  * depth below the chord where that is less (a corner), 0 beyond the ends */
 double gs__drum_depth(const gs_drum *d, const gframe *f, double x);
 
+/* the superbee face value from the upwind cell, the one beyond it and the
+ * downwind one (upwind unless second): both methods' advection */
+double gs__drum_limited(double cu, double cuu, double cd, int second);
 /* a layer column's segregation and diffusion, mass kept (both methods) */
 gs_status gs__drum_column(int n, const double *h, double seg, double dif, double t, int cap,
                           double *c, const double *c0, double *work);

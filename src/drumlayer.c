@@ -126,6 +126,17 @@ static void cell_areas(const struct gs_dlayer *ly, const double *X, const double
         }
 }
 
+/* X0, Y0, p0 and V0 hold the nodes, psi_rel and the cells' areas of the
+ * current step whenever ly->cache is the step count (a step leaves them so
+ * for the next one); made here otherwise. */
+static void at_step(const gs_drum *d, struct gs_dlayer *ly)
+{
+    if (ly->cache == d->nsteps) return;
+    nodes_at(d, ly, d->t, ly->X0, ly->Y0, ly->p0);
+    cell_areas(ly, ly->X0, ly->Y0, ly->V0);
+    ly->cache = d->nsteps;
+}
+
 /* The area the face from node a to node b sweeps to its right over the
  * step (positions 0 -> 1): the quadrilateral a0, a1, b1, b0. */
 static double sweep(const struct gs_dlayer *ly, size_t a, size_t b)
@@ -378,12 +389,8 @@ void gs__dl_sync(gs_drum *d)
     size_t nfv = (size_t)d->nfv;
     double *acc = d->dm; /* drum.c's scratch, unused by this method */
     for (size_t r = 0; r < nfv; r++) acc[r] = gs_ksum_value(&ly->bM[r]);
-    const double *X = ly->cache == d->nsteps ? ly->X0 : NULL, *Y = ly->Y0;
-    if (!X) {
-        nodes_at(d, ly, d->t, ly->X0, ly->Y0, ly->p0);
-        ly->cache = d->nsteps;
-        X = ly->X0;
-    }
+    at_step(d, ly);
+    const double *X = ly->X0, *Y = ly->Y0;
     struct massctx mc = {d, acc, 0};
     for (int i = 0; i < ly->nx; i++)
         for (int k = 0; k < ly->nz; k++) {
@@ -445,10 +452,7 @@ static void add_import(void *ctx, long sq, double a, double cx, double cy)
 gs_status gs__dl_import(gs_drum *d)
 {
     struct gs_dlayer *ly = d->ly;
-    if (ly->cache != d->nsteps) {
-        nodes_at(d, ly, d->t, ly->X0, ly->Y0, ly->p0);
-        ly->cache = d->nsteps;
-    }
+    at_step(d, ly);
     bed_areas(d);
     gframe f;
     gs__drum_frame(d, d->t, &f);
@@ -479,22 +483,11 @@ gs_status gs__dl_import(gs_drum *d)
 
 /* ---- a step ------------------------------------------------------------------- */
 
-static double face_value(const struct gs_dlayer *ly, const double *c, size_t u, size_t far,
-                         size_t dn, int second)
+/* The face value from the upwind cell u, the one beyond it and the
+ * downwind one: drum.c's superbee (gs__drum_limited). */
+static double face_value(const double *c, size_t u, size_t far, size_t dn)
 {
-    if (!second) return c[u];
-    double cu = c[u], dd = c[dn] - cu, du = cu - c[far];
-    if (dd * du <= 0) return cu;
-    double p2 = 2 * du, q2 = 2 * dd, pd;
-    if (dd > 0) {
-        double a1 = p2 < dd ? p2 : dd, a2 = du < q2 ? du : q2;
-        pd = a1 > a2 ? a1 : a2;
-    } else {
-        double a1 = p2 > dd ? p2 : dd, a2 = du > q2 ? du : q2;
-        pd = a1 < a2 ? a1 : a2;
-    }
-    (void)ly;
-    return cu + 0.5 * pd;
+    return gs__drum_limited(c[u], c[far], c[dn], 1);
 }
 
 /* the mass change of every layer cell for field c (the bed at the step's
@@ -524,8 +517,8 @@ static void layer_rhs(struct gs_dlayer *ly, const double *c, double *dm, int sta
             double F = ly->Fv[FV(ly, i, k)];
             if (F == 0) continue;
             size_t l = CELL(ly, i - 1, k), r = CELL(ly, i, k);
-            double val = F > 0 ? (i >= 2 ? face_value(ly, c, l, CELL(ly, i - 2, k), r, 1) : c[l])
-                               : (i + 1 < nx ? face_value(ly, c, r, CELL(ly, i + 1, k), l, 1) : c[r]);
+            double val = F > 0 ? (i >= 2 ? face_value(c, l, CELL(ly, i - 2, k), r) : c[l])
+                               : (i + 1 < nx ? face_value(c, r, CELL(ly, i + 1, k), l) : c[r]);
             double mf = F * val;
             dm[l] -= mf;
             dm[r] += mf;
@@ -536,8 +529,8 @@ static void layer_rhs(struct gs_dlayer *ly, const double *c, double *dm, int sta
             double F = ly->Fh[FH(ly, i, k)];
             if (F == 0) continue;
             size_t lo = CELL(ly, i, k - 1), up = CELL(ly, i, k);
-            double val = F > 0 ? (k >= 2 ? face_value(ly, c, lo, CELL(ly, i, k - 2), up, 1) : c[lo])
-                               : (k + 1 < nz ? face_value(ly, c, up, CELL(ly, i, k + 1), lo, 1) : c[up]);
+            double val = F > 0 ? (k >= 2 ? face_value(c, lo, CELL(ly, i, k - 2), up) : c[lo])
+                               : (k + 1 < nz ? face_value(c, up, CELL(ly, i, k + 1), lo) : c[up]);
             double mf = F * val;
             dm[lo] -= mf;
             dm[up] += mf;
@@ -609,7 +602,6 @@ static gs_status fluxes(gs_drum *d, double t0, double t1)
     for (int i = nx - 1; i >= 1; i--)
         ly->Psi[NODE(ly, i, nz)] =
             ly->Psi[NODE(ly, i + 1, nz)] + sweep(ly, NODE(ly, i + 1, nz), NODE(ly, i, nz));
-    cell_areas(ly, ly->X0, ly->Y0, ly->V0);
     cell_areas(ly, ly->X1, ly->Y1, ly->V1);
     for (int i = 1; i < nx; i++)
         for (int k = 0; k < nz; k++) {
@@ -654,10 +646,7 @@ static gs_status advect(gs_drum *d)
 {
     struct gs_dlayer *ly = d->ly;
     double dt = d->dt, t0 = (double)d->nsteps * dt;
-    if (ly->cache != d->nsteps) {
-        nodes_at(d, ly, t0, ly->X0, ly->Y0, ly->p0);
-        ly->cache = d->nsteps;
-    }
+    at_step(d, ly);
     /* the end of the step from its count, as drum.c's t */
     gs_status st = fluxes(d, t0, (double)(d->nsteps + 1) * dt);
     if (st != GS_OK) return st;
@@ -711,11 +700,7 @@ static gs_status segregate(gs_drum *d, double tseg)
 {
     struct gs_dlayer *ly = d->ly;
     int nx = ly->nx, nz = ly->nz;
-    if (ly->cache != d->nsteps) {
-        nodes_at(d, ly, d->t, ly->X0, ly->Y0, ly->p0);
-        ly->cache = d->nsteps;
-    }
-    cell_areas(ly, ly->X0, ly->Y0, ly->V0);
+    at_step(d, ly);
     gframe f;
     gs__drum_frame(d, d->t, &f);
     double seg = d->p.lambda * d->p.eps, dif = d->p.eps * d->p.eps / d->p.pe;
@@ -879,9 +864,8 @@ const double *gs__dl_state(gs_drum *d)
 gs_status gs__dl_set_state(gs_drum *d, const double *v)
 {
     struct gs_dlayer *ly = d->ly;
-    nodes_at(d, ly, d->t, ly->X0, ly->Y0, ly->p0);
-    ly->cache = d->nsteps;
-    cell_areas(ly, ly->X0, ly->Y0, ly->V0);
+    ly->cache = -1; /* the step count was just set: its nodes anew */
+    at_step(d, ly);
     for (size_t q = 0; q < ly->ncell; q++) {
         double c = v[q] / ly->V0[q], cq = v[ly->ncell + q];
         if (!isfinite(v[q]) || !(c >= -1e-9 && c <= 1 + 1e-9) || !(fabs(cq - c) <= 1e-9)) {

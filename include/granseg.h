@@ -775,14 +775,14 @@ typedef enum {
 
 typedef struct {
     int kind;     /* gs_shape_kind */
-    int sides;    /* polygon: even, 4 .. 4096 */
+    int sides;    /* polygon: 3 .. 4096 */
     double ratio; /* rectangle A or ellipse B: 1 .. 10 */
-    int nv;       /* vertices: even, 4 .. 4096 */
+    int nv;       /* vertices: 3 .. 4096, a convex polygon */
     const double *vx, *vz;
 } gs_shape;
 
 /* GS_EINVAL with a one-line message (as gs_params_check) when *s is out of
- * range: odd N (its chord leaves the centre) is refused, not implemented. */
+ * range. */
 gs_status gs_shape_check(const gs_shape *s, char *msg, size_t len);
 
 /* Resolution of the drum solver (docs/method.md s.14).  Method 1 (the
@@ -809,8 +809,9 @@ typedef struct gs_drum gs_drum;
 
 /*
  * Build the drum solver: p gives Lambda, Pe, eps, mean and max_substeps
- * (fill must be 0.5 and the law the size law; the circle's resolution
- * fields are not used), o the shape and resolution.  c = p->mean
+ * (any fill the circle takes; the law the size law; the circle's
+ * resolution fields are not used), o the shape and resolution; a drum that
+ * is not centrally symmetric, or a fill other than 0.5, needs method 1.  c = p->mean
  * everywhere, t = 0.  GS_EINVAL with a message naming the value and the
  * accepted range in msg; on failure *out is NULL.
  */
@@ -826,10 +827,13 @@ void gs_drum_diag(const gs_drum *d, gs_diag *out);
 double gs_drum_time(const gs_drum *d);
 long gs_drum_steps(const gs_drum *d);
 long gs_drum_steps_per_rotation(const gs_drum *d);
-/* Cells of the drum-frame grid, in the frame of the drum at t = 0 (they
- * cover the whole drum: the half above the chord holds the point
- * reflection of the material below it, c(-X, -Y) = c(X, Y)).  The arrays
- * are owned by the handle; gs_drum_conc may be written (initial fields). */
+/* Cells of the drum-frame grid, in the frame of the drum at t = 0.  They
+ * cover the whole drum: for a centrally symmetric drum half full the half
+ * above the chord holds the point reflection of the material below it,
+ * c(-X, -Y) = c(X, Y); otherwise the drum above the chord is empty and
+ * gs_drum_conc is NaN in a cell holding no material (c of a cell is its
+ * material's mean).  The arrays are owned by the handle; gs_drum_conc may
+ * be written (initial fields). */
 size_t gs_drum_ncells(const gs_drum *d);
 double *gs_drum_conc(gs_drum *d);
 const double *gs_drum_area(const gs_drum *d);
@@ -844,8 +848,9 @@ double gs_drum_spacing(const gs_drum *d);    /* grid spacing (R0)        */
  * bit.  gs_drum_restore also takes a cells' field (gs_drum_ncells values in
  * [0, 1]) as the state to go on from: the way to set an initial field with
  * method 1 (writing gs_drum_conc's array before the next step does the
- * same).  Method 1 reads such a field below the chord only, the material
- * above it being the image of that below. */
+ * same).  Method 1 reads such a field below the chord only (a mirror
+ * drum's material above it being the image of that below; NaN is taken
+ * where a cell holds no material). */
 double gs_drum_mass0(const gs_drum *d);
 const double *gs_drum_state(gs_drum *d, size_t *n);
 gs_status gs_drum_restore(gs_drum *d, const double *c, size_t n, long nsteps);
@@ -855,10 +860,14 @@ long gs_drum_locate(const gs_drum *d, double x, double z);
  * a drum has at most GS_DRUM_MAXV); returns their count. */
 #define GS_DRUM_MAXV 4096
 int gs_drum_outline(const gs_drum *d, double *x, double *z, int max);
-/* Kinematics at time t, lab frame (x along the chord, z up): the chord's
- * half-length L(t), the layer depth delta(x, t), the stream function psi
- * (u = dpsi/dz, w = -dpsi/dx; psi = r^2/2 in the bed) and the velocity. */
+/* Kinematics at time t, lab frame (x along the chord, z up, the origin on
+ * the axis): the chord's half-length L(t) = (xl + xr)/2; the chord itself,
+ * z = h(t) from x = -xl(t) to xr(t) (h = 0, xl = xr = L for a centrally
+ * symmetric drum half full); the layer depth delta(x, t) below it, the
+ * stream function psi (u = dpsi/dz, w = -dpsi/dx; psi = r^2/2 in the bed
+ * and in the empty drum above the chord) and the velocity. */
 double gs_drum_half_chord(const gs_drum *d, double t);
+void gs_drum_chord(const gs_drum *d, double t, double *h, double *xl, double *xr);
 double gs_drum_layer_depth(const gs_drum *d, double t, double x);
 double gs_drum_psi(const gs_drum *d, double t, double x, double z);
 void gs_drum_velocity(const gs_drum *d, double t, double x, double z, double *u, double *w);

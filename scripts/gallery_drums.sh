@@ -1,10 +1,9 @@
 #!/usr/bin/env bash
 # Regenerate the "Non-circular drums" pictures of docs/gallery.md
 # (docs/gallery/drum-*.png): the time-periodic patterns of the square, the
-# regular hexagon and the ellipses of axis ratio 1.5 and 2, half full, at
-# Lambda Pe = 5 (Lambda = 1, Pe = 5) and 20 (Lambda = 2, Pe = 10), and the
-# refusals of the cases the drum solver does not take (a triangle, fills
-# 0.3 and 0.7).
+# regular hexagon, the equilateral triangle and the ellipses of axis ratio
+# 1.5 and 2, half full, and of the square at fills 0.3 and 0.7, each at
+# Lambda Pe = 5 (Lambda = 1, Pe = 5) and 20 (Lambda = 2, Pe = 10).
 #
 #   scripts/gallery_drums.sh [GRANSEG [OUTDIR [GRID [ROTATIONS]]]]
 #     GRANSEG defaults to build/granseg, OUTDIR to docs/gallery, GRID (drum
@@ -34,8 +33,8 @@ trap 'rm -rf "$T"' EXIT
 put() { cp "$1" "$OUT/.$2.tmp" && mv "$OUT/.$2.tmp" "$OUT/$2"; }
 LATER=$(python3 -c "import sys; print(float(sys.argv[1]) + 0.125)" "$ROT")
 
-case_() { # name shape lambda pe
-    local a="--shape $2 --lambda $3 --pe $4 --eps 0.2 --grid $GRID --quiet"
+case_() { # name shape lambda pe fill
+    local a="--shape $2 --lambda $3 --pe $4 --fill $5 --eps 0.2 --grid $GRID --quiet"
     "$G" run $a --rotations "$ROT" --snapshots "$ROT" --out "$T/$1"
     "$G" run $a --rotations "$LATER" --snapshots "$LATER" --no-figures --out "$T/$1-later"
     put "$T/$1/map-r$ROT.png" "drum-$1.png"
@@ -53,22 +52,11 @@ print("%-16s Id(%g) = %.4f, Id(%g) = %.4f, Id(+1/8) = %.4f; lobes %s; +1/8: %s" 
     lob(ja), lob(jb)))
 PY
 }
-for s in square:square hexagon:polygon:6 ellipse1.5:ellipse:1.5 ellipse2:ellipse:2; do
-    n=${s%%:*} sh=${s#*:}
-    case_ "$n-lpe5" "$sh" 1 5
-    case_ "$n-lpe20" "$sh" 2 10
+for s in square:0.5:square hexagon:0.5:polygon:6 triangle:0.5:polygon:3 \
+    ellipse1.5:0.5:ellipse:1.5 ellipse2:0.5:ellipse:2 square-f0.3:0.3:square \
+    square-f0.7:0.7:square; do
+    n=${s%%:*} r=${s#*:}
+    f=${r%%:*} sh=${r#*:}
+    case_ "$n-lpe5" "$sh" 1 5 "$f"
+    case_ "$n-lpe20" "$sh" 2 10 "$f"
 done
-
-refused() { # what the model as built does not take: exit 2, one line, quoted
-    if "$G" run "$@" --grid "$GRID" --rotations 1 --quiet --out "$T/refused" 2>"$T/err"; then
-        echo "refused?       $* ran" >&2
-        exit 1
-    elif [ $? -ne 2 ]; then
-        echo "refused?       $* failed otherwise: $(cat "$T/err")" >&2
-        exit 1
-    fi
-    echo "refused          $*: $(cat "$T/err")"
-}
-refused --shape polygon:3
-refused --shape square --fill 0.3
-refused --shape square --fill 0.7

@@ -73,13 +73,50 @@ static void vertex_centre(const gs_shape *s, double *mx, double *mz, double *r)
     for (int k = 0; k < n; k++) *r = fmax(*r, hypot(s->vx[k] - *mx, s->vz[k] - *mz));
 }
 
-/* The given vertices, centred on their mean, scaled to circumradius 1,
- * counterclockwise (as poly_regular's). */
+/* The area centroid of s's polygon (the vertex mean if the area is 0). */
+static void area_centre(const gs_shape *s, double *cx, double *cz)
+{
+    double A = 0, X = 0, Z = 0, mx, mz, r;
+    vertex_centre(s, &mx, &mz, &r);
+    for (int k = 0; k < s->nv; k++) {
+        int k1 = (k + 1) % s->nv;
+        double ax = s->vx[k] - mx, az = s->vz[k] - mz, bx = s->vx[k1] - mx, bz = s->vz[k1] - mz;
+        double cr = ax * bz - bx * az;
+        A += cr;
+        X += (ax + bx) * cr;
+        Z += (az + bz) * cr;
+    }
+    *cx = A != 0 ? mx + X / (3 * A) : mx;
+    *cz = A != 0 ? mz + Z / (3 * A) : mz;
+}
+
+/* 1 if s's vertices are centrally symmetric about their mean (to 1e-9 of
+ * the polygon's size): vertex k + n/2 the image of vertex k. */
+static int vertices_symmetric(const gs_shape *s)
+{
+    int n = s->nv;
+    double mx, mz, r;
+    vertex_centre(s, &mx, &mz, &r);
+    if (n % 2) return 0;
+    for (int k = 0; k < n / 2; k++)
+        if (hypot(s->vx[k] + s->vx[k + n / 2] - 2 * mx, s->vz[k] + s->vz[k + n / 2] - 2 * mz) >
+            1e-9 * r)
+            return 0;
+    return 1;
+}
+
+/* The given vertices, centred on their centroid (the vertex mean for a
+ * centrally symmetric polygon, where the two agree), scaled to
+ * circumradius 1 about it, counterclockwise (as poly_regular's). */
 static void poly_vertices(gs_drum *d, const gs_shape *s)
 {
     int n = s->nv;
-    double mx, mz, r, A = 0;
-    vertex_centre(s, &mx, &mz, &r);
+    double mx, mz, r = 0, A = 0;
+    if (vertices_symmetric(s)) vertex_centre(s, &mx, &mz, &r);
+    else {
+        area_centre(s, &mx, &mz);
+        for (int k = 0; k < n; k++) r = fmax(r, hypot(s->vx[k] - mx, s->vz[k] - mz));
+    }
     for (int k = 0; k < n; k++) {
         int k1 = (k + 1) % n;
         A += s->vx[k] * s->vz[k1] - s->vx[k1] * s->vz[k];
@@ -111,15 +148,13 @@ static void poly_finish(gs_drum *d)
     for (int k = 0; k < d->nv; k++) d->rin = fmin(d->rin, d->hd[k]);
 }
 
-/* A polygon of vertices: even count 4 .. MAXV, finite, convex (every turn
- * the same way, no two vertices together), centrally symmetric about the
- * vertex mean to 1e-9 of its size. */
+/* A polygon of vertices: 3 .. MAXV of them, finite, convex (every turn the
+ * same way, no two vertices together). */
 static gs_status vertices_check(const gs_shape *s, char *msg, size_t len)
 {
     int n = s->nv;
-    if (n < 4 || n > MAXV || n % 2)
-        return gs_range_msg(msg, len, "vertex count", n,
-                            "an even number 4 to 4096 (a centrally symmetric polygon)");
+    if (n < 3 || n > MAXV)
+        return gs_range_msg(msg, len, "vertex count", n, "3 to 4096 (a convex polygon)");
     if (!s->vx || !s->vz) return gs_range_msg(msg, len, "vertex arrays", 0, "non-NULL");
     for (int k = 0; k < n; k++)
         if (!isfinite(s->vx[k]) || !isfinite(s->vz[k]))
@@ -143,14 +178,6 @@ static gs_status vertices_check(const gs_shape *s, char *msg, size_t len)
                                 "polygon, no three vertices in a line)");
         sign = sg;
     }
-    for (int k = 0; k < n / 2; k++) {
-        int q = k + n / 2;
-        if (hypot(s->vx[k] + s->vx[q] - 2 * mx, s->vz[k] + s->vz[q] - 2 * mz) > 1e-9 * r)
-            return gs_range_msg(msg, len, "vertex", q + 1,
-                                "the point image of the vertex nv/2 before it about the "
-                                "vertices' mean (a centrally symmetric drum: the chord of a "
-                                "half-full one then passes through the centre)");
-    }
     return GS_OK;
 }
 
@@ -160,10 +187,8 @@ gs_status gs_shape_check(const gs_shape *s, char *msg, size_t len)
     switch (s->kind) {
     case GS_SHAPE_CIRCLE: return GS_OK;
     case GS_SHAPE_POLYGON:
-        if (s->sides < 4 || s->sides > 4096 || s->sides % 2)
-            return gs_range_msg(msg, len, "polygon sides N", s->sides,
-                                "an even number 4 to 4096 (odd N: the chord of a half-full drum "
-                                "then leaves the centre, not implemented)");
+        if (s->sides < 3 || s->sides > 4096)
+            return gs_range_msg(msg, len, "polygon sides N", s->sides, "3 to 4096");
         return GS_OK;
     case GS_SHAPE_RECTANGLE:
         if (!(s->ratio >= 1 && s->ratio <= 10))
@@ -200,12 +225,106 @@ static double ray(const gs_drum *d, double ux, double uy)
     return s;
 }
 
-double gs_drum_half_chord(const gs_drum *d, double t)
+/* Distance from drum-frame point (qx, qy) inside the drum to the wall
+ * along (ux, uy), and the edge it meets (*edge). */
+static double ray_from(const gs_drum *d, double qx, double qy, double ux, double uy, int *edge)
 {
-    return ray(d, cos(t), sin(t));
+    double s = INFINITY;
+    *edge = 0;
+    for (int k = 0; k < d->nv; k++) {
+        double dn = d->nx[k] * ux + d->ny[k] * uy;
+        if (dn > 1e-300) {
+            double v = (d->hd[k] - d->nx[k] * qx - d->ny[k] * qy) / dn;
+            if (v < s) s = v, *edge = k;
+        }
+    }
+    return s;
 }
 
-/* Depth b of the drum below the chord at lab x (time t given by its frame). */
+/* The drum's area below the line n.X = h (drum frame, n a unit vector):
+ * the polygon clipped to the half plane, by the shoelace sum taken as the
+ * clipped vertices come. */
+static double area_below(const gs_drum *d, double nx, double ny, double h)
+{
+    double A = 0, fx = 0, fy = 0, lx = 0, ly = 0;
+    int have = 0;
+    for (int k = 0; k < d->nv; k++) {
+        int j = k + 1 == d->nv ? 0 : k + 1;
+        double si = nx * d->vx[k] + ny * d->vy[k] - h, sj = nx * d->vx[j] + ny * d->vy[j] - h;
+        double px[2], py[2];
+        int np = 0;
+        if (si <= 0) px[np] = d->vx[k], py[np++] = d->vy[k];
+        if ((si < 0 && sj > 0) || (si > 0 && sj < 0)) {
+            double f = si / (si - sj);
+            px[np] = d->vx[k] + f * (d->vx[j] - d->vx[k]);
+            py[np++] = d->vy[k] + f * (d->vy[j] - d->vy[k]);
+        }
+        for (int q = 0; q < np; q++) {
+            if (!have) fx = px[q], fy = py[q], have = 1;
+            else A += lx * py[q] - px[q] * ly;
+            lx = px[q];
+            ly = py[q];
+        }
+    }
+    if (have) A += lx * fy - fx * ly;
+    return 0.5 * A;
+}
+
+/* The chord's ends at height h: xl, xr and their edges. */
+static void chord_ends(const gs_drum *d, gframe *f)
+{
+    double qx = f->h * f->nx, qy = f->h * f->ny;
+    f->xr = ray_from(d, qx, qy, f->ex, f->ey, &f->kr);
+    f->xl = ray_from(d, qx, qy, -f->ex, -f->ey, &f->kl);
+    f->L = 0.5 * (f->xl + f->xr);
+}
+
+/* The chord of a drum that is not a mirror one: the height h at which the
+ * area below is d->below, by Newton's method (the area's derivative in h is
+ * the chord's length) kept inside a bracket that each step narrows, from
+ * the same start at every call (so the same t gives the same h, bit for
+ * bit: a resumed run goes on as the original). */
+static void chord_general(const gs_drum *d, gframe *f)
+{
+    double lo = INFINITY, hi = -INFINITY;
+    for (int k = 0; k < d->nv; k++) {
+        double z = f->nx * d->vx[k] + f->ny * d->vy[k];
+        lo = fmin(lo, z);
+        hi = fmax(hi, z);
+    }
+    double h = 0.5 * (lo + hi), tol = 1e-15 * d->area_drum;
+    for (int it = 0; it < 100; it++) {
+        double e = area_below(d, f->nx, f->ny, h) - d->below;
+        if (e > 0) hi = h;
+        else lo = h;
+        if (fabs(e) <= tol || hi - lo <= 1e-15) break;
+        f->h = h;
+        chord_ends(d, f);
+        double hn = h - e / (f->xl + f->xr);
+        h = hn > lo && hn < hi ? hn : 0.5 * (lo + hi);
+    }
+    f->h = h;
+    chord_ends(d, f);
+}
+
+double gs_drum_half_chord(const gs_drum *d, double t)
+{
+    gframe f;
+    gs__drum_frame(d, t, &f);
+    return f.L;
+}
+
+void gs_drum_chord(const gs_drum *d, double t, double *h, double *xl, double *xr)
+{
+    gframe f;
+    gs__drum_frame(d, t, &f);
+    *h = f.h;
+    *xl = f.xl;
+    *xr = f.xr;
+}
+
+/* Lab z of the wall below the axis line at lab x (its depth below the
+ * chord is h minus that); the frame's direction e and normal n. */
 static double depth_below(const gs_drum *d, double x, double ex, double ey, double nx, double ny)
 {
     double zmin = -INFINITY;
@@ -216,46 +335,60 @@ static double depth_below(const gs_drum *d, double x, double ex, double ey, doub
     return -zmin;
 }
 
-/* psi_rel below the chord (z <= 0) at lab (x, z), chord half-length L. */
-/* psi_raw for |x| < L, with the lens depth del = eps sqrt(L^2 - x^2) at x */
-static double psi_raw_del(double gam, double L, double x, double z, double del)
+/* The lens depth at lab x, 0 beyond the chord's ends: the root of
+ * kk del^2 - 2 h del = P, P = (x + xl)(xr - x) (docs/model.md s.14),
+ * eps sqrt(L^2 - x^2) for a mirror drum; P into *Pout. */
+static double lens(const gs_drum *d, const gframe *f, double x, double *Pout)
 {
-    if (z <= -del) return 0;
-    return gam * (0.5 * z * z + del * z) + 0.5 * (L * L - x * x - z * z);
+    double P = f->xl * f->xr + x * (f->xr - f->xl) - x * x;
+    *Pout = P;
+    if (!(P > 0)) return 0;
+    if (d->mirror) return d->p.eps * sqrt(P);
+    double h = f->h, s = sqrt(h * h + d->kk * P);
+    return h > 0 ? (h + s) / d->kk : P / (s - h);
 }
 
-static double psi_raw(double gam, double eps, double L, double x, double z)
+/* psi_rel in the layer at depth zeta = z - h below the chord (lab x, z),
+ * lens depth del, P as lens's: gam (zeta^2/2 + del zeta) + (h^2 + P -
+ * z^2)/2, zero on the layer's bottom (the volume balance). */
+static double psi_layer(const gs_drum *d, const gframe *f, double P, double del, double zeta)
 {
-    if (fabs(x) >= L) return 0;
-    return psi_raw_del(gam, L, x, z, eps * sqrt(L * L - x * x));
+    double z = f->h + zeta;
+    return d->gam * (0.5 * zeta * zeta + del * zeta) + 0.5 * (f->h * f->h + P - z * z);
 }
 
-
+/* The wall's depth below the chord at lab x where it may be under the lens
+ * depth del; INFINITY where the inscribed circle shows it is not. */
+static double wall_depth(const gs_drum *d, const gframe *f, double x, double del)
+{
+    double r2 = d->rin * d->rin - x * x;
+    if (r2 > 0 && f->h + sqrt(r2) >= del) return INFINITY;
+    return f->h + depth_below(d, x, f->ex, f->ey, f->nx, f->ny);
+}
 
 static void gframe_at(const gs_drum *d, double t, gframe *f)
 {
     frame(t, &f->ex, &f->ey, &f->nx, &f->ny);
-    f->L = ray(d, f->ex, f->ey);
+    if (d->mirror) {
+        f->L = ray(d, f->ex, f->ey);
+        f->h = 0;
+        f->xl = f->xr = f->L;
+        f->kl = f->kr = -1;
+        return;
+    }
+    chord_general(d, f);
 }
 
-/* psi_rel at lab (x, z) below the chord, with the corner correction. */
+/* psi_rel at lab (x, z) below the chord, with the corner correction: where
+ * the wall is less deep than the lens (b < delta), psi_rel + psi_w zeta / b
+ * with psi_w its value at the wall, so that the wall is a streamline. */
 static double psi_lower(const gs_drum *d, const gframe *f, double x, double z)
 {
-    double eps = d->p.eps, L = f->L;
-    /* below the deepest point of the lens, or beyond the chord's ends: the
-     * bed, psi_rel = 0 (psi_raw's own answer there, without its root) */
-    if (z < -eps * L || fabs(x) >= L) return 0;
-    double del = eps * sqrt(L * L - x * x);
-    double v = psi_raw_del(d->gam, L, x, z, del);
-    if (v == 0) return 0;
-    /* b >= sqrt(rin^2 - x^2) (the inscribed circle), so b < delta needs
-     * x^2 > (rin^2 - eps^2 L^2) / (1 - eps^2) */
-    if (x * x * (1 - eps * eps) <= d->rin * d->rin - eps * eps * L * L) return v;
-    double b = depth_below(d, x, f->ex, f->ey, f->nx, f->ny);
-    if (b < del && b > 0) {
-        double pw = psi_raw(d->gam, eps, L, x, -b);
-        v += pw * z / b;
-    }
+    double P, zeta = z - f->h, del = lens(d, f, x, &P);
+    if (!(zeta > -del)) return 0; /* the bed, or beyond the chord's ends */
+    double v = psi_layer(d, f, P, del, zeta);
+    double b = wall_depth(d, f, x, del);
+    if (b < del && b > 0) v += psi_layer(d, f, P, del, -b) * zeta / b;
     return v;
 }
 
@@ -268,12 +401,20 @@ double gs__drum_psi_lower(const gs_drum *d, const gframe *f, double x, double z)
 
 double gs__drum_depth(const gs_drum *d, const gframe *f, double x)
 {
-    double eps = d->p.eps, L = f->L;
-    if (fabs(x) >= L) return 0;
-    double del = eps * sqrt(L * L - x * x);
-    if (x * x * (1 - eps * eps) <= d->rin * d->rin - eps * eps * L * L) return del;
-    double b = depth_below(d, x, f->ex, f->ey, f->nx, f->ny);
+    double P, del = lens(d, f, x, &P);
+    double b = wall_depth(d, f, x, del);
     return b > 0 && b < del ? b : del;
+}
+
+int gs__drum_edge(const gs_drum *d, double X, double Y)
+{
+    int best = 0;
+    double e = INFINITY;
+    for (int k = 0; k < d->nv; k++) {
+        double v = fabs(d->nx[k] * X + d->ny[k] * Y - d->hd[k]);
+        if (v < e) e = v, best = k;
+    }
+    return best;
 }
 
 /* One column of the layer advanced by the circle's scheme (gs_segdiff_column)
@@ -297,10 +438,12 @@ gs_status gs__drum_column(int n, const double *h, double seg, double dif, double
     return GS_OK;
 }
 
-/* psi_rel anywhere in the drum: lab (x, z); above the chord the mirror. */
+/* psi_rel anywhere in the drum: lab (x, z); above the chord the mirror
+ * (a mirror drum) or the empty drum at rest with it (0). */
 static double psi_rel_lab(const gs_drum *d, const gframe *f, double x, double z)
 {
-    return z <= 0 ? psi_lower(d, f, x, z) : psi_lower(d, f, -x, -z);
+    if (z <= f->h) return psi_lower(d, f, x, z);
+    return d->mirror ? psi_lower(d, f, -x, -z) : 0;
 }
 
 double gs_drum_psi(const gs_drum *d, double t, double x, double z)
@@ -314,29 +457,34 @@ void gs_drum_velocity(const gs_drum *d, double t, double x, double z, double *u,
 {
     gframe f;
     gframe_at(d, t, &f);
-    double L = f.L, eps = d->p.eps;
-    double del = fabs(x) < L ? eps * sqrt(L * L - x * x) : 0;
-    double b = depth_below(d, x, f.ex, f.ey, f.nx, f.ny);
-    if (z > 0 || z < -del || b < del) {
-        /* bed, mirror or corner: derivatives of psi by central differences */
+    double P, zeta = z - f.h, del = lens(d, &f, x, &P);
+    double b = wall_depth(d, &f, x, del);
+    if (zeta > 0 || zeta < -del || b < del) {
+        /* bed, mirror, empty or corner: derivatives of psi by central
+         * differences; the bed's rigid rotation exactly */
         double hh = 1e-6;
         *u = (gs_drum_psi(d, t, x, z + hh) - gs_drum_psi(d, t, x, z - hh)) / (2 * hh);
         *w = -(gs_drum_psi(d, t, x + hh, z) - gs_drum_psi(d, t, x - hh, z)) / (2 * hh);
-        if (z < -del && z <= 0 && b >= del) {
+        if (zeta < -del && b >= del) {
             *u = z;
             *w = -x;
         }
         return;
     }
-    double ddx = -eps * x / sqrt(L * L - x * x);
-    *u = d->gam * (z + del);
-    *w = -d->gam * z * ddx;
+    /* d(del)/dx from kk del^2 - 2 h del = P; the surface rises at
+     * dh/dt = (xl - xr)/2 (a mirror drum: 0) */
+    double ddx = d->mirror ? -d->p.eps * x / sqrt(P)
+                           : ((f.xr - f.xl) - 2 * x) / (2 * (d->kk * del - f.h));
+    *u = d->gam * (zeta + del);
+    *w = 0.5 * (f.xl - f.xr) - d->gam * zeta * ddx;
 }
 
 double gs_drum_layer_depth(const gs_drum *d, double t, double x)
 {
-    double L = gs_drum_half_chord(d, t);
-    return fabs(x) < L ? d->p.eps * sqrt(L * L - x * x) : 0;
+    gframe f;
+    gframe_at(d, t, &f);
+    double P;
+    return lens(d, &f, x, &P);
 }
 
 /* ---- grid ----------------------------------------------------------------- */
@@ -391,6 +539,29 @@ static void poly_moments(const double *x, const double *y, int n, double *a, dou
     *a = A / 2;
     *cx = A != 0 ? X / (3 * A) : 0;
     *cy = A != 0 ? Y / (3 * A) : 0;
+}
+
+double gs__drum_square_below(const gs_drum *d, const gframe *f, long sq)
+{
+    int i = (int)(sq % d->n), j = (int)(sq / d->n);
+    double h = d->hs, x0 = d->x0;
+    double px[4] = {x0 + i * h, x0 + (i + 1) * h, x0 + (i + 1) * h, x0 + i * h};
+    double py[4] = {x0 + j * h, x0 + j * h, x0 + (j + 1) * h, x0 + (j + 1) * h};
+    double qx[64], qy[64], rx[66], ry[66], a, cx, cy;
+    int nq = clip_poly(d, px, py, 4, qx, qy), nr = 0;
+    for (int v = 0; v < nq; v++) { /* the half plane n.X <= h */
+        int w = v + 1 == nq ? 0 : v + 1;
+        double sv = f->nx * qx[v] + f->ny * qy[v] - f->h, sw = f->nx * qx[w] + f->ny * qy[w] - f->h;
+        if (sv <= 0) rx[nr] = qx[v], ry[nr++] = qy[v];
+        if ((sv < 0 && sw > 0) || (sv > 0 && sw < 0)) {
+            double t = sv / (sv - sw);
+            rx[nr] = qx[v] + t * (qx[w] - qx[v]);
+            ry[nr++] = qy[v] + t * (qy[w] - qy[v]);
+        }
+    }
+    if (nr < 3) return 0;
+    poly_moments(rx, ry, nr, &a, &cx, &cy);
+    return a > 0 ? a : 0;
 }
 
 /* Clip the segment a + s (b - a), s in [0, 1], to the drum: [s0, s1];
@@ -723,9 +894,6 @@ gs_status gs_drum_new(const gs_params *p, const gs_drum_opts *o, gs_drum **out, 
     *out = NULL;
     gs_status st = gs_params_check(p, msg, len);
     if (st != GS_OK) return st;
-    if (p->fill != 0.5)
-        return gs_range_msg(msg, len, "fill (non-circular drum)", p->fill,
-                            "0.5 only (other fills move the chord off the axis: not implemented)");
     if (!gs_params_size_law(p))
         return gs_range_msg(msg, len, "law (non-circular drum)", p->law[0],
                             "the size law g = 1 only");
@@ -754,6 +922,31 @@ gs_status gs_drum_new(const gs_params *p, const gs_drum_opts *o, gs_drum **out, 
     }
     d->o.shape.vx = d->o.shape.vz = NULL; /* the caller's: copied above */
     poly_finish(d);
+    /* a mirror drum: centrally symmetric (vertex k + nv/2 the image of
+     * vertex k) and half full */
+    d->mirror = p->fill == 0.5 && d->nv % 2 == 0;
+    for (int k = 0; k < d->nv / 2 && d->mirror; k++)
+        if (hypot(d->vx[k] + d->vx[k + d->nv / 2], d->vy[k] + d->vy[k + d->nv / 2]) > 1e-9)
+            d->mirror = 0;
+    /* the layer's shear from the reference circle of radius R0 at this
+     * fill (docs/model.md s.14): its chord at distance dref from the centre,
+     * half-length lref, delta0 = eps lref, kk = (lref^2 - 2 dref delta0) /
+     * delta0^2 (the circle's, s.10; 1/eps^2 half full) */
+    {
+        double dref, aref;
+        gs_fill_chord(p->fill, &dref, &d->lref, &aref);
+        double d0 = p->eps * d->lref;
+        d->kk = p->fill == 0.5 ? 1 / (p->eps * p->eps)
+                               : (d->lref * d->lref - 2 * dref * d0) / (d0 * d0);
+        if (p->fill != 0.5) d->gam = d->kk - 1;
+        d->below = p->fill * d->area_drum;
+    }
+    if (!d->mirror && o->method != 1) {
+        gs_drum_free(d);
+        return gs_range_msg(msg, len, "drum method (this drum and fill)", o->method,
+                            "1, the layer-fitted grid (the drum-frame method needs a centrally "
+                            "symmetric drum half full)");
+    }
     d->lmax = d->rc;
     d->n = 2 * o->cells;
     d->hs = d->rc / o->cells;
@@ -1305,7 +1498,8 @@ gs_status gs_drum_restore(gs_drum *d, const double *c, size_t n, long nsteps)
     if (!raw) {
         if (n != (size_t)d->nfv) return GS_EINVAL;
         for (size_t q = 0; q < n; q++)
-            if (!(c[q] >= -1e-9 && c[q] <= 1 + 1e-9)) return GS_EINVAL;
+            if (!(c[q] >= -1e-9 && c[q] <= 1 + 1e-9) && !(isnan(c[q]) && d->ly && !d->mirror))
+                return GS_EINVAL;
     }
     long n0 = d->nsteps;
     double t0 = d->t;
@@ -1370,12 +1564,18 @@ void gs_drum_lobes(const gs_drum *d, gs_lobes *out)
     memset(power, 0, sizeof power);
     for (int q = 0; q < 9; q++) {
         double sc = 0.35 + 0.05 * q, v[NP], mean = 0;
+        int nm = 0;
         for (int k = 0; k < NP; k++) {
             double th = 2 * M_PI * k / NP, ux = cos(th), uy = sin(th), r = sc * d->rin;
             long i = cell_at(d, r * ux, r * uy);
             v[k] = i >= 0 ? d->c[i] : d->p.mean;
-            mean += v[k] / NP;
+            if (!isnan(v[k])) mean += v[k], nm++;
         }
+        /* a drum not full (above the chord, empty: NaN) is read where it
+         * holds material, the rest of the curve at that part's mean */
+        mean = nm ? mean / nm : d->p.mean;
+        for (int k = 0; k < NP; k++)
+            if (isnan(v[k])) v[k] = mean;
         for (int k = 0; k < NP; k++) {
             v[k] -= mean;
             rms2 += v[k] * v[k];

@@ -19,6 +19,14 @@ struct gs_drum {
     double vx[MAXV], vy[MAXV], nx[MAXV], ny[MAXV], hd[MAXV];
     double rc, rin, lmax, area_drum;
     double gam;
+    /* mirror: a centrally symmetric drum half full, whose chord passes
+     * through the axis (h = 0) and whose material above the chord is the
+     * point image of that below; otherwise (odd N, any other fill) the
+     * chord z = h(t) cuts the area fill |D| off and the drum above it is
+     * empty.  kk = 1 + gam; lref the reference circle's half-chord (1 when
+     * half full): the layer's length scale, seg = Lambda eps lref. */
+    int mirror;
+    double kk, lref, below;
     /* grid */
     int n;          /* n x n cells of spacing hs over [-rc, rc]^2 */
     double hs, x0;
@@ -54,9 +62,12 @@ struct gs_drum {
 };
 
 /* The chord at time t: its direction (ex, ey) and normal (nx, ny) in the
- * drum frame, and its half-length L. */
+ * drum frame, its height h above the axis (lab z), its ends at lab x = -xl
+ * and xr, its half-length L = (xl + xr)/2 and the wall edges its ends lie
+ * on (kl, kr).  Mirror drums: h = 0, xl = xr = L. */
 typedef struct {
-    double ex, ey, nx, ny, L;
+    double ex, ey, nx, ny, L, h, xl, xr;
+    int kl, kr;
 } gframe;
 
 void gs__drum_frame(const gs_drum *d, double t, gframe *f);
@@ -65,6 +76,10 @@ double gs__drum_psi_lower(const gs_drum *d, const gframe *f, double x, double z)
 /* The layer's depth at lab x: the lens eps sqrt(L^2 - x^2), or the drum's
  * depth below the chord where that is less (a corner), 0 beyond the ends */
 double gs__drum_depth(const gs_drum *d, const gframe *f, double x);
+/* The edge of d's wall nearest drum-frame point (X, Y) */
+int gs__drum_edge(const gs_drum *d, double X, double Y);
+/* The area of grid square sq inside the drum and below the chord of f */
+double gs__drum_square_below(const gs_drum *d, const gframe *f, long sq);
 
 /* the superbee face value from the upwind cell, the one beyond it and the
  * downwind one (upwind unless second): both methods' advection */

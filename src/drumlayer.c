@@ -95,10 +95,10 @@ static void nodes_at(const gs_drum *d, const struct gs_dlayer *ly, double t, dou
     int nx = ly->nx, nz = ly->nz;
     for (int i = 0; i <= nx; i++) {
         int end = i == 0 || i == nx;
-        double x = i == 0 ? -f.L : i == nx ? f.L : f.L * ly->xi[i];
+        double x = i == 0 ? -f.xl : i == nx ? f.xr : 0.5 * (f.xr - f.xl) + f.L * ly->xi[i];
         double D = end ? 0 : gs__drum_depth(d, &f, x);
         for (int k = 0; k <= nz; k++) {
-            double z = ((double)k / nz - 1) * D;
+            double z = f.h + ((double)k / nz - 1) * D;
             size_t q = NODE(ly, i, k);
             X[q] = x * f.ex + z * f.nx;
             Y[q] = x * f.ey + z * f.ny;
@@ -249,12 +249,12 @@ static void add_area(void *ctx, long sq, double a, double cx, double cy)
     gs_drum *d = ctx;
     long nc = (long)d->n * d->n;
     gs_ksum_add(&d->ly->bA[d->own[sq]], -a);
-    gs_ksum_add(&d->ly->bA[d->own[nc - 1 - sq]], -a);
+    if (d->mirror) gs_ksum_add(&d->ly->bA[d->own[nc - 1 - sq]], -a);
 }
 
 struct massctx {
     gs_drum *d;
-    double *acc;
+    double *acc, *area; /* mass, and (not a mirror drum) material area */
     double c;
 };
 
@@ -265,7 +265,8 @@ static void add_mass(void *ctx, long sq, double a, double cx, double cy)
     struct massctx *m = ctx;
     long nc = (long)m->d->n * m->d->n;
     m->acc[m->d->own[sq]] += a * m->c;
-    m->acc[m->d->own[nc - 1 - sq]] += a * m->c;
+    if (m->d->mirror) m->acc[m->d->own[nc - 1 - sq]] += a * m->c;
+    else m->area[m->d->own[sq]] += a;
 }
 
 static void cell_poly(const struct gs_dlayer *ly, int i, int k, const double *X, const double *Y,
@@ -279,12 +280,22 @@ static void cell_poly(const struct gs_dlayer *ly, int i, int k, const double *X,
 }
 
 /* The bed's area in every drum cell: the cell less the lens (the layer's
- * cells at the nodes X0, Y0, and their image); the layer cells' areas V0. */
+ * cells at the nodes X0, Y0, and their image), or for a drum that is not a
+ * mirror one the cell's part below the chord less the lens; the layer
+ * cells' areas V0. */
 static void bed_areas(gs_drum *d)
 {
     struct gs_dlayer *ly = d->ly;
     cell_areas(ly, ly->X0, ly->Y0, ly->V0);
-    for (long r = 0; r < d->nfv; r++) ly->bA[r] = (gs_ksum){d->area[r], 0};
+    if (d->mirror)
+        for (long r = 0; r < d->nfv; r++) ly->bA[r] = (gs_ksum){d->area[r], 0};
+    else {
+        gframe f;
+        gs__drum_frame(d, d->t, &f);
+        for (long r = 0; r < d->nfv; r++) ly->bA[r] = (gs_ksum){0, 0};
+        for (long sq = 0; sq < (long)d->n * d->n; sq++)
+            if (d->own[sq] >= 0) gs_ksum_add(&ly->bA[d->own[sq]], gs__drum_square_below(d, &f, sq));
+    }
     for (int i = 0; i < ly->nx; i++)
         for (int k = 0; k < ly->nz; k++) {
             double px[4], py[4];
@@ -387,11 +398,14 @@ void gs__dl_sync(gs_drum *d)
     ly->handed = 1;
     if (ly->synced == d->nsteps) return;
     size_t nfv = (size_t)d->nfv;
-    double *acc = d->dm; /* drum.c's scratch, unused by this method */
-    for (size_t r = 0; r < nfv; r++) acc[r] = gs_ksum_value(&ly->bM[r]);
+    double *acc = d->dm, *mat = d->c1; /* drum.c's scratch, unused by this method */
+    for (size_t r = 0; r < nfv; r++) {
+        acc[r] = gs_ksum_value(&ly->bM[r]);
+        mat[r] = gs_ksum_value(&ly->bA[r]);
+    }
     at_step(d, ly);
     const double *X = ly->X0, *Y = ly->Y0;
-    struct massctx mc = {d, acc, 0};
+    struct massctx mc = {d, acc, mat, 0};
     for (int i = 0; i < ly->nx; i++)
         for (int k = 0; k < ly->nz; k++) {
             double px[4], py[4];
@@ -400,7 +414,10 @@ void gs__dl_sync(gs_drum *d)
             overlaps(d, px, py, 4, add_mass, &mc);
         }
     for (size_t r = 0; r < nfv; r++) {
-        double v = acc[r] / d->area[r];
+        /* a mirror drum's cell is full; another's holds its bed part and the
+         * lens over it, none in the empty drum (NaN) */
+        double a = d->mirror ? d->area[r] : mat[r];
+        double v = a > 1e-9 * d->area[r] ? acc[r] / a : NAN;
         d->c[r] = v < 0 ? 0 : v > 1 ? 1 : v;
         ly->csync[r] = d->c[r];
     }
@@ -440,7 +457,9 @@ static void add_import(void *ctx, long sq, double a, double cx, double cy)
     (void)cx;
     (void)cy;
     struct impctx *m = ctx;
-    m->sum += a * m->d->c[m->d->own[sq]];
+    double c = m->d->c[m->d->own[sq]];
+    if (isnan(c)) return; /* a cell holding no material */
+    m->sum += a * c;
     m->cov += a;
 }
 
@@ -462,7 +481,8 @@ gs_status gs__dl_import(gs_drum *d)
         if (r < 0) continue;
         long rm = d->own[nc - 1 - sq];
         double z = f.nx * d->xc[r] + f.ny * d->yc[r];
-        ly->bM[r] = (gs_ksum){gs_ksum_value(&ly->bA[r]) * d->c[z > 0 ? rm : r], 0};
+        double c = d->mirror && z > 0 ? d->c[rm] : d->c[r];
+        ly->bM[r] = (gs_ksum){gs_ksum_value(&ly->bA[r]) * (isnan(c) ? d->p.mean : c), 0};
     }
     for (int i = 0; i < ly->nx; i++)
         for (int k = 0; k < ly->nz; k++) {
@@ -582,6 +602,44 @@ static void add_xch(void *ctx, long sq, double a, double cx, double cy)
     e->b = 0;
 }
 
+/* The path along the wall of a chord end moving from node position P0 to
+ * P1 over a step, when it passes wall vertices (a drum that is not a
+ * mirror one): the polygon P0, the vertices passed, P1 into (px, py), with
+ * the order reversed if rev; its vertex count (0 when none is passed).
+ * Swept regions of the faces at the ends follow this path, not the
+ * straight P0 P1, so that the region under the chord keeps its area
+ * (docs/method.md s.14). */
+enum { PATHMAX = 16 };
+static int wall_path(const gs_drum *d, double x0, double y0, double x1, double y1, int rev,
+                     double *px, double *py)
+{
+    int n = d->nv, k0 = gs__drum_edge(d, x0, y0), k1 = gs__drum_edge(d, x1, y1), m = 1;
+    if (d->mirror || k0 == k1) return 0;
+    double tx[PATHMAX + 2], ty[PATHMAX + 2];
+    tx[0] = x0;
+    ty[0] = y0;
+    int fwd = (k1 - k0 + n) % n, bwd = (k0 - k1 + n) % n;
+    if (fwd <= bwd)
+        for (int k = 1; k <= fwd && m <= PATHMAX; k++) { /* vertices k0 + 1 .. k1 */
+            int v = (k0 + k) % n;
+            tx[m] = d->vx[v];
+            ty[m++] = d->vy[v];
+        }
+    else
+        for (int k = 0; k < bwd && m <= PATHMAX; k++) { /* vertices k0 .. k1 + 1 */
+            int v = (k0 - k + n) % n;
+            tx[m] = d->vx[v];
+            ty[m++] = d->vy[v];
+        }
+    tx[m] = x1;
+    ty[m++] = y1;
+    for (int q = 0; q < m; q++) {
+        px[q] = rev ? tx[m - 1 - q] : tx[q];
+        py[q] = rev ? ty[m - 1 - q] : ty[q];
+    }
+    return m;
+}
+
 /* The volumes through the faces over [t0, t1] (Fv, Fh) and the bottom
  * faces' sweeps cut by the drum cells (x), X0.. holding the nodes at t0.
  * The nodes at t1 are those a restored run computes at its start (the same
@@ -602,6 +660,15 @@ static gs_status fluxes(gs_drum *d, double t0, double t1)
     for (int i = nx - 1; i >= 1; i--)
         ly->Psi[NODE(ly, i, nz)] =
             ly->Psi[NODE(ly, i + 1, nz)] + sweep(ly, NODE(ly, i + 1, nz), NODE(ly, i, nz));
+    {
+        /* the right end's path along the wall (the left end's face closes
+         * the chain and is not needed) */
+        double px[PATHMAX + 2], py[PATHMAX + 2];
+        size_t e = NODE(ly, nx, nz);
+        int m = wall_path(d, ly->X0[e], ly->Y0[e], ly->X1[e], ly->Y1[e], 0, px, py);
+        if (m)
+            for (int i = nx - 1; i >= 1; i--) ly->Psi[NODE(ly, i, nz)] += poly_area(px, py, m);
+    }
     cell_areas(ly, ly->X1, ly->Y1, ly->V1);
     for (int i = 1; i < nx; i++)
         for (int k = 0; k < nz; k++) {
@@ -632,6 +699,20 @@ static gs_status fluxes(gs_drum *d, double t0, double t1)
         overlaps(d, tx, ty, 3, add_xch, &xc);
         double ux[3] = {ly->X0[a], ly->X1[b], ly->X0[b]}, uy[3] = {ly->Y0[a], ly->Y1[b], ly->Y0[b]};
         overlaps(d, ux, uy, 3, add_xch, &xc);
+        /* an end's path along the wall: a's forward (the right end), b's
+         * reversed (the left end), cut in triangles from its first point */
+        double px[PATHMAX + 2], py[PATHMAX + 2];
+        for (int e = 0; e < 2; e++) {
+            int m = 0;
+            if (e == 0 && i == nx - 1)
+                m = wall_path(d, ly->X0[a], ly->Y0[a], ly->X1[a], ly->Y1[a], 0, px, py);
+            if (e == 1 && i == 0)
+                m = wall_path(d, ly->X0[b], ly->Y0[b], ly->X1[b], ly->Y1[b], 1, px, py);
+            for (int q = 1; q + 1 < m; q++) {
+                double fx[3] = {px[0], px[q], px[q + 1]}, fy[3] = {py[0], py[q], py[q + 1]};
+                overlaps(d, fx, fy, 3, add_xch, &xc);
+            }
+        }
         if (xc.fail) return GS_ENOMEM;
         for (long q = xc.first; q < ly->nxch; q++) {
             struct xch *e = &ly->x[q];
@@ -671,7 +752,7 @@ static gs_status advect(gs_drum *d)
         const struct xch *e = &ly->x[q];
         double mass = e->s * (e->s > 0 ? 0.5 * (e->v[0] + e->v[1]) : e->b);
         long rr[2] = {d->own[e->sq], d->own[nc - 1 - e->sq]};
-        for (int u = 0; u < 2; u++) {
+        for (int u = 0; u < (d->mirror ? 2 : 1); u++) {
             gs_ksum_add(&ly->bA[rr[u]], e->s);
             gs_ksum_add(&ly->bM[rr[u]], mass);
         }
@@ -703,7 +784,8 @@ static gs_status segregate(gs_drum *d, double tseg)
     at_step(d, ly);
     gframe f;
     gs__drum_frame(d, d->t, &f);
-    double seg = d->p.lambda * d->p.eps, dif = d->p.eps * d->p.eps / d->p.pe;
+    /* the layer's scale eps lref (the reference circle's, 1 half full) */
+    double e0 = d->p.eps * d->lref, seg = d->p.lambda * e0, dif = e0 * e0 / d->p.pe;
     for (int i = 0; i < nx; i++) {
         if (merged(ly, i)) continue;
         double w = f.L * (ly->xi[i + 1] - ly->xi[i]);
@@ -748,7 +830,7 @@ static double layer_mass(const gs_drum *d)
     const struct gs_dlayer *ly = d->ly;
     gs_ksum m = {0, 0};
     for (long r = 0; r < d->nfv; r++) gs_ksum_add(&m, gs_ksum_value(&ly->bM[r]));
-    for (size_t q = 0; q < ly->ncell; q++) gs_ksum_add(&m, 2 * ly->m[q]);
+    for (size_t q = 0; q < ly->ncell; q++) gs_ksum_add(&m, (d->mirror ? 2 : 1) * ly->m[q]);
     return gs_ksum_value(&m);
 }
 
@@ -762,9 +844,10 @@ void gs__dl_diag(const gs_drum *d, gs_diag *out)
     for (long r = 0; r < d->nfv; r++) {
         /* the bed's part of a cell the lens covers but for round-off (1e-14
          * of it, whose value is the ratio of two round-off errors) holds no
-         * mass that counts: leave it out */
+         * mass that counts: leave it out (measured against a full square,
+         * not the cell: a sliver of a drum's corner may be a cell) */
         double ar = gs_ksum_value(&ly->bA[r]);
-        if (!(ar > 1e-10 * d->area[r])) continue;
+        if (!(ar > 1e-10 * d->area[r] && ar > 1e-10 * d->hs * d->hs)) continue;
         double cr = bed_conc(d, r);
         gs_ksum_add(&a, ar);
         gs_ksum_add(&v, ar * (cr - cb) * (cr - cb));
@@ -772,7 +855,7 @@ void gs__dl_diag(const gs_drum *d, gs_diag *out)
         if (cr > hi) hi = cr;
     }
     for (size_t q = 0; q < ly->ncell; q++) {
-        double cq = ly->c[q], aq = 2 * ly->V0[q];
+        double cq = ly->c[q], aq = (d->mirror ? 2 : 1) * ly->V0[q];
         gs_ksum_add(&a, aq);
         gs_ksum_add(&v, aq * (cq - cb) * (cq - cb));
         if (cq < lo) lo = cq;

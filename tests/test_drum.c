@@ -249,13 +249,25 @@ static void test_refuse(void)
     gs_drum_opts_default(&o);
     char msg[256] = "";
     gs_drum *d = (gs_drum *)&p;
-    o.shape.sides = 5;
+    o.shape.sides = 2;
     gs_status st = gs_drum_new(&p, &o, &d, msg, sizeof msg);
-    CHECK(st == GS_EINVAL && d == NULL && strstr(msg, "5"), "odd polygon refused: %s", msg);
+    CHECK(st == GS_EINVAL && d == NULL && strstr(msg, "N = 2") && strstr(msg, "3 to 4096"),
+          "a two-sided polygon refused: %s", msg);
+    /* the drum-frame method needs the chord through the axis */
+    o.method = 0;
+    o.shape.sides = 5;
+    st = gs_drum_new(&p, &o, &d, msg, sizeof msg);
+    CHECK(st == GS_EINVAL && d == NULL && strstr(msg, "method"),
+          "the pentagon with the drum-frame method refused: %s", msg);
     o.shape.sides = 4;
     p.fill = 0.3;
     st = gs_drum_new(&p, &o, &d, msg, sizeof msg);
-    CHECK(st == GS_EINVAL && strstr(msg, "fill"), "fill 0.3 refused: %s", msg);
+    CHECK(st == GS_EINVAL && d == NULL && strstr(msg, "method"),
+          "the square at fill 0.3 with the drum-frame method refused: %s", msg);
+    o.method = 1;
+    p.fill = 0.99;
+    st = gs_drum_new(&p, &o, &d, msg, sizeof msg);
+    CHECK(st == GS_EINVAL && d == NULL && strstr(msg, "fill"), "fill 0.99 refused: %s", msg);
     gs_drum_free(NULL);
 }
 
@@ -306,8 +318,7 @@ static void test_vertices(void)
     gs_drum_free(a);
     gs_drum_free(b);
     struct { int n; double x[6], z[6]; const char *want, *what; } bad[] = {
-        {5, {1, 0, -1, -1, 1}, {0, 1, 0, -1, -1}, "vertex count", "five vertices"},
-        {4, {1, 0, -1, 0}, {0, 2, 0, -1}, "point image", "a kite (not centrally symmetric)"},
+        {2, {1, -1}, {0, 0}, "vertex count", "two vertices"},
         {6, {2, 0.2, -1, -2, -0.2, 1}, {0, 0.2, 1, 0, -0.2, -1}, "turning the same way",
          "a dented hexagon (not convex)"},
         {4, {1, 1, -1, -1}, {0, 0, 0, 0}, "distinct", "a repeated vertex"},

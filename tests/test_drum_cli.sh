@@ -108,7 +108,13 @@ if [ "$(cut -d, -f3 "$tmp/f1/id.csv")" = "$(cut -d, -f3 "$tmp/f2/id.csv")" ] &&
   ok "--shape file:SQUARE.csv runs as --shape square"
 else bad "--shape file: square differs from --shape square"; fi
 printf 'x,z\n1,0\n0,2\n-1,0\n0,-1\n' >"$tmp/kite.csv"
-check_refused "point image" --shape "file:$tmp/kite.csv"
+rm -rf "$tmp/kite"
+if "$G" run --shape "file:$tmp/kite.csv" --fill 0.4 --grid 16 --rotations 0.5 --no-figures --quiet \
+    --out "$tmp/kite" && grep -q '"fill":[[:space:]]*0.4' "$tmp/kite/run.json"; then
+  ok "--shape file:KITE.csv --fill 0.4 runs (no central symmetry, the chord off the axis)"
+else bad "--shape file:KITE.csv --fill 0.4 did not run"; fi
+check_refused "drum method (this drum and fill) = 0 is out of range: accepted 1" \
+  --shape polygon:3 --drum-method cartesian
 # an eps whose time step would need more than 1e9 steps per rotation (the
 # count overflowed at 1e-300 and the run went on with a negative one)
 check_refused "eps (non-circular drum) = 1e-300 is out of range: accepted eps >= .* at most 1e9" \
@@ -120,11 +126,11 @@ check_refused "not a regular file" --shape "file:/dev/zero"
 if "$G" run --shape square --help >"$tmp/help" 2>&1 && grep -q -- "--apothem" "$tmp/help"; then
   ok "run --shape square --help prints the run's help (exit 0)"
 else bad "run --shape square --help: $(head -c 200 "$tmp/help")"; fi
-check_refused "N = 5 is out of range: accepted an even number 4 to 4096" --shape polygon:5
+check_refused "polygon:N takes a side count N, an integer 3 to 4096" --shape polygon:2
 check_refused "accepted 1 to 10" --shape ellipse:0.5
 check_refused "rectangle:A takes a number" --shape rectangle:wide
 check_refused "accepted circle, square" --shape hexagon
-check_refused "fill = 0.3 is out of range with --shape square: accepted 0.5 only" --shape square --fill 0.3
+check_refused "fill = 0.99 is out of range" --shape square --fill 0.99
 check_refused "--cells is not available with --shape square" --shape square --cells 40
 check_refused "grid = 2 is out of range: accepted 8 to 1000" --shape square --grid 2
 check_refused "lambda = -1 is out of range" --shape square --lambda -1

@@ -127,7 +127,7 @@ check_refused() {
   else bad "movie $* : rc $rc, $n lines: $(cat "$tmp/err")"; fi
 }
 check_refused "accepted circle, square" --shape hexagon
-check_refused "N = 5 is out of range" --shape polygon:5
+check_refused "an integer 3 to 4096" --shape polygon:2
 check_refused "grid = 4 is out of range: accepted 8 to 1000" --shape square --grid 4
 check_refused "grid = 0 is out of range: accepted 8 to 1000" --shape square --grid 0
 check_refused "--grid needs a non-circular --shape" --grid 30

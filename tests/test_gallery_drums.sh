@@ -1,9 +1,9 @@
 #!/bin/bash
 # test_gallery_drums.sh -- scripts/gallery_drums.sh (docs/gallery.md,
 # "Non-circular drums"): run at a tiny resolution (grid 16, 2 rotations)
-# into a scratch directory, then check the eight pictures (PNG, 640 px wide,
-# the drum's colours in them), one well-formed line per case with its lobes,
-# and the three refusals (a triangle, fills 0.3 and 0.7: exit 2, quoted).
+# into a scratch directory, then check the fourteen pictures (PNG, 640 px
+# wide, the drum's colours in them) and one well-formed line per case with
+# its lobes.
 # About 10 s of CPU.  GALLERY_DRUMS_FULL=1 runs the page's resolution instead
 # (grid 100, 12 rotations, about 2 minutes wall) and checks that every line printed
 # is the one docs/gallery.md quotes.
@@ -18,7 +18,7 @@ if bash "$here/../scripts/gallery_drums.sh" "$G" "$tmp" $res >"$tmp/out.txt" 2>"
 else bad "gallery_drums.sh failed: $(head -3 "$tmp/err.txt")"; fi
 cat "$tmp/out.txt"
 
-for s in square hexagon ellipse1.5 ellipse2; do
+for s in square hexagon triangle ellipse1.5 ellipse2 square-f0.3 square-f0.7; do
   for l in lpe5 lpe20; do
     n=drum-$s-$l.png
     if c=$(python3 - "$tmp/$n" <<'PY'
@@ -53,7 +53,7 @@ for j in range(h):
             pa, pb, pc = abs(q - a), abs(q - up), abs(q - c)
             row[i] = (row[i] + (a if pa <= pb and pa <= pc else up if pb <= pc else c)) & 255
     prev = row
-    if 215 <= j < 330:  # below the chord, inside every drum at angle 0
+    if 215 <= j < 330:  # rows where every drum holds material at angle 0
         colours.update(bytes(row[k:k + 3]) for k in range(280 * bpp, 360 * bpp, bpp))
 assert len(colours) >= 8, "only %d colours below the chord" % len(colours)
 print(len(colours))
@@ -62,12 +62,8 @@ PY
   done
 done
 
-lines=$(grep -cE '^(square|hexagon|ellipse1\.5|ellipse2)-lpe(5|20) +Id\([0-9.]+\) = [0-9.]+, Id\([0-9.]+\) = [0-9.]+, Id\(\+1/8\) = [0-9.]+; lobes mode [0-9]+ \(peak [0-9]+, share [0-9.]+, RMS [0-9.]+\); \+1/8: mode [0-9]+ \(peak [0-9]+, share [0-9.]+, RMS [0-9.]+\)$' "$tmp/out.txt")
-[ "$lines" = 8 ] && ok "eight case lines with Id and lobes at two phases" || bad "$lines case lines, not 8"
-want() { grep -qF -- "$2" "$tmp/out.txt" && ok "$1" || bad "$1: '$2' not in the output"; }
-want "triangle refused" "refused          --shape polygon:3: granseg: --shape polygon:3: polygon sides N = 3 is out of range: accepted an even number 4 to 4096"
-want "fill 0.3 refused" "refused          --shape square --fill 0.3: granseg: --fill = 0.3 is out of range with --shape square: accepted 0.5 only"
-want "fill 0.7 refused" "refused          --shape square --fill 0.7: granseg: --fill = 0.7 is out of range with --shape square: accepted 0.5 only"
+lines=$(grep -cE '^(square|hexagon|triangle|ellipse1\.5|ellipse2|square-f0\.[37])-lpe(5|20) +Id\([0-9.]+\) = [0-9.]+, Id\([0-9.]+\) = [0-9.]+, Id\(\+1/8\) = [0-9.]+; lobes mode [0-9]+ \(peak [0-9]+, share [0-9.]+, RMS [0-9.]+\); \+1/8: mode [0-9]+ \(peak [0-9]+, share [0-9.]+, RMS [0-9.]+\)$' "$tmp/out.txt")
+[ "$lines" = 14 ] && ok "fourteen case lines with Id and lobes at two phases" || bad "$lines case lines, not 14"
 if [ "${GALLERY_DRUMS_FULL:-0}" = 1 ]; then
   while IFS= read -r ln; do
     grep -qF -- "$ln" "$here/../docs/gallery.md" && ok "quoted in docs/gallery.md: ${ln%%;*}" ||

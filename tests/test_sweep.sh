@@ -128,7 +128,7 @@ expect_usage law_physical "need Lambda from their own inputs" --law size-density
 # --shape` over the same rotations, the journal resumed, bad shapes refused
 expect_usage shape_col ":3: shape 'hexagon' is not known: accepted circle, square" \
   --cases "$(csv s1 'lambda,pe,shape\n1,5,square\n1,5,hexagon\n')"
-expect_usage shape_flag "--shape polygon:5: polygon sides N = 5 is out of range" --lambda 1 --pe 5 --shape polygon:5
+expect_usage shape_flag "--shape polygon:2: polygon:N takes a side count N, an integer 3 to 4096" --lambda 1 --pe 5 --shape polygon:2
 expect_usage shape_steady "drum cases take the size law and time stepping only" --lambda 1 --pe 5 --shape square --steady
 expect_usage shape_grid "--grid = 4 is out of range: accepted 8 to 1000" --lambda 1 --pe 5 --shape square --grid 4
 D="--grid 16 --min-rotations 2 --max-rotations 3 --no-error-estimate"

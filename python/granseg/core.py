@@ -450,15 +450,17 @@ def _shape(text):
 
 
 class DrumSimulation:
-    """A non-circular drum, half full (gs_drum, docs/model.md s.14, method.md
-    s.14): shape as `granseg run --shape` ("square", "polygon:6",
-    "rectangle:1.5", "ellipse:2"), lengths by the circumradius.  Resolution:
+    """A non-circular drum at any fill (gs_drum, docs/model.md s.14, method.md
+    s.14): shape as `granseg run --shape` ("square", "polygon:3",
+    "rectangle:1.5", "ellipse:2", "file:PATH"), lengths by the circumradius.  Resolution:
     grid (drum-frame cells across the circumradius, `--grid`) [100],
     columns, levels (the flowing layer's grid) [32, 16], cfl, seg_every,
     method (1: the layer on its own lab-fitted grid, the default; 0: all on
     the drum-frame grid) as gs_drum_opts.  The cells are in the drum's frame
     at t = 0 (x, y, area); c per cell (with method 1 the mean of the layer's
-    and the bed's parts over each cell); Id, mass_rel_err, c_min, c_max as
+    and the bed's parts over each cell; NaN where a cell holds no material,
+    above the chord of a drum that is not centrally symmetric and half
+    full; method 0 takes only those); Id, mass_rel_err, c_min, c_max as
     Simulation's (method 1 at the default resolution: 2% low after half a
     rotation at eps = 0.1; in the square's periodic state 0.6% high at
     Lambda Pe = 5, 3% at 20; docs/method.md s.14); lobes() the lobe
@@ -555,7 +557,8 @@ class DrumSimulation:
     def lobes(self):
         """The lobe analysis of the field now (gs_drum_lobes, docs/method.md
         s.14; what run.json's `lobes` holds): mode k = k lobes round the whole
-        drum (only even k: the material and its point image)."""
+        drum (only even k for a centrally symmetric drum half full: the
+        material and its point image)."""
         lb = _Lobes()
         lib.gs_drum_lobes(self._h, ctypes.byref(lb))
         return Lobes(lb.dominant_mode, lb.peak_mode, lb.strength, lb.rms,

@@ -45,13 +45,28 @@ def test_mass_over_rotations_and_uniform_stays_uniform():
     assert sim.steps == 2 * sim.steps_per_rotation
 
 
+def test_chord_off_the_axis():
+    # a triangle half full and a square at fill 0.3: the drum above the
+    # chord is empty (NaN), the material's cells in [0, 1], mass kept
+    for shape, fill in (("polygon:3", 0.5), ("square", 0.3)):
+        sim = granseg.DrumSimulation(shape, lambda_=1, pe=5, fill=fill, grid=16)
+        sim.run_rotations(1)
+        c = sim.c
+        full = ~np.isnan(c)
+        assert 0.2 < full.mean() < 0.8, (shape, full.mean())
+        assert np.all((c[full] >= 0) & (c[full] <= 1)) and np.ptp(c[full]) > 0.1
+        assert abs(sim.diag().mass_rel_err) < 1e-12 and 0 < sim.id < 1
+
+
 def test_bad_shapes_and_options():
-    with pytest.raises(granseg.ParameterError, match="N = 5 is out of range"):
-        granseg.DrumSimulation("polygon:5")
+    with pytest.raises(granseg.ParameterError, match="3 to 4096"):
+        granseg.DrumSimulation("polygon:2")
     with pytest.raises(granseg.ParameterError, match="not known"):
         granseg.DrumSimulation("hexagon")
     with pytest.raises(granseg.ParameterError, match="fill"):
-        granseg.DrumSimulation("square", fill=0.3)
+        granseg.DrumSimulation("square", fill=0.99)
+    with pytest.raises(granseg.ParameterError, match="method"):
+        granseg.DrumSimulation("square", fill=0.3, method=0)
     with pytest.raises(TypeError, match="unknown parameter 'cells'"):
         granseg.DrumSimulation("square", cells=40)
     # shape="circle" is the circular solver
@@ -92,7 +107,8 @@ def test_lobes_ellipse_mode_2():
 
 def test_shape_from_vertex_file(tmp_path):
     """file:PATH as `granseg run --shape file:PATH`: the square given scaled,
-    shifted and clockwise runs as the square; a kite is refused."""
+    shifted and clockwise runs as the square; a kite (no central symmetry)
+    runs about its centroid; a non-convex one is refused."""
     f = tmp_path / "sq.csv"
     th = [math.pi / 4 - math.pi / 2 * k for k in range(4)]
     f.write_text("# a square\nx,z\n" + "".join(
@@ -104,7 +120,11 @@ def test_shape_from_vertex_file(tmp_path):
     assert a.ncells == b.ncells and np.max(np.abs(a.c - b.c)) < 1e-9 and a.id > 0.01
     k = tmp_path / "kite.csv"
     k.write_text("x,z\n1,0\n0,2\n-1,0\n0,-1\n")
-    with pytest.raises(granseg.ParameterError, match="point image"):
+    kite = granseg.DrumSimulation("file:%s" % k, grid=16)
+    kite.run_rotations(0.5)
+    assert abs(kite.diag().mass_rel_err) < 1e-12 and np.isnan(kite.c).any()
+    k.write_text("x,z\n2,0\n0.2,0.2\n-1,1\n-2,0\n-0.2,-0.2\n1,-1\n")
+    with pytest.raises(granseg.ParameterError, match="turning the same way"):
         granseg.DrumSimulation("file:%s" % k, grid=16)
     with pytest.raises(granseg.FileError):
         granseg.DrumSimulation("file:%s" % (tmp_path / "none.csv"), grid=16)

@@ -122,8 +122,8 @@ def test_sweep_shapes_match_cli(cli, tmp_path):
 def test_sweep_bad_shapes_refused():
     with pytest.raises(granseg.ParameterError, match="'hexagon' is not known"):
         granseg.sweep([(1, 5)], shape="hexagon")
-    with pytest.raises(granseg.ParameterError, match="case 1: shape polygon:5: .*N = 5"):
-        granseg.sweep([(1, 5), dict(lambda_=1, pe=5, shape="polygon:5")])
+    with pytest.raises(granseg.ParameterError, match="case 1: shape polygon:2: .*3 to 4096"):
+        granseg.sweep([(1, 5), dict(lambda_=1, pe=5, shape="polygon:2")])
     with pytest.raises(granseg.ParameterError, match="size law"):
         granseg.sweep([(1, 5)], shape="square", law="density")
     with pytest.raises(granseg.ParameterError, match="size law"):

@@ -120,7 +120,7 @@ int drum_shape_text(const char *label, const char *v, gs_shape *s, char *msg, si
     } else if (strncmp(v, "polygon:", 8) == 0) {
         long n = strtol(v + 8, &end, 10);
         if (end == v + 8 || *end || n < 3 || n > 4096) {
-            snprintf(msg, len, "%s %s: polygon:N takes a side count N, an even integer 4 to 4096",
+            snprintf(msg, len, "%s %s: polygon:N takes a side count N, an integer 3 to 4096",
                      label, v);
             return -1;
         }
@@ -285,7 +285,7 @@ static int parse(int argc, char **argv, drum_run *r)
         else {
             cli_msg("%s is not available with --shape %s (accepted: --lambda --pe --eps or the "
                     "physical parameters (--ds --dl --radius or --apothem --omega --delta0 ...), "
-                    "--mean --fill 0.5 --rotations --output-every --snapshots --checkpoint-every "
+                    "--mean --fill --rotations --output-every --snapshots --checkpoint-every "
                     "--grid --columns --levels --drum-method --out --quiet --json --no-figures "
                     "--progress --no-progress)",
                     argv[i], r->shape_text ? r->shape_text : "(non-circular)");
@@ -339,11 +339,6 @@ static int parse(int argc, char **argv, drum_run *r)
         cli_msg("%s", msg);
         return -1;
     }
-    if (q.fill != 0.5) {
-        cli_msg("--fill = %g is out of range with --shape %s: accepted 0.5 only (other fills move the "
-                "chord off the axis: not implemented for non-circular drums)", q.fill, r->shape_text);
-        return -1;
-    }
     (void)d;
     return 0;
 }
@@ -374,13 +369,15 @@ static cairo_surface_t *render_map(gs_drum *d, const char *shape_text, const gs_
     unsigned char *px = cairo_image_surface_get_data(sf);
     int stride = cairo_image_surface_get_stride(sf);
     const double *c = gs_drum_conc(d);
+    double h, xl, xr;
+    gs_drum_chord(d, gs_drum_time(d), &h, &xl, &xr);
     cairo_surface_flush(sf);
     for (int j = 0; j < H; j++)
         for (int i = 0; i < W; i++) {
             double x = (i + 0.5 - cx) / sc, z = (cy - j - 0.5) / sc;
-            if (z > 0) continue;
+            if (z > h) continue;
             long a = gs_drum_locate(d, x, z);
-            if (a < 0) continue;
+            if (a < 0 || isnan(c[a])) continue; /* outside, or a cell holding no material */
             double rgb[3];
             cmap_rgb(cm, c[a], rgb);
             uint32_t *q = (uint32_t *)(px + (size_t)j * (size_t)stride) + i;
@@ -395,10 +392,9 @@ static cairo_surface_t *render_map(gs_drum *d, const char *shape_text, const gs_
         else cairo_line_to(cr, x, y);
     }
     cairo_stroke(cr);
-    double L = gs_drum_half_chord(d, gs_drum_time(d));
     cairo_set_line_width(cr, 0.8);
-    cairo_move_to(cr, cx - L * sc, cy);
-    cairo_line_to(cr, cx + L * sc, cy);
+    cairo_move_to(cr, cx - xl * sc, cy - h * sc);
+    cairo_line_to(cr, cx + xr * sc, cy - h * sc);
     cairo_stroke(cr);
     char title[256];
     snprintf(title, sizeof title, "%s  Lambda = %g  Pe = %g  eps = %g  rotation %.4g", shape_text,

@@ -104,7 +104,7 @@ static int check_case(const gs_params *p, const char *where)
 
 /* The case's shape from text (circle or a drum's); where = "" or
  * "FILE:LINE: ", label the flag or column.  Drum cases take the size law
- * and neither --steady nor a fill other than 0.5 (gs_drum_new). */
+ * and not --steady (gs_drum_new). */
 static int set_shape(sw_opts *o, sw_case *c, const char *text, const char *where,
                      const char *label)
 {

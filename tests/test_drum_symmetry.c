@@ -10,8 +10,10 @@
  * that then sits at the cell's lab position:
  *  - square: the Cartesian grid maps onto itself under a quarter turn, so
  *    the image is a cell (gs_drum_locate of the lab point);
- *  - hexagon: it does not, so the field at t + T is interpolated
- *    bilinearly between the four full cells round the image point.
+ *  - hexagon and triangle: it does not, so the field at t + T is
+ *    interpolated bilinearly between the four full cells round the image
+ *    point (the triangle's chord leaves the axis: the cells holding no
+ *    material, NaN, are left out).
  * Each has a wrong map beside it (no rotation; the rotation the other way)
  * to show the comparison can tell a symmetric field from the pattern it
  * would be compared with if the rule were wrong (for the square the turn
@@ -131,6 +133,7 @@ static sym_result measure(int sides, int cells, int rot, int use_interp)
     const double *c = gs_drum_conc(d);
     double s[3] = {0, 0, 0}, w[3] = {0, 0, 0}, dev = 0, A = 0;
     for (size_t i = 0; i < n; i++) {
+        if (isnan(c0[i])) continue; /* no material (the triangle's empty part) */
         dev += a[i] * fabs(c0[i] - 0.5);
         A += a[i];
         /* 0: the symmetry's image (the drum point now at the cell's lab
@@ -155,7 +158,8 @@ static sym_result measure(int sides, int cells, int rot, int use_interp)
     gs_drum_run_to(d, t0 + th + GS_TWO_PI);
     c = gs_drum_conc(d); /* the field now (the array is refreshed by the call) */
     double dr = 0;
-    for (size_t i = 0; i < n; i++) dr += a[i] * fabs(c[i] - c0[i]);
+    for (size_t i = 0; i < n; i++)
+        if (!isnan(c0[i]) && !isnan(c[i])) dr += a[i] * fabs(c[i] - c0[i]);
     r.sym = s[0] / w[0];
     r.wrong = s[1] / w[1];
     r.unrot = s[2] / w[2];
@@ -243,5 +247,18 @@ int main(void)
           "hexagon: c(t + pi/3) = c(t) rotated by pi/3 to %.2e at grid 20, %.2e at grid 30 (< 0.04, "
           "shrinking); the other way %.2e, unrotated %.2e (> 0.06)",
           h20.sym, h30.sym, h30.wrong, h30.unrot);
+    /* the triangle, half full: its chord rises and falls over the period
+     * 2 pi/3 (model.md s.14, the general case); the hexagon's bounds
+     * (measured 1.3e-2 and 6.9e-3, first order in the spacing, against
+     * 0.12 unrotated, session 13) */
+    sym_result t20 = measure(3, 20, 12, 1), t30 = measure(3, 30, 12, 1);
+    report("triangle", 20, t20);
+    report("triangle", 30, t30);
+    CHECK(t20.drift < 1e-3 && t30.drift < 1e-3,
+          "triangle: periodic after 12 rotations (changes %.1e, %.1e < 1e-3)", t20.drift, t30.drift);
+    CHECK(t30.sym < t20.sym && t30.sym < 0.04 && t30.wrong > 0.06 && t30.unrot > 0.06,
+          "triangle: c(t + 2 pi/3) = c(t) rotated by 2 pi/3 to %.2e at grid 20, %.2e at grid 30 "
+          "(< 0.04, shrinking); the other way %.2e, unrotated %.2e (> 0.06)",
+          t20.sym, t30.sym, t30.wrong, t30.unrot);
     return CHECK_DONE();
 }

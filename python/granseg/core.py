@@ -463,7 +463,8 @@ class DrumSimulation:
     full; method 0 takes only those); Id, mass_rel_err, c_min, c_max as
     Simulation's (method 1 at the default resolution: 2% low after half a
     rotation at eps = 0.1; in the square's periodic state 0.6% high at
-    Lambda Pe = 5, 3% at 20; docs/method.md s.14); lobes() the lobe
+    Lambda Pe = 5, 3% at 20, 1-1.5% at fills 0.3 and 0.7; the triangle's
+    0.2% low; docs/method.md s.14); lobes() the lobe
     analysis of run.json's `lobes`.
 
         sim = granseg.DrumSimulation("square", lambda_=1, pe=5, grid=40)

@@ -446,8 +446,9 @@ static void drum_accuracy_cartesian(double eps, int grid, char *buf, size_t n)
  * 256-gon against the converged circle after half a rotation, 2.0% low at
  * eps = 0.1 (4.3% at 0.05, 0.9% at 0.2), and on the square after 8
  * rotations against runs with the grids refined, 0.6% high at Lambda Pe = 5
- * and about 3% high at Lambda Pe = 20 (docs/method.md s.14); finer grids
- * are closer, coarser ones not measured. */
+ * and about 3% high at Lambda Pe = 20, 1.0% and 1.5% high at fills 0.3 and 0.7
+ * (Lambda Pe = 5), and the triangle's (half full) 0.2% low (docs/method.md
+ * s.14); finer grids are closer, coarser ones not measured. */
 static void drum_accuracy(const gs_drum_opts *o, double eps, char *buf, size_t n)
 {
     if (o->method == 0) {
@@ -456,8 +457,8 @@ static void drum_accuracy(const gs_drum_opts *o, double eps, char *buf, size_t n
     }
     if (o->cells >= 100 && o->columns >= 32 && o->levels >= 16)
         snprintf(buf, n, "%s: 2%% low after half a rotation at eps = 0.1 (4%% at 0.05); in the "
-                 "square's periodic state 0.6%% high at Lambda Pe = 5, 3%% at 20; "
-                 "docs/method.md s.14",
+                 "square's periodic state 0.6%% high at Lambda Pe = 5, 3%% at 20, 1-1.5%% at "
+                 "fills 0.3 and 0.7; the triangle's 0.2%% low; docs/method.md s.14",
                  o->cells == 100 && o->columns == 32 && o->levels == 16
                      ? "the default resolution"
                      : "finer than the default resolution, whose error is");

@@ -1,11 +1,21 @@
 /*
- * drum.c -- non-circular convex drums, half full (issue 16; docs/model.md
- * s.14, docs/method.md s.14).
+ * drum.c -- non-circular convex drums (issue 16; docs/model.md s.14,
+ * docs/method.md s.14): the shape, the chord and the kinematics for both
+ * methods, and the drum-frame method (method 0).
  *
- * Model (dimensionless, lengths by the circumradius R0, time by 1/omega):
- * the drum D (a convex, centrally symmetric polygon with its centroid on
- * the rotation axis) turns clockwise; the free surface is the chord z = 0
- * through the axis, -L(t) < x < L(t); the layer is -delta < z < 0 with
+ * Any drum, any fill: the chord z = h(t), -xl(t) < x < xr(t), cuts off the
+ * filled area; the lens is the root of kk del^2 - 2 h del = (x + xl)(xr -
+ * x), kk from the circle of radius R0 at the same fill, and psi_rel =
+ * gam ((z-h)^2/2 + del (z-h)) + (h^2 + P - z^2)/2 in the layer (lens,
+ * psi_layer); above the chord the drum is empty.  The layer-fitted method
+ * (drumlayer.c) takes every case; the drum-frame method below only the
+ * mirror one:
+ *
+ * Model of the mirror case (dimensionless, lengths by the circumradius R0,
+ * time by 1/omega): the drum D (a convex, centrally symmetric polygon with
+ * its centroid on the rotation axis), half full, turns clockwise; the free
+ * surface is the chord z = 0 through the axis, -L(t) < x < L(t); the layer
+ * is -delta < z < 0 with
  *     delta(x, t) = eps sqrt(L(t)^2 - x^2),   gam = (1 - eps^2) / eps^2,
  * u = gam (z + delta), w = -gam z d(delta)/dx, and the bed turns rigidly,
  * (u, w) = (z, -x).  With psi the stream function (u = psi_z, w = -psi_x),

@@ -10,7 +10,10 @@
  *    (and, seen from the drum, turn with the chord), its cells are the
  *    quadrilaterals of the nodes (straight sides), its top is the chord and
  *    its bottom the polygon of the bottom nodes.  Only the layer below the
- *    chord is stored: its point image above the chord is the same material.
+ *    chord is stored: for a mirror drum (centrally symmetric, half full)
+ *    its point image above the chord is the same material; any other drum
+ *    is empty above its chord z = h(t), -xl < x < xr, and the columns are
+ *    uniform over [-xl, xr].
  *  - advection on the layer grid by arbitrary Lagrangian-Eulerian finite
  *    volumes, in the drum frame: the volume through a face over a step is
  *    the time integral of psi_rel between its ends (Simpson's rule at the
@@ -26,7 +29,10 @@
  *    grid square): where the bottom moves into the bed, the bed's material
  *    enters the layer; where it retreats, the layer's leaves into the bed.
  *    Each drum cell keeps the area and mass of its part outside the layer,
- *    and the same exchange is made at its point image (the mirror cell).
+ *    and for a mirror drum the same exchange is made at its point image
+ *    (the mirror cell).  The chord's ends slide along the wall: off the
+ *    axis their faces' sweeps follow it round the vertices they pass
+ *    (wall_path), so that the area under the chord is kept.
  *  - segregation and diffusion on the layer grid's columns, which are
  *    vertical in the lab: gs_segdiff_column with the cells' mean heights.
  */

@@ -3,7 +3,9 @@
  * src/drumlayer.c; docs/model.md s.14 "The general case"): odd polygons
  * (the triangle, half full) and fills other than 1/2.  The chord's height
  * h(t) from the filled area, its rise rate (xl - xr)/2, the kinematics of
- * the layer under a moving surface, then the solver: a uniform field kept,
+ * the layer under a moving surface, the solver's transport over a period
+ * against the exact period map (the square too), then the solver: a
+ * uniform field kept,
  * mass, the cells' field (NaN where empty), a resumed run bit for bit, and
  * the 256-gon against the circular solver at fills 0.3 and 0.7.
  */
@@ -336,10 +338,99 @@ static void test_circle_limit(void)
     }
 }
 
+/* The drum-frame velocity of material at drum point (X, Y) at t: the lab
+ * velocity less the drum's rotation, turned into the drum's frame. */
+static void drum_velocity_rel(const gs_drum *d, double t, double X, double Y, double *vX, double *vY)
+{
+    double x = cos(t) * X + sin(t) * Y, z = -sin(t) * X + cos(t) * Y, u, w;
+    gs_drum_velocity(d, t, x, z, &u, &w);
+    double ur = u - z, wr = w + x; /* less the rigid rotation (z, -x) */
+    *vX = cos(t) * ur - sin(t) * wr;
+    *vY = sin(t) * ur + cos(t) * wr;
+}
+
+static double smooth_field(double X, double Y)
+{
+    return 0.5 + 0.3 * sin(2.1 * X + 0.4) * cos(1.7 * Y - 0.2);
+}
+
+/* The solver's transport over one period T = 2 pi/N of the regular N-gon
+ * against the exact period map: a smooth field, no segregation and
+ * negligible diffusion (Pe = 1e6); every drum cell well below the chord at
+ * T is traced back to t = 0 with the exact velocity (RK4, step 1e-4 T: the
+ * map), and its value compared with the field there.  Returns the mean
+ * |difference| over those cells. */
+static double period_map_error(int sides, int cells, int *ntraced)
+{
+    gs_params p;
+    gs_params_default(&p);
+    p.lambda = 0;
+    p.pe = 1e6;
+    p.eps = 0.2;
+    gs_drum_opts o;
+    gs_drum_opts_default(&o);
+    o.shape.kind = GS_SHAPE_POLYGON;
+    o.shape.sides = sides;
+    o.cells = cells;
+    o.columns = cells;
+    o.levels = cells / 2;
+    gs_drum *d = NULL;
+    char msg[256];
+    if (gs_drum_new(&p, &o, &d, msg, sizeof msg) != GS_OK) {
+        printf("gs_drum_new: %s\n", msg);
+        return NAN;
+    }
+    size_t n = gs_drum_ncells(d);
+    const double *xc = gs_drum_xc(d), *yc = gs_drum_yc(d);
+    double *c0 = malloc(n * sizeof *c0), T = GS_TWO_PI / sides;
+    for (size_t i = 0; i < n; i++) c0[i] = smooth_field(xc[i], yc[i]);
+    gs_drum_restore(d, c0, n, 0);
+    gs_drum_run_to(d, T);
+    T = gs_drum_time(d); /* the step count's multiple of dt nearest to it */
+    const double *c = gs_drum_conc(d);
+    double h, xl, xr, hs = gs_drum_spacing(d), err = 0;
+    gs_drum_chord(d, T, &h, &xl, &xr);
+    int m = 0;
+    for (size_t i = 0; i < n; i += 3) {
+        double z = -sin(T) * xc[i] + cos(T) * yc[i];
+        if (z > h - 2 * hs || isnan(c[i])) continue;
+        double X = xc[i], Y = yc[i], dt = -T / 10000;
+        for (int k = 0; k < 10000; k++) {
+            double t = T + k * dt, a1, b1, a2, b2, a3, b3, a4, b4;
+            drum_velocity_rel(d, t, X, Y, &a1, &b1);
+            drum_velocity_rel(d, t + dt / 2, X + dt / 2 * a1, Y + dt / 2 * b1, &a2, &b2);
+            drum_velocity_rel(d, t + dt / 2, X + dt / 2 * a2, Y + dt / 2 * b2, &a3, &b3);
+            drum_velocity_rel(d, t + dt, X + dt * a3, Y + dt * b3, &a4, &b4);
+            X += dt / 6 * (a1 + 2 * a2 + 2 * a3 + a4);
+            Y += dt / 6 * (b1 + 2 * b2 + 2 * b3 + b4);
+        }
+        err += fabs(c[i] - smooth_field(X, Y));
+        m++;
+    }
+    *ntraced = m;
+    free(c0);
+    gs_drum_free(d);
+    return m ? err / m : NAN;
+}
+
+static void test_period_map(void)
+{
+    const char *names[2] = {"square", "triangle"};
+    int sides[2] = {4, 3};
+    for (int q = 0; q < 2; q++) {
+        int m1, m2;
+        double e1 = period_map_error(sides[q], 20, &m1), e2 = period_map_error(sides[q], 40, &m2);
+        CHECK(e2 < 0.7 * e1 && e2 < 0.01,
+              "%s, a period: the field against the exact period map, mean |error| %.2e at drum "
+              "cells 20 (%d cells traced), %.2e at 40 (%d)", names[q], e1, m1, e2, m2);
+    }
+}
+
 int main(void)
 {
     test_chord();
     test_kinematics();
+    test_period_map();
     test_uniform();
     test_run();
     test_circle_limit();

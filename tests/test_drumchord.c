@@ -29,7 +29,7 @@ static gs_drum *make_fill(int kind, int sides, double ratio, double fill, int ce
     o.shape.kind = kind;
     o.shape.sides = sides;
     o.shape.ratio = ratio;
-    o.cells = cells;
+    if (cells > 0) o.cells = cells;
     if (cols > 0) o.columns = cols;
     if (levels > 0) o.levels = levels;
     gs_drum *d = NULL;
@@ -300,12 +300,36 @@ static void test_run(void)
     gs_drum_free(d);
 }
 
+/* Mean |c_drum - c_circle| over lab points of the material (a 60 x 30
+ * raster, points within 0.03 of the chord or the wall left out); the
+ * circle's lab frame has its origin on the chord's middle (the centre at
+ * (0, d)), the drum's on the axis, the chord at z = h. */
+static double field_gap(gs_drum *d, const gs_sim *s, double dref)
+{
+    double h, xl, xr, sum = 0;
+    gs_drum_chord(d, gs_drum_time(d), &h, &xl, &xr);
+    const double *cd = gs_drum_conc(d), *cs = gs_sim_conc(s);
+    int m = 0;
+    for (int j = 0; j < 30; j++)
+        for (int i = 0; i < 60; i++) {
+            double x = -1 + (i + 0.5) / 30, zc = -(j + 0.5) / 30; /* below the chord */
+            if (zc > -0.03 || x * x + (zc - dref) * (zc - dref) > 0.97 * 0.97) continue;
+            long a = gs_sim_locate(s, x, zc), b = gs_drum_locate(d, x, zc + h);
+            if (a < 0 || b < 0 || isnan(cd[b])) continue;
+            sum += fabs(cd[b] - cs[a]);
+            m++;
+        }
+    return m > 100 ? sum / m : NAN;
+}
+
 /* The 256-gon against the circular solver at the same fill, half a
- * rotation, Lambda = 1, Pe = 5, eps = 0.1.  The circle's reference at 80
- * cells, 128 columns, 400 steps (within 0.1% of 160/256/800 at both
- * fills).  Drum cells 200, layer 64 x 32: measured 0.18% (fill 0.3) and
- * 0.37% (0.7) from the circle before this bound was set; 0.5% is the
- * issue's bound for the half-full 256-gon (docs/method.md s.14). */
+ * rotation, Lambda = 1, Pe = 5, eps = 0.1: Id and field.  The circle's
+ * reference at 80 cells, 128 columns, 400 steps (within 0.1% of
+ * 160/256/800 at both fills).  Drum cells 200, layer 64 x 32: Id measured
+ * 0.18% (fill 0.3) and 0.37% (0.7) from the circle before this bound was
+ * set; 0.5% is the issue's bound for the half-full 256-gon (docs/method.md
+ * s.14).  The field's gap to the circle's shrinks from the default
+ * resolution to that one. */
 static void test_circle_limit(void)
 {
     double fills[2] = {0.3, 0.7};
@@ -326,15 +350,25 @@ static void test_circle_limit(void)
         gs_diag gc = {0}, gd = {0};
         if (st == GS_OK) st = gs_sim_run_to(s, GS_PI);
         if (st == GS_OK) gs_sim_diag(s, &gc);
-        gs_sim_free(s);
+        double dref, lref, aref;
+        gs_fill_chord(fills[q], &dref, &lref, &aref);
         gs_drum *d = make_fill(GS_SHAPE_POLYGON, 256, 1, fills[q], 200, 64, 32, 1);
-        gs_status sd = d ? gs_drum_run_to(d, GS_PI) : GS_EINVAL;
+        gs_drum *d0 = make_fill(GS_SHAPE_POLYGON, 256, 1, fills[q], 0, 0, 0, 1);
+        gs_status sd = d && d0 ? gs_drum_run_to(d, GS_PI) : GS_EINVAL;
+        if (sd == GS_OK) sd = gs_drum_run_to(d0, GS_PI);
         if (sd == GS_OK) gs_drum_diag(d, &gd);
-        gs_drum_free(d);
         double gap = fabs(gd.id - gc.id) / gc.id;
         CHECK(st == GS_OK && sd == GS_OK && gap < 5e-3,
               "256-gon at fill %.1f (200 cells, layer 64 x 32): Id %.6f, circle %.6f, gap %.2f%%",
               fills[q], gd.id, gc.id, 100 * gap);
+        double f1 = st == GS_OK && sd == GS_OK ? field_gap(d, s, dref) : NAN;
+        double f0 = st == GS_OK && sd == GS_OK ? field_gap(d0, s, dref) : NAN;
+        CHECK(f1 < 0.7 * f0 && f1 < 0.02,
+              "256-gon at fill %.1f: the field's mean |difference| from the circle's %.2e at the "
+              "default resolution, %.2e at 200 cells, layer 64 x 32", fills[q], f0, f1);
+        gs_drum_free(d);
+        gs_drum_free(d0);
+        gs_sim_free(s);
     }
 }
 

@@ -86,26 +86,6 @@ static void test_kinematics(void)
 
 /* Area of the square (circumradius 1) at angle t right of x, below z = 0:
  * the polygon clipped by two half planes. */
-static double clip_half(double *px, double *pz, int n, double a, double b, double c)
-{
-    /* keep a x + b z <= c */
-    double qx[16], qz[16];
-    int m = 0;
-    for (int i = 0; i < n; i++) {
-        int j = (i + 1) % n;
-        double si = a * px[i] + b * pz[i] - c, sj = a * px[j] + b * pz[j] - c;
-        if (si <= 0) qx[m] = px[i], qz[m++] = pz[i];
-        if ((si < 0 && sj > 0) || (si > 0 && sj < 0)) {
-            double s = si / (si - sj);
-            qx[m] = px[i] + s * (px[j] - px[i]);
-            qz[m++] = pz[i] + s * (pz[j] - pz[i]);
-        }
-    }
-    memcpy(px, qx, (size_t)m * sizeof *px);
-    memcpy(pz, qz, (size_t)m * sizeof *pz);
-    return m;
-}
-
 static double area_right(double t, double x0)
 {
     double px[16], pz[16];
@@ -114,8 +94,8 @@ static double area_right(double t, double x0)
         px[k] = cos(th);
         pz[k] = sin(th);
     }
-    int n = (int)clip_half(px, pz, 4, 0, 1, 0);
-    n = (int)clip_half(px, pz, n, -1, 0, -x0);
+    int n = drum_clip(px, pz, 4, 0, 1, 0);
+    n = drum_clip(px, pz, n, -1, 0, -x0);
     double A = 0;
     for (int i = 0; i < n; i++) {
         int j = (i + 1) % n;

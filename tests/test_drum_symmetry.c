@@ -178,6 +178,23 @@ static void report(const char *name, int cells, sym_result r)
            name, cells, r.sym, r.wrong, r.unrot, r.dev, r.drift);
 }
 
+/* A polygon whose grid does not map onto itself under the turn (the
+ * field interpolated): periodic after 12 rotations at grids 20 and 30, and
+ * symmetric to under 0.04, the error shrinking with the grid, while the
+ * wrong maps are off by more than 0.06. */
+static void interp_case(const char *name, int sides, const char *turn)
+{
+    sym_result r20 = measure(sides, 20, 12, 1), r30 = measure(sides, 30, 12, 1);
+    report(name, 20, r20);
+    report(name, 30, r30);
+    CHECK(r20.drift < 1e-3 && r30.drift < 1e-3,
+          "%s: periodic after 12 rotations (changes %.1e, %.1e < 1e-3)", name, r20.drift, r30.drift);
+    CHECK(r30.sym < r20.sym && r30.sym < 0.04 && r30.wrong > 0.06 && r30.unrot > 0.06,
+          "%s: c(t + %s) = c(t) rotated by %s to %.2e at grid 20, %.2e at grid 30 (< 0.04, "
+          "shrinking); the other way %.2e, unrotated %.2e (> 0.06)",
+          name, turn, turn, r20.sym, r30.sym, r30.wrong, r30.unrot);
+}
+
 /* The step itself commutes with the quarter turn on the square's grid:
  * a rough field advanced over a quarter rotation from t = 0, and the same
  * field turned by pi/2 advanced from t = pi/2, end a quarter turn apart to
@@ -237,28 +254,13 @@ int main(void)
           "unrotated %.2e (> 0.04)",
           sq.sym, 5 * sq.drift, sq.unrot);
     /* hexagon, grids 20 and 30 (measured 3.8e-2 and 2.6e-2, and 1.7e-2 at
-     * grid 40, not run here: first order in the spacing) */
-    sym_result h20 = measure(6, 20, 12, 1), h30 = measure(6, 30, 12, 1);
-    report("hexagon", 20, h20);
-    report("hexagon", 30, h30);
-    CHECK(h20.drift < 1e-3 && h30.drift < 1e-3,
-          "hexagon: periodic after 12 rotations (changes %.1e, %.1e < 1e-3)", h20.drift, h30.drift);
-    CHECK(h30.sym < h20.sym && h30.sym < 0.04 && h30.wrong > 0.06 && h30.unrot > 0.06,
-          "hexagon: c(t + pi/3) = c(t) rotated by pi/3 to %.2e at grid 20, %.2e at grid 30 (< 0.04, "
-          "shrinking); the other way %.2e, unrotated %.2e (> 0.06)",
-          h20.sym, h30.sym, h30.wrong, h30.unrot);
+     * grid 40, not run here: first order in the spacing; 8.3e-3 and
+     * 4.1e-3 with the layer-fitted method) */
+    interp_case("hexagon", 6, "pi/3");
     /* the triangle, half full: its chord rises and falls over the period
      * 2 pi/3 (model.md s.14, the general case); the hexagon's bounds
      * (measured 1.3e-2 and 6.9e-3, first order in the spacing, against
      * 0.12 unrotated, session 13) */
-    sym_result t20 = measure(3, 20, 12, 1), t30 = measure(3, 30, 12, 1);
-    report("triangle", 20, t20);
-    report("triangle", 30, t30);
-    CHECK(t20.drift < 1e-3 && t30.drift < 1e-3,
-          "triangle: periodic after 12 rotations (changes %.1e, %.1e < 1e-3)", t20.drift, t30.drift);
-    CHECK(t30.sym < t20.sym && t30.sym < 0.04 && t30.wrong > 0.06 && t30.unrot > 0.06,
-          "triangle: c(t + 2 pi/3) = c(t) rotated by 2 pi/3 to %.2e at grid 20, %.2e at grid 30 "
-          "(< 0.04, shrinking); the other way %.2e, unrotated %.2e (> 0.06)",
-          t20.sym, t30.sym, t30.wrong, t30.unrot);
+    interp_case("triangle", 3, "2 pi/3");
     return CHECK_DONE();
 }

@@ -14,28 +14,13 @@
 #include <string.h>
 
 #include "check.h"
+#include "drum_make.h"
 #include "granseg.h"
 
 static gs_drum *make_fill(int kind, int sides, double ratio, double fill, int cells, int cols,
                           int levels, double lambda)
 {
-    gs_params p;
-    gs_params_default(&p);
-    p.lambda = lambda;
-    p.mean = 0.5;
-    p.fill = fill;
-    gs_drum_opts o;
-    gs_drum_opts_default(&o);
-    o.shape.kind = kind;
-    o.shape.sides = sides;
-    o.shape.ratio = ratio;
-    if (cells > 0) o.cells = cells;
-    if (cols > 0) o.columns = cols;
-    if (levels > 0) o.levels = levels;
-    gs_drum *d = NULL;
-    char msg[256];
-    if (gs_drum_new(&p, &o, &d, msg, sizeof msg) != GS_OK) printf("gs_drum_new: %s\n", msg);
-    return d;
+    return drum_make_fill(kind, sides, ratio, cells, 1, cols, levels, lambda, 0.5, fill);
 }
 
 /* The drum's polygon in the lab at time t (turned clockwise by t), from its
@@ -49,26 +34,6 @@ static int outline_at(const gs_drum *d, double t, double *x, double *z)
         z[k] = -sin(t) * x0[k] + cos(t) * z0[k];
     }
     return n;
-}
-
-/* Area of polygon (x, z, n) with a x + b z <= c (clipped in place). */
-static int clip(double *x, double *z, int n, double a, double b, double c)
-{
-    static double qx[GS_DRUM_MAXV + 8], qz[GS_DRUM_MAXV + 8];
-    int m = 0;
-    for (int i = 0; i < n; i++) {
-        int j = (i + 1) % n;
-        double si = a * x[i] + b * z[i] - c, sj = a * x[j] + b * z[j] - c;
-        if (si <= 0) qx[m] = x[i], qz[m++] = z[i];
-        if ((si < 0 && sj > 0) || (si > 0 && sj < 0)) {
-            double s = si / (si - sj);
-            qx[m] = x[i] + s * (x[j] - x[i]);
-            qz[m++] = z[i] + s * (z[j] - z[i]);
-        }
-    }
-    memcpy(x, qx, (size_t)m * sizeof *x);
-    memcpy(z, qz, (size_t)m * sizeof *z);
-    return m;
 }
 
 static double area(const double *x, const double *z, int n)
@@ -88,8 +53,8 @@ static double area_right(const gs_drum *d, double t, double x0)
     double h, xl, xr;
     gs_drum_chord(d, t, &h, &xl, &xr);
     int n = outline_at(d, t, x, z);
-    n = clip(x, z, n, 0, 1, h);
-    n = clip(x, z, n, -1, 0, -x0);
+    n = drum_clip(x, z, n, 0, 1, h);
+    n = drum_clip(x, z, n, -1, 0, -x0);
     return area(x, z, n);
 }
 
@@ -114,7 +79,7 @@ static void test_chord(void)
             hmin = fmin(hmin, h);
             hmax = fmax(hmax, h);
             int n = outline_at(d, t, x, z);
-            n = clip(x, z, n, 0, 1, h);
+            n = drum_clip(x, z, n, 0, 1, h);
             ea = fmax(ea, fabs(area(x, z, n) - cs[q].fill * A) / A);
             /* the ends on the wall: the clipped polygon's extreme x on z = h */
             double lo = INFINITY, hi = -INFINITY;

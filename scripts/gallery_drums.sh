@@ -2,8 +2,8 @@
 # Regenerate the "Non-circular drums" pictures of docs/gallery.md
 # (docs/gallery/drum-*.png): the time-periodic patterns of the square, the
 # regular hexagon, the equilateral triangle and the ellipses of axis ratio
-# 1.5 and 2, half full, and of the square at fills 0.3 and 0.7, each at
-# Lambda Pe = 5 (Lambda = 1, Pe = 5) and 20 (Lambda = 2, Pe = 10).
+# 1.5 and 2 at fills 0.5, 0.3 and 0.7, each at Lambda Pe = 5 (Lambda = 1,
+# Pe = 5) and 20 (Lambda = 2, Pe = 10).
 #
 #   scripts/gallery_drums.sh [GRANSEG [OUTDIR [GRID [ROTATIONS]]]]
 #     GRANSEG defaults to build/granseg, OUTDIR to docs/gallery, GRID (drum
@@ -47,16 +47,17 @@ def lob(j):
     l = j["lobes"]
     return "mode %d (peak %d, share %.2f, RMS %.3f)" % (l["dominant_mode"], l["peak_mode"],
                                                          l["mode_strength"], l["rms"])
-print("%-16s Id(%g) = %.4f, Id(%g) = %.4f, Id(+1/8) = %.4f; lobes %s; +1/8: %s" % (
+print("%-21s Id(%g) = %.4f, Id(%g) = %.4f, Id(+1/8) = %.4f; lobes %s; +1/8: %s" % (
     name, rot - 1, rows[round(rot - 1, 6)], rot, ja["result"]["Id"], jb["result"]["Id"],
     lob(ja), lob(jb)))
 PY
 }
-for s in square:0.5:square hexagon:0.5:polygon:6 triangle:0.5:polygon:3 \
-    ellipse1.5:0.5:ellipse:1.5 ellipse2:0.5:ellipse:2 square-f0.3:0.3:square \
-    square-f0.7:0.7:square; do
-    n=${s%%:*} r=${s#*:}
-    f=${r%%:*} sh=${r#*:}
-    case_ "$n-lpe5" "$sh" 1 5 "$f"
-    case_ "$n-lpe20" "$sh" 2 10 "$f"
+for f in 0.5 0.3 0.7; do
+    for s in square:square hexagon:polygon:6 triangle:polygon:3 ellipse1.5:ellipse:1.5 \
+        ellipse2:ellipse:2; do
+        n=${s%%:*} sh=${s#*:}
+        [ "$f" = 0.5 ] || n=$n-f$f
+        case_ "$n-lpe5" "$sh" 1 5 "$f"
+        case_ "$n-lpe20" "$sh" 2 10 "$f"
+    done
 done

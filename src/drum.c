@@ -389,32 +389,36 @@ static void gframe_at(const gs_drum *d, double t, gframe *f)
     chord_general(d, f);
 }
 
-/* psi_rel at lab (x, z) below the chord, with the corner correction: where
- * the wall is less deep than the lens (b < delta), psi_rel + psi_w zeta / b
- * with psi_w its value at the wall, so that the wall is a streamline. */
-static double psi_lower(const gs_drum *d, const gframe *f, double x, double z)
+void gs__drum_col(const gs_drum *d, const gframe *f, double x, gcol *c)
 {
-    double P, zeta = z - f->h, del = lens(d, f, x, &P);
+    c->del = lens(d, f, x, &c->P);
+    c->b = wall_depth(d, f, x, c->del);
+}
+
+double gs__drum_col_depth(const gcol *c) { return c->b > 0 && c->b < c->del ? c->b : c->del; }
+
+/* psi_rel at lab z of column c, below the chord, with the corner
+ * correction: where the wall is less deep than the lens (b < delta),
+ * psi_rel + psi_w zeta / b with psi_w its value at the wall, so that the
+ * wall is a streamline. */
+double gs__drum_col_psi(const gs_drum *d, const gframe *f, const gcol *c, double z)
+{
+    double zeta = z - f->h, del = c->del, b = c->b;
     if (!(zeta > -del)) return 0; /* the bed, or beyond the chord's ends */
-    double v = psi_layer(d, f, P, del, zeta);
-    double b = wall_depth(d, f, x, del);
-    if (b < del && b > 0) v += psi_layer(d, f, P, del, -b) * zeta / b;
+    double v = psi_layer(d, f, c->P, del, zeta);
+    if (b < del && b > 0) v += psi_layer(d, f, c->P, del, -b) * zeta / b;
     return v;
 }
 
+/* psi_rel at lab (x, z) below the chord */
+static double psi_lower(const gs_drum *d, const gframe *f, double x, double z)
+{
+    gcol c;
+    gs__drum_col(d, f, x, &c);
+    return gs__drum_col_psi(d, f, &c, z);
+}
+
 void gs__drum_frame(const gs_drum *d, double t, gframe *f) { gframe_at(d, t, f); }
-
-double gs__drum_psi_lower(const gs_drum *d, const gframe *f, double x, double z)
-{
-    return psi_lower(d, f, x, z);
-}
-
-double gs__drum_depth(const gs_drum *d, const gframe *f, double x)
-{
-    double P, del = lens(d, f, x, &P);
-    double b = wall_depth(d, f, x, del);
-    return b > 0 && b < del ? b : del;
-}
 
 int gs__drum_edge(const gs_drum *d, double X, double Y)
 {

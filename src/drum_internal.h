@@ -71,11 +71,17 @@ typedef struct {
 } gframe;
 
 void gs__drum_frame(const gs_drum *d, double t, gframe *f);
-/* psi_rel at lab (x, z) below the chord, with the corner correction */
-double gs__drum_psi_lower(const gs_drum *d, const gframe *f, double x, double z);
-/* The layer's depth at lab x: the lens eps sqrt(L^2 - x^2), or the drum's
- * depth below the chord where that is less (a corner), 0 beyond the ends */
-double gs__drum_depth(const gs_drum *d, const gframe *f, double x);
+/* A layer column at lab x, time of f: P = (x + xl)(xr - x), the lens depth
+ * del (0 beyond the ends) and the wall's depth b below the chord where it
+ * may be under del (INFINITY where the inscribed circle shows not) */
+typedef struct {
+    double P, del, b;
+} gcol;
+void gs__drum_col(const gs_drum *d, const gframe *f, double x, gcol *c);
+/* its depth: the lens, or the wall's where that is less (a corner) */
+double gs__drum_col_depth(const gcol *c);
+/* psi_rel at lab z in it, below the chord, with the corner correction */
+double gs__drum_col_psi(const gs_drum *d, const gframe *f, const gcol *c, double z);
 /* The edge of d's wall nearest drum-frame point (X, Y) */
 int gs__drum_edge(const gs_drum *d, double X, double Y);
 /* The area of grid square sq inside the drum and below the chord of f */

@@ -102,7 +102,9 @@ static void nodes_at(const gs_drum *d, const struct gs_dlayer *ly, double t, dou
     for (int i = 0; i <= nx; i++) {
         int end = i == 0 || i == nx;
         double x = i == 0 ? -f.xl : i == nx ? f.xr : 0.5 * (f.xr - f.xl) + f.L * ly->xi[i];
-        double D = end ? 0 : gs__drum_depth(d, &f, x);
+        gcol col;
+        gs__drum_col(d, &f, x, &col);
+        double D = end ? 0 : gs__drum_col_depth(&col);
         for (int k = 0; k <= nz; k++) {
             double z = f.h + ((double)k / nz - 1) * D;
             size_t q = NODE(ly, i, k);
@@ -110,7 +112,7 @@ static void nodes_at(const gs_drum *d, const struct gs_dlayer *ly, double t, dou
             Y[q] = x * f.ey + z * f.ny;
             /* zero on the bottom (the volume balance) and at the ends; the
              * top is chained in the step */
-            ps[q] = (end || k == 0 || k == nz) ? 0 : gs__drum_psi_lower(d, &f, x, z);
+            ps[q] = (end || k == 0 || k == nz) ? 0 : gs__drum_col_psi(d, &f, &col, z);
         }
     }
 }

@@ -1,7 +1,7 @@
 #!/bin/bash
 # test_gallery_drums.sh -- scripts/gallery_drums.sh (docs/gallery.md,
 # "Non-circular drums"): run at a tiny resolution (grid 16, 2 rotations)
-# into a scratch directory, then check the fourteen pictures (PNG, 640 px
+# into a scratch directory, then check the thirty pictures (PNG, 640 px
 # wide, the drum's colours in them) and one well-formed line per case with
 # its lobes.
 # About 10 s of CPU.  GALLERY_DRUMS_FULL=1 runs the page's resolution instead
@@ -18,8 +18,8 @@ if bash "$here/../scripts/gallery_drums.sh" "$G" "$tmp" $res >"$tmp/out.txt" 2>"
 else bad "gallery_drums.sh failed: $(head -3 "$tmp/err.txt")"; fi
 cat "$tmp/out.txt"
 
-for s in square hexagon triangle ellipse1.5 ellipse2 square-f0.3 square-f0.7; do
-  for l in lpe5 lpe20; do
+for s in square hexagon triangle ellipse1.5 ellipse2; do
+  for l in lpe5 lpe20 f0.3-lpe5 f0.3-lpe20 f0.7-lpe5 f0.7-lpe20; do
     n=drum-$s-$l.png
     if c=$(python3 - "$tmp/$n" <<'PY'
 import struct, sys, zlib
@@ -62,8 +62,8 @@ PY
   done
 done
 
-lines=$(grep -cE '^(square|hexagon|triangle|ellipse1\.5|ellipse2|square-f0\.[37])-lpe(5|20) +Id\([0-9.]+\) = [0-9.]+, Id\([0-9.]+\) = [0-9.]+, Id\(\+1/8\) = [0-9.]+; lobes mode [0-9]+ \(peak [0-9]+, share [0-9.]+, RMS [0-9.]+\); \+1/8: mode [0-9]+ \(peak [0-9]+, share [0-9.]+, RMS [0-9.]+\)$' "$tmp/out.txt")
-[ "$lines" = 14 ] && ok "fourteen case lines with Id and lobes at two phases" || bad "$lines case lines, not 14"
+lines=$(grep -cE '^(square|hexagon|triangle|ellipse1\.5|ellipse2)(-f0\.[37])?-lpe(5|20) +Id\([0-9.]+\) = [0-9.]+, Id\([0-9.]+\) = [0-9.]+, Id\(\+1/8\) = [0-9.]+; lobes mode [0-9]+ \(peak [0-9]+, share [0-9.]+, RMS [0-9.]+\); \+1/8: mode [0-9]+ \(peak [0-9]+, share [0-9.]+, RMS [0-9.]+\)$' "$tmp/out.txt")
+[ "$lines" = 30 ] && ok "thirty case lines with Id and lobes at two phases" || bad "$lines case lines, not 30"
 if [ "${GALLERY_DRUMS_FULL:-0}" = 1 ]; then
   while IFS= read -r ln; do
     grep -qF -- "$ln" "$here/../docs/gallery.md" && ok "quoted in docs/gallery.md: ${ln%%;*}" ||

@@ -46,6 +46,8 @@ accuracy: build
 DRUM_RES ?= 100:32:16 100:64:16 200:64:16 200:128:32
 drum-bench: build
 	OMP_NUM_THREADS=1 $(BUILD)/bench/gs_drum $(DRUM_RES)
+	@for f in 0.3 0.5 0.7; do for s in square polygon:3 polygon:6 ellipse:1.5 ellipse:2; do \
+	  OMP_NUM_THREADS=1 $(BUILD)/bench/gs_drum --shape $$s --fill $$f --rotations 1 | sed -n '1p;3p'; done; done
 
 soak: build
 	$(BUILD)/bench/gs_soak

@@ -5,9 +5,11 @@
  * change from the row before, and the peak memory of the process so far
  * (docs/method.md s.14).  The issue's second convergence case is
  * --lambda 2 --pe 10.
- *   gs_drum [--lambda L] [--pe P] [--shape square|polygon:N] [--method 0|1]
- *           [GRID[:COLUMNS:LEVELS] ...]
- * (`make drum-bench` runs the default and three finer resolutions.)
+ *   gs_drum [--lambda L] [--pe P] [--shape square|polygon:N|ellipse:B]
+ *           [--fill F] [--method 0|1] [--rotations R] [GRID[:COLUMNS:LEVELS] ...]
+ * (`make drum-bench` runs the default and three finer resolutions, and the
+ * default of every shape at fills 0.3, 0.5, 0.7 for a rotation, for the
+ * issue's memory bound of 1 GB.)
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -20,6 +22,7 @@
 int main(int argc, char **argv)
 {
     int grids[16], cols[16], levs[16], ng = 0, method = -1, sides = 4;
+    double ratio = 0, rot = 8; /* ratio > 0: the ellipse of that axis ratio */
     gs_params p0;
     gs_params_default(&p0);
     gs_drum_opts o;
@@ -41,8 +44,17 @@ int main(int argc, char **argv)
         } else if (i + 1 < argc && !strcmp(argv[i], "--shape")) {
             const char *v = argv[++i];
             if (!strncmp(v, "polygon:", 8)) sides = atoi(v + 8);
+            else if (!strncmp(v, "ellipse:", 8)) ratio = atof(v + 8);
             else if (strcmp(v, "square") != 0) {
-                fprintf(stderr, "gs_drum: --shape %s: expected square or polygon:N\n", v);
+                fprintf(stderr, "gs_drum: --shape %s: expected square, polygon:N or ellipse:B\n", v);
+                return 2;
+            }
+        } else if (i + 1 < argc && !strcmp(argv[i], "--fill")) {
+            p0.fill = atof(argv[++i]);
+        } else if (i + 1 < argc && !strcmp(argv[i], "--rotations")) {
+            rot = atof(argv[++i]);
+            if (!(rot > 0 && rot <= 100)) {
+                fprintf(stderr, "gs_drum: --rotations %s: expected 0 < R <= 100\n", argv[i]);
                 return 2;
             }
         } else if (ng < 16) {
@@ -64,9 +76,15 @@ int main(int argc, char **argv)
         ng = 1;
     }
     o.shape.sides = sides;
+    if (ratio > 0) {
+        o.shape.kind = GS_SHAPE_ELLIPSE;
+        o.shape.ratio = ratio;
+    }
     double prev = 0;
-    printf("polygon:%d (4: the square), method %d, Lambda %g, Pe %g, eps %g, 8 rotations, one "
-           "thread\n", sides, o.method, p0.lambda, p0.pe, p0.eps);
+    if (ratio > 0) printf("ellipse:%g", ratio);
+    else printf("polygon:%d%s", sides, sides == 4 ? " (the square)" : "");
+    printf(", fill %g, method %d, Lambda %g, Pe %g, eps %g, %g rotations, one thread\n", p0.fill,
+           o.method, p0.lambda, p0.pe, p0.eps, rot);
     printf("%6s %5s %5s %8s %10s %10s %10s %8s %10s\n", "grid", "cols", "levs", "cells",
            "steps/rot", "Id", "change", "cpu_s", "peak_MB");
     for (int k = 0; k < ng; k++) {
@@ -81,7 +99,7 @@ int main(int argc, char **argv)
             return 2;
         }
         clock_t c0 = clock();
-        gs_status st = gs_drum_run_to(d, 8 * GS_TWO_PI);
+        gs_status st = gs_drum_run_to(d, rot * GS_TWO_PI);
         double cpu = (double)(clock() - c0) / CLOCKS_PER_SEC;
         gs_diag g;
         gs_drum_diag(d, &g);

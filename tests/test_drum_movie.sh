@@ -14,6 +14,12 @@ if "$G" movie --shape square --eps 0.2 --grid 24 --rotations 1 --frames-per-rota
   ok "movie --shape square writes a GIF89a ($(wc -c <"$tmp/sq.gif") bytes)"
 else bad "movie --shape square"; fi
 
+# a chord off the axis: the triangle at fill 0.3 (the drum above it empty)
+if "$G" movie --shape polygon:3 --fill 0.3 --eps 0.2 --grid 16 --rotations 0.25 \
+     --frames-per-rotation 4 --quiet --out "$tmp/tri.gif" && [ "$(head -c 6 "$tmp/tri.gif")" = "GIF89a" ]; then
+  ok "movie --shape polygon:3 --fill 0.3 writes a GIF89a ($(wc -c <"$tmp/tri.gif") bytes)"
+else bad "movie --shape polygon:3 --fill 0.3"; fi
+
 cat >"$tmp/gif.py" <<'PY'
 import sys
 
@@ -132,4 +138,5 @@ check_refused "grid = 4 is out of range: accepted 8 to 1000" --shape square --gr
 check_refused "grid = 0 is out of range: accepted 8 to 1000" --shape square --grid 0
 check_refused "--grid needs a non-circular --shape" --grid 30
 check_refused "lambda = -1 is out of range" --shape square --lambda -1
+check_refused "fill = 0.99 is out of range" --shape square --fill 0.99
 finish

@@ -539,14 +539,16 @@ void plot_sweep_usage(FILE *fp)
 
 void movie_usage(FILE *fp)
 {
-    fputs("usage: granseg movie [--lambda L] [--pe P] [--eps E] [--mean C] [--rotations R]\n"
+    fputs("usage: granseg movie [--lambda L] [--pe P] [--eps E] [--mean C] [--fill F]\n"
+          "                     [--rotations R]\n"
           "                     [--frames-per-rotation N] [--cmap seq|div] [--quiet]\n"
           "                     [--shape SHAPE [--grid N]] --out FILE.gif\n"
           "\n"
           "An animated GIF of a run from the mixed state, a frame every 1/N rotation.\n"
           "Defaults: Lambda 1.5, Pe 30, eps 0.1, mean 0.5, 1.5 rotations, N = 40.\n"
-          "--shape square|rectangle:A|polygon:N|ellipse:B: a non-circular drum, half\n"
-          "full (granseg run --shape), at --grid cells across the circumradius [100];\n"
+          "Defaults: fill 0.5.  --shape square|rectangle:A|polygon:N|ellipse:B|file:PATH:\n"
+          "a non-circular drum (granseg run --shape), at --grid cells across the\n"
+          "circumradius [100];\n"
           "each frame is the run's map, the drum's outline at the frame's angle (the\n"
           "diverging colour map unless --cmap is given).\n", fp);
 }
@@ -779,6 +781,7 @@ int movie_write(const gs_params *p, double rotations, int frames_per_rot,
     if (st != GS_OK) { cli_msg("cannot set up the solver: %s", gs_strerror(st)); return -1; }
     plot_map m;
     plot_map_init(&m);
+    m.fill = p->fill; /* the map's height follows the fill */
     int w = 560, h = (int)ceil(plot_map_height(&m, PLOT_COL1) * w / PLOT_COL1);
     cairo_surface_t *img = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
     plot_cells pc;
@@ -826,6 +829,7 @@ int cmd_movie(int argc, char **argv, movie_drum_fn drum_movie)
         else if ((v = cli_opt_value(argc, argv, &i, "--pe"))) rc = cli_real("--pe", v, &p.pe);
         else if ((v = cli_opt_value(argc, argv, &i, "--eps"))) rc = cli_real("--eps", v, &p.eps);
         else if ((v = cli_opt_value(argc, argv, &i, "--mean"))) rc = cli_real("--mean", v, &p.mean);
+        else if ((v = cli_opt_value(argc, argv, &i, "--fill"))) rc = cli_real("--fill", v, &p.fill);
         else if ((v = cli_opt_value(argc, argv, &i, "--rotations"))) rc = cli_real("--rotations", v, &rot);
         else if ((v = cli_opt_value(argc, argv, &i, "--frames-per-rotation"))) rc = cli_real("--frames-per-rotation", v, &fpr);
         else if ((v = cli_opt_value(argc, argv, &i, "--out"))) { out = v; rc = cli_missing(v); }

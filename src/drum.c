@@ -236,17 +236,13 @@ static double ray(const gs_drum *d, double ux, double uy)
 }
 
 /* Distance from drum-frame point (qx, qy) inside the drum to the wall
- * along (ux, uy), and the edge it meets (*edge). */
-static double ray_from(const gs_drum *d, double qx, double qy, double ux, double uy, int *edge)
+ * along (ux, uy). */
+static double ray_from(const gs_drum *d, double qx, double qy, double ux, double uy)
 {
     double s = INFINITY;
-    *edge = 0;
     for (int k = 0; k < d->nv; k++) {
         double dn = d->nx[k] * ux + d->ny[k] * uy;
-        if (dn > 1e-300) {
-            double v = (d->hd[k] - d->nx[k] * qx - d->ny[k] * qy) / dn;
-            if (v < s) s = v, *edge = k;
-        }
+        if (dn > 1e-300) s = fmin(s, (d->hd[k] - d->nx[k] * qx - d->ny[k] * qy) / dn);
     }
     return s;
 }
@@ -280,12 +276,12 @@ static double area_below(const gs_drum *d, double nx, double ny, double h)
     return 0.5 * A;
 }
 
-/* The chord's ends at height h: xl, xr and their edges. */
+/* The chord's ends at height h: xl, xr. */
 static void chord_ends(const gs_drum *d, gframe *f)
 {
     double qx = f->h * f->nx, qy = f->h * f->ny;
-    f->xr = ray_from(d, qx, qy, f->ex, f->ey, &f->kr);
-    f->xl = ray_from(d, qx, qy, -f->ex, -f->ey, &f->kl);
+    f->xr = ray_from(d, qx, qy, f->ex, f->ey);
+    f->xl = ray_from(d, qx, qy, -f->ex, -f->ey);
     f->L = 0.5 * (f->xl + f->xr);
 }
 
@@ -383,7 +379,6 @@ static void gframe_at(const gs_drum *d, double t, gframe *f)
         f->L = ray(d, f->ex, f->ey);
         f->h = 0;
         f->xl = f->xr = f->L;
-        f->kl = f->kr = -1;
         return;
     }
     chord_general(d, f);

@@ -63,11 +63,10 @@ struct gs_drum {
 
 /* The chord at time t: its direction (ex, ey) and normal (nx, ny) in the
  * drum frame, its height h above the axis (lab z), its ends at lab x = -xl
- * and xr, its half-length L = (xl + xr)/2 and the wall edges its ends lie
- * on (kl, kr).  Mirror drums: h = 0, xl = xr = L. */
+ * and xr, and its half-length L = (xl + xr)/2.  Mirror drums: h = 0,
+ * xl = xr = L. */
 typedef struct {
     double ex, ey, nx, ny, L, h, xl, xr;
-    int kl, kr;
 } gframe;
 
 void gs__drum_frame(const gs_drum *d, double t, gframe *f);

@@ -617,7 +617,7 @@ static void add_xch(void *ctx, long sq, double a, double cx, double cy)
  * Swept regions of the faces at the ends follow this path, not the
  * straight P0 P1, so that the region under the chord keeps its area
  * (docs/method.md s.14). */
-enum { PATHMAX = 16 };
+enum { PATHMAX = 64 }; /* vertices passed in a step: a few, even for a 4096-gon */
 static int wall_path(const gs_drum *d, double x0, double y0, double x1, double y1, int rev,
                      double *px, double *py)
 {

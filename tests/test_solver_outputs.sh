@@ -46,7 +46,8 @@ same_snapshots() {
 import sys, h5py, numpy as np
 a, b = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r")
 for d in sys.argv[3:]:
-    assert a[d].shape == b[d].shape and np.array_equal(a[d][:], b[d][:]), d
+    # NaN (a drum's cells above an off-axis chord hold no material) equal NaN
+    assert a[d].shape == b[d].shape and np.array_equal(a[d][:], b[d][:], equal_nan=True), d
 PYEOF
 }
 
@@ -56,7 +57,7 @@ resume_case() {
   local name=$1 sig=$2 delay=$3
   shift 3
   local dsets=/snapshots/rotation
-  case "$name" in drum) dsets="$dsets /snapshots/c" ;; *) dsets="$dsets /snapshots/c_1 /snapshots/c_3 /snapshots/dbar" ;; esac
+  case "$name" in drum*) dsets="$dsets /snapshots/c" ;; *) dsets="$dsets /snapshots/c_1 /snapshots/c_3 /snapshots/dbar" ;; esac
   "$G" run "$@" --out "$tmp/$name-full" 2>/dev/null
   interrupt "$sig" "$delay" "$G" run "$@" --out "$tmp/$name-part"
   if [ "$rc" -eq 3 ] && [ -s "$tmp/$name-part/checkpoint.h5" ] && grep -q "state saved, continue with: granseg run --resume" "$tmp/err" &&
@@ -121,6 +122,9 @@ else bad "granseg plot on a drum's fields.h5: exit $r, $(head -3 "$tmp/err")"; f
 # (the signal at 0.5 s of a run of about 2 s on this machine, 1 s once for
 # 30 rotations, which a fast minute finished before a signal at 1 s)
 resume_case drum INT 0.5 --shape square --rotations 60 --grid 20 --snapshots 0.5,3.3 --no-figures --quiet
+# the chord off the axis (the triangle at fill 0.4: NaN cells in the snapshots)
+resume_case drumfill INT 0.5 --shape polygon:3 --fill 0.4 --rotations 12 --grid 20 --snapshots 0.5,3.3 \
+  --no-figures --quiet
 
 # --- N species -------------------------------------------------------------------
 "$G" run --sizes 1,1.5,2 --fractions 0.3,0.3,0.4 --rotations 1 --snapshots 0.5 --no-figures --quiet --out "$tmp/ms"

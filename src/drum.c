@@ -770,9 +770,25 @@ static gs_status build_grid(gs_drum *d)
         free(cy);
         return GS_ENOMEM;
     }
-    long nfv = 0;
+    /* a group of squares all outside the drum (for a drum without central
+     * symmetry the upper half's groups are the lower half's point images,
+     * and an image may fall outside) is no cell: its squares are outside */
+    double *tot = calloc(nc, sizeof *tot);
+    if (!tot) {
+        free(num);
+        free(cx);
+        free(cy);
+        return GS_ENOMEM;
+    }
     for (size_t id = 0; id < nc; id++)
-        num[id] = (d->own[id] >= 0 && find(d->own, (long)id) == (long)id) ? nfv++ : -1;
+        if (d->own[id] >= 0) tot[find(d->own, (long)id)] += d->garea[id];
+    for (size_t id = 0; id < nc; id++)
+        if (d->own[id] >= 0) d->own[id] = find(d->own, (long)id);
+    for (size_t id = 0; id < nc; id++)
+        if (d->own[id] >= 0 && !(tot[d->own[id]] > 0)) d->own[id] = -1;
+    free(tot);
+    long nfv = 0;
+    for (size_t id = 0; id < nc; id++) num[id] = d->own[id] == (long)id ? nfv++ : -1;
     d->nfv = nfv;
     d->area = calloc((size_t)nfv, sizeof(double));
     d->xc = calloc((size_t)nfv, sizeof(double));

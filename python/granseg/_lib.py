@@ -166,6 +166,7 @@ _SIGS = [
     ("gs_drum_area_total", c_double, [ctypes.c_void_p]),
     ("gs_drum_mass0", c_double, [ctypes.c_void_p]),
     ("gs_drum_locate", c_long, [ctypes.c_void_p, c_double, c_double]),
+    ("gs_drum_chord", None, [ctypes.c_void_p, c_double, P(c_double), P(c_double), P(c_double)]),
     ("gs_drum_lobes", None, [ctypes.c_void_p, P(Lobes)]),
     ("gs_law_named", c_int, [c_int, P(c_double), P(c_double)]),
     ("gs_law_no_segregation", c_int, [P(c_double), P(c_double), c_int]),

@@ -546,6 +546,16 @@ class DrumSimulation:
         """The cell holding lab point (x, z) now, or -1 outside."""
         return lib.gs_drum_locate(self._h, _real("x", x), _real("z", z))
 
+    def chord(self, t=None):
+        """The free surface at time t (default: now) as (h, xl, xr): the
+        chord z = h from x = -xl to xr in the lab frame, origin on the axis
+        (gs_drum_chord; h = 0, xl = xr for a centrally symmetric drum half
+        full)."""
+        t = self.t if t is None else _real("t", t)
+        h, xl, xr = ctypes.c_double(), ctypes.c_double(), ctypes.c_double()
+        lib.gs_drum_chord(self._h, t, ctypes.byref(h), ctypes.byref(xl), ctypes.byref(xr))
+        return h.value, xl.value, xr.value
+
     def diag(self):
         d = Diag()
         lib.gs_drum_diag(self._h, ctypes.byref(d))

@@ -56,6 +56,14 @@ def test_chord_off_the_axis():
         assert 0.2 < full.mean() < 0.8, (shape, full.mean())
         assert np.all((c[full] >= 0) & (c[full] <= 1)) and np.ptp(c[full]) > 0.1
         assert abs(sim.diag().mass_rel_err) < 1e-12 and 0 < sim.id < 1
+        # the chord: the material's cells lie below it (their centroids, to a cell)
+        h, xl, xr = sim.chord()
+        t = sim.t
+        z = -math.sin(t) * sim.x + math.cos(t) * sim.y
+        assert xl > 0 and xr > 0 and np.all(z[full] < h + 2 / 16) and np.all(z[~full] > h - 2 / 16)
+    sq = granseg.DrumSimulation("square", grid=16)
+    h, xl, xr = sq.chord(0)
+    assert h == 0 and xl == xr and abs(xl - math.sqrt(0.5)) < 1e-14
 
 
 def test_bad_shapes_and_options():

@@ -224,19 +224,8 @@ static void frame(double t, double *ex, double *ey, double *nx, double *ny)
     *ny = *ex;
 }
 
-/* Distance from the axis to the wall along direction (ux, uy). */
-static double ray(const gs_drum *d, double ux, double uy)
-{
-    double s = INFINITY;
-    for (int k = 0; k < d->nv; k++) {
-        double dn = d->nx[k] * ux + d->ny[k] * uy;
-        if (dn > 1e-300) s = fmin(s, d->hd[k] / dn);
-    }
-    return s;
-}
-
 /* Distance from drum-frame point (qx, qy) inside the drum to the wall
- * along (ux, uy). */
+ * along (ux, uy) (from the axis: qx = qy = 0). */
 static double ray_from(const gs_drum *d, double qx, double qy, double ux, double uy)
 {
     double s = INFINITY;
@@ -376,7 +365,7 @@ static void gframe_at(const gs_drum *d, double t, gframe *f)
 {
     frame(t, &f->ex, &f->ey, &f->nx, &f->ny);
     if (d->mirror) {
-        f->L = ray(d, f->ex, f->ey);
+        f->L = ray_from(d, 0, 0, f->ex, f->ey);
         f->h = 0;
         f->xl = f->xr = f->L;
         return;
@@ -466,8 +455,9 @@ void gs_drum_velocity(const gs_drum *d, double t, double x, double z, double *u,
 {
     gframe f;
     gframe_at(d, t, &f);
-    double P, zeta = z - f.h, del = lens(d, &f, x, &P);
-    double b = wall_depth(d, &f, x, del);
+    gcol c;
+    gs__drum_col(d, &f, x, &c);
+    double P = c.P, zeta = z - f.h, del = c.del, b = c.b;
     if (zeta > 0 || zeta < -del || b < del) {
         /* bed, mirror, empty or corner: derivatives of psi by central
          * differences; the bed's rigid rotation exactly */

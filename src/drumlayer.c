@@ -406,10 +406,12 @@ void gs__dl_sync(gs_drum *d)
     ly->handed = 1;
     if (ly->synced == d->nsteps) return;
     size_t nfv = (size_t)d->nfv;
-    double *acc = d->dm, *mat = d->c1; /* drum.c's scratch, unused by this method */
+    /* drum.c's scratch, unused by this method: mass, and the material's
+     * area (a cell of a mirror drum is full: its area) */
+    double *acc = d->dm, *mat = d->c1;
     for (size_t r = 0; r < nfv; r++) {
         acc[r] = gs_ksum_value(&ly->bM[r]);
-        mat[r] = gs_ksum_value(&ly->bA[r]);
+        mat[r] = d->mirror ? d->area[r] : gs_ksum_value(&ly->bA[r]);
     }
     at_step(d, ly);
     const double *X = ly->X0, *Y = ly->Y0;
@@ -424,8 +426,7 @@ void gs__dl_sync(gs_drum *d)
     for (size_t r = 0; r < nfv; r++) {
         /* a mirror drum's cell is full; another's holds its bed part and the
          * lens over it, none in the empty drum (NaN) */
-        double a = d->mirror ? d->area[r] : mat[r];
-        double v = a > 1e-9 * d->area[r] ? acc[r] / a : NAN;
+        double v = mat[r] > 1e-9 * d->area[r] ? acc[r] / mat[r] : NAN;
         d->c[r] = v < 0 ? 0 : v > 1 ? 1 : v;
         ly->csync[r] = d->c[r];
     }

@@ -23,6 +23,13 @@ static gs_drum *make_fill(int kind, int sides, double ratio, double fill, int ce
     return drum_make_fill(kind, sides, ratio, cells, 1, cols, levels, lambda, 0.5, fill);
 }
 
+/* A drum for the tables of cases below: shape and fill, and its name. */
+typedef struct {
+    int kind, sides;
+    double ratio, fill;
+    const char *what;
+} drum_case;
+
 /* The drum's polygon in the lab at time t (turned clockwise by t), from its
  * outline at t = 0. */
 static int outline_at(const gs_drum *d, double t, double *x, double *z)
@@ -62,7 +69,7 @@ static double area_right(const gs_drum *d, double t, double x0)
  * rises at (xl - xr)/2 (what keeps the area constant). */
 static void test_chord(void)
 {
-    struct { int kind, sides; double ratio, fill; const char *what; } cs[] = {
+    drum_case cs[] = {
         {GS_SHAPE_POLYGON, 3, 1, 0.5, "triangle, half full"},
         {GS_SHAPE_POLYGON, 4, 1, 0.3, "square, fill 0.3"},
         {GS_SHAPE_POLYGON, 5, 1, 0.7, "pentagon, fill 0.7"},
@@ -174,7 +181,7 @@ static void test_kinematics(void)
  * chord's ends follow the wall round its corners); mass to round-off. */
 static void test_uniform(void)
 {
-    struct { int kind, sides; double ratio, fill; const char *what; } cs[] = {
+    drum_case cs[] = {
         {GS_SHAPE_POLYGON, 3, 1, 0.5, "triangle, half full"},
         {GS_SHAPE_POLYGON, 4, 1, 0.3, "square, fill 0.3"},
         {GS_SHAPE_POLYGON, 4, 1, 0.7, "square, fill 0.7"},

@@ -150,17 +150,26 @@ gs_status gs_params_check(const gs_params *p, char *msg, size_t len);
  * Resolution chosen from the case (docs/method.md s.11): sets cells,
  * columns, steps_per_rotation, max_substeps and the band focus of *p from
  * Lambda Pe, eps, fill and mean (whatever they held); the other fields are
- * kept.  Bands are
- * added about the streamline of the steady front where Lambda Pe > 20
- * (with 40 uniform bands and 64 columns); where Lambda Pe <= 20 the uniform
- * band count is 40 up to Pe = 10, doubles per decade of Pe above it and is
- * multiplied by eps / 0.1 above eps = 0.1 (at most 320), and the columns
- * are 64 up to Pe = 5 and 64 sqrt(Pe / 5) above it in multiples of 16 (at
- * most 256).
+ * kept.  The uniform band count is 40 up to Pe = 10, doubles per decade of
+ * Pe above it and is multiplied by eps / 0.1 above eps = 0.1 (at most 320),
+ * and the columns are 64 up to Pe = 5 and 64 sqrt(Pe / 5) above it in
+ * multiples of 16 (at most 256); where Lambda Pe > 20 bands are added to
+ * these about the streamline of the steady front.
  * When why is not NULL a one-line account of the choice is written there
  * (at most len bytes).  GS_EINVAL (and the message in why) if *p is bad.
  */
 gs_status gs_params_auto(gs_params *p, char *why, size_t len);
+
+/*
+ * The resolution for the steady state alone (gs_sim_steady): as
+ * gs_params_auto, except that where Lambda Pe > 20 the focus is added to
+ * 40 uniform bands and 64 columns whatever Pe and eps.  The base counts
+ * from Pe and eps resolve the thin layers at the top and bottom of the
+ * flowing layer that the transient has and the strongly segregated steady
+ * state has not (docs/method.md s.11): for the steady state they would
+ * move Id by at most 0.16% at 100 to 1300 times the cost.
+ */
+gs_status gs_params_auto_steady(gs_params *p, char *why, size_t len);
 
 /*
  * The companion resolution for error estimates: every count (bands, focus

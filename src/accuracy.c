@@ -31,8 +31,15 @@
  * Lambda Pe = 1, eps = 0.1: steady Id +0.5%, +1.1%, +1.5% at Pe = 10, 100,
  * 1000), so the columns are 64 up to Pe = 5 and sqrt(Pe / 5) times as many
  * above, in multiples of 16, at most COL_MAX (96 at Pe = 10, 256 from
- * Pe = 80).  With the focus on, the base count moves Id by less than 0.5%
- * from Lambda Pe = 30 (at Pe = 1000), and 40 bands and 64 columns stay.
+ * Pe = 80).  The focus is added to the same base counts: the thin layers
+ * at the top and bottom of the flowing layer are there whatever Lambda Pe
+ * is, in the transient above all (Lambda Pe = 100, Pe = 1000, eps = 0.1,
+ * Id after 2 rotations: 12% low on 40 + 10 bands and 64 columns, 0.65% on
+ * 160 + 3 and 256; docs/method.md s.11, "The focus on the base from Pe").
+ * The steady state has no such layers: there the base counts move Id by
+ * at most 0.16% (Lambda Pe = 100 ... 1000, Pe = 10 ... 1000) for 100 to
+ * 1300 times the cost of the steady solve, and gs_params_auto_steady
+ * keeps BASE_BANDS and COL_BASE under the focus.
  *
  * Error.  The run and two companions with every resolution halved once and
  * twice (bands, focus bands, columns, steps) give Id_1, Id_2, Id_4.  The
@@ -123,6 +130,10 @@ static gs_status probe_build(const gs_params *q, probe_bands *b)
     gs_grid g;
     gs_status st = gs_grid_build(&g, q, 2 * M_PI / q->steps_per_rotation);
     if (st != GS_OK) return st;
+    if (g.nreg > PROBE_MAX_BANDS) { /* not at BASE_BANDS */
+        gs_grid_free(&g);
+        return GS_EINVAL;
+    }
     b->eps = q->eps;
     b->fill = q->fill;
     b->cells = q->cells;
@@ -147,12 +158,12 @@ static gs_status probe_build(const gs_params *q, probe_bands *b)
 static gs_status focus_streamline(const gs_params *p, double *xs)
 {
     gs_params q = *p;
+    q.cells = BASE_BANDS; /* the same X* whatever the base bands */
     q.focus_cells = 0;
     q.columns = 16;
     q.steps_per_rotation = 64;
     q.bed_cells_per_step = 1;
     q.threads = 1;
-    if (q.cells > PROBE_MAX_BANDS) return GS_EINVAL; /* gs_params_auto probes at 40 */
     probe_bands *b = NULL;
     for (int k = 0; k < PROBE_KEEP && !b; k++)
         if (probe_matches(&kept[k], &q)) b = &kept[k];
@@ -188,16 +199,18 @@ int gs_focus_rule(double k, int cells, double u0, double *w)
     return fc < 1 ? 1 : fc;
 }
 
-gs_status gs_params_auto(gs_params *p, char *why, size_t len)
+/* gs_params_auto (steady = 0) and gs_params_auto_steady (steady = 1) */
+static gs_status auto_resolution(gs_params *p, char *why, size_t len, int steady)
 {
     if (!p) return GS_EINVAL;
     gs_params q = *p; /* the counts set here need not be valid on entry */
-    /* uniform bands and columns: from Pe and eps where there is no focus,
-     * else the focus's base */
+    /* uniform bands and columns from Pe and eps; the focus, if any, is
+     * added to them, or for the steady state alone to BASE_BANDS and
+     * COL_BASE */
     const double k = q.lambda * q.pe;
-    const int weak = k <= FOCUS_LAMBDA_PE;
-    q.cells = weak ? base_bands(q.pe, q.eps) : BASE_BANDS;
-    q.columns = weak ? base_columns(q.pe) : COL_BASE;
+    const int weak = k <= FOCUS_LAMBDA_PE, fixed = steady && !weak;
+    q.cells = fixed ? BASE_BANDS : base_bands(q.pe, q.eps);
+    q.columns = fixed ? COL_BASE : base_columns(q.pe);
     q.steps_per_rotation = 200;
     q.max_substeps = 2;
     q.focus_cells = 0;
@@ -207,29 +220,34 @@ gs_status gs_params_auto(gs_params *p, char *why, size_t len)
         return GS_EINVAL;
     }
     *p = q;
+    char rule[160] = "", crule[96] = "";
+    if (why && len) {
+        if (fixed)
+            snprintf(rule, sizeof rule, "the steady state's, whatever Pe and eps");
+        else if (!(p->pe > BASE_PE) && !(p->eps > BASE_EPS))
+            snprintf(rule, sizeof rule, "Pe = %g <= %g, eps = %g <= %g", p->pe, BASE_PE, p->eps,
+                     BASE_EPS);
+        else
+            snprintf(rule, sizeof rule,
+                     "Pe = %g, eps = %g: %d, doubled per decade of Pe above %g, times "
+                     "eps/%g above %g%s",
+                     p->pe, p->eps, BASE_BANDS, BASE_PE, BASE_EPS, BASE_EPS,
+                     p->cells == BASE_MAX ? ", at most " GS_STR(BASE_MAX) : "");
+        if (fixed)
+            snprintf(crule, sizeof crule, "the steady state's");
+        else if (!(p->pe > COL_PE))
+            snprintf(crule, sizeof crule, "Pe <= %g", COL_PE);
+        else
+            snprintf(crule, sizeof crule, "%d sqrt(Pe/%g) in multiples of 16%s", COL_BASE,
+                     COL_PE, p->columns == COL_MAX ? ", at most " GS_STR(COL_MAX) : "");
+    }
     if (weak) {
-        if (why && len) {
-            char rule[160], crule[96];
-            if (!(p->pe > BASE_PE) && !(p->eps > BASE_EPS))
-                snprintf(rule, sizeof rule, "Pe = %g <= %g, eps = %g <= %g", p->pe, BASE_PE,
-                         p->eps, BASE_EPS);
-            else
-                snprintf(rule, sizeof rule,
-                         "Pe = %g, eps = %g: %d, doubled per decade of Pe above %g, times "
-                         "eps/%g above %g%s",
-                         p->pe, p->eps, BASE_BANDS, BASE_PE, BASE_EPS, BASE_EPS,
-                         p->cells == BASE_MAX ? ", at most " GS_STR(BASE_MAX) : "");
-            if (!(p->pe > COL_PE))
-                snprintf(crule, sizeof crule, "Pe <= %g", COL_PE);
-            else
-                snprintf(crule, sizeof crule, "%d sqrt(Pe/%g) in multiples of 16%s", COL_BASE,
-                         COL_PE, p->columns == COL_MAX ? ", at most " GS_STR(COL_MAX) : "");
+        if (why && len)
             snprintf(why, len,
                      "Lambda Pe = %g <= %g: the front is at least 4 bands wide; "
                      "%d uniform bands (%s), %d columns (%s), 200 steps per rotation, "
                      "2 column sub-steps",
                      k, FOCUS_LAMBDA_PE, p->cells, rule, p->columns, crule);
-        }
         return GS_OK;
     }
     double xs;
@@ -243,13 +261,23 @@ gs_status gs_params_auto(gs_params *p, char *why, size_t len)
     if (why && len)
         snprintf(why, len,
                  "Lambda Pe = %g > %g: the front (%.3g of the layer) is thinner than "
-                 "4 bands; %d bands plus %d about the streamline X/L = %.4f that "
-                 "encloses the fraction mean = %g of the surfacing area (half width "
-                 "%.3g), %.0f bands per 1/(Lambda Pe) there; %d columns, 200 steps "
+                 "4 bands; %d uniform bands (%s) plus %d about the streamline X/L = %.4f "
+                 "that encloses the fraction mean = %g of the surfacing area (half width "
+                 "%.3g), %.0f bands per 1/(Lambda Pe) there; %d columns (%s), 200 steps "
                  "per rotation, 2 column sub-steps",
-                 k, FOCUS_LAMBDA_PE, 4.4 / k, p->cells, fc, xs, p->mean, w, FOCUS_Q,
-                 p->columns);
+                 k, FOCUS_LAMBDA_PE, 4.4 / k, p->cells, rule, fc, xs, p->mean, w, FOCUS_Q,
+                 p->columns, crule);
     return GS_OK;
+}
+
+gs_status gs_params_auto(gs_params *p, char *why, size_t len)
+{
+    return auto_resolution(p, why, len, 0);
+}
+
+gs_status gs_params_auto_steady(gs_params *p, char *why, size_t len)
+{
+    return auto_resolution(p, why, len, 1);
 }
 
 static int halve(int n, int lo)

@@ -176,11 +176,12 @@ int main(void)
         p.mean = hi[k].mean;
         attracts(&p, hi[k].name);
     }
-    /* the automatic resolution at Lambda Pe = 1000 (bands focused on the front) */
+    /* the steady state's automatic resolution at Lambda Pe = 1000 (bands
+     * focused on the front, 40 uniform bands, 64 columns) */
     gs_params_default(&p);
     p.lambda = 1;
     p.pe = 1000;
-    gs_params_auto(&p, NULL, 0);
+    gs_params_auto_steady(&p, NULL, 0);
     double id;
     gs_sim *s = solve(&p, "Lambda Pe = 1000, automatic resolution", &id);
     CHECK(id > 0.99, "Lambda Pe = 1000: steady Id %.6f > 0.99", id);
@@ -190,7 +191,7 @@ int main(void)
      * Pe" and "Bands from eps, columns from Pe"): 40 bands up to Pe = 10,
      * doubled per decade above, times eps / 0.1 above eps = 0.1, at most
      * 320; 64 columns up to Pe = 5, sqrt(Pe / 5) times as many above in
-     * multiples of 16, at most 256; the focus regime keeps 40 and 64 */
+     * multiples of 16, at most 256; the focus is added to the same counts */
     {
         struct { double pe, eps; int cells, columns; } br[] = {
             {5, 0.1, 40, 64},     {10, 0.1, 40, 96},    {20, 0.1, 50, 128},
@@ -214,10 +215,76 @@ int main(void)
         p.pe = 1000;
         p.eps = 0.25;
         gs_params_auto(&p, NULL, 0);
-        CHECK(p.cells == 40 && p.columns == 64 && p.focus_cells > 0,
-              "Lambda Pe = 1000, Pe = 1000, eps = 0.25: 40 base bands, %d columns and %d focus "
-              "bands",
-              p.columns, p.focus_cells);
+        CHECK(p.cells == 320 && p.columns == 256 && p.focus_cells > 0,
+              "Lambda Pe = 1000, Pe = 1000, eps = 0.25: %d base bands (320), %d columns (256) "
+              "and %d focus bands",
+              p.cells, p.columns, p.focus_cells);
+        /* the steady state's: the same where there is no focus, 40 and 64
+         * under it, the focus itself the same */
+        gs_params a, b;
+        int same = 1;
+        for (size_t k = 0; k < sizeof br / sizeof br[0]; k++)
+            for (int f = 0; f < 2; f++) {
+                gs_params_default(&a);
+                a.pe = br[k].pe;
+                a.eps = br[k].eps;
+                a.lambda = (f ? 100 : 1) / br[k].pe;
+                b = a;
+                gs_params_auto(&a, NULL, 0);
+                gs_params_auto_steady(&b, NULL, 0);
+                same &= f ? b.cells == 40 && b.columns == 64 && b.focus_cells > 0 &&
+                                b.focus_x == a.focus_x
+                          : b.cells == a.cells && b.columns == a.columns && b.focus_cells == 0;
+            }
+        CHECK(same, "gs_params_auto_steady: gs_params_auto's counts at Lambda Pe = 1, 40 "
+                    "bands and 64 columns under the same focus at Lambda Pe = 100");
+    }
+    /* ... and what the base counts buy under the focus, in the transient:
+     * Lambda Pe = 100, Pe = 1000, eps = 0.1, Id after 2 rotations.  Measured
+     * (docs/method.md s.11): the automatic 160 + 3 bands and 256 columns
+     * 0.6% from the run with every count doubled (0.65% from x4), the
+     * focus on 40 bands and 64 columns 9.4% from its own doubled run (12%
+     * from the first one's x4).  Bounds: the issue's target would be 0.5%
+     * against the converged Id; against a doubled run of a first-order
+     * scheme the gap is about half the error, so 1% here, and the old
+     * counts must be beyond 5%, so that the case tells them apart. */
+    {
+        gs_params_default(&p);
+        p.lambda = 0.1;
+        p.pe = 1000;
+        gs_params_auto(&p, NULL, 0);
+        gs_params d = p, o = p, od;
+        d.cells *= 2;
+        d.focus_cells *= 2;
+        d.columns *= 2;
+        d.steps_per_rotation *= 2;
+        d.max_substeps *= 2;
+        gs_params_auto_steady(&o, NULL, 0); /* the focus on 40 bands, 64 columns */
+        od = o;
+        od.cells *= 2;
+        od.focus_cells *= 2;
+        od.columns *= 2;
+        od.steps_per_rotation *= 2;
+        od.max_substeps *= 2;
+        const gs_params *ps[4] = {&p, &d, &o, &od};
+        double ids[4];
+        for (int k = 0; k < 4; k++) {
+            gs_sim *t = NULL;
+            gs_diag dg;
+            ids[k] = NAN;
+            if (gs_sim_new(ps[k], &t) == GS_OK && gs_sim_run_to(t, 4 * GS_PI) == GS_OK) {
+                gs_sim_diag(t, &dg);
+                ids[k] = dg.id;
+            }
+            gs_sim_free(t);
+        }
+        CHECK(p.cells == 160 && p.columns == 256 && fabs(ids[0] / ids[1] - 1) < 0.01 &&
+                  fabs(ids[2] / ids[3] - 1) > 0.05,
+              "Lambda Pe = 100, Pe = 1000, 2 rotations: Id %.6f on %d + %d bands and %d "
+              "columns, %.6f doubled (%+.2f%%, within 1%%); %.6f on 40 + %d and 64, %.6f "
+              "doubled (%+.1f%%, beyond 5%%)",
+              ids[0], p.cells, p.focus_cells, p.columns, ids[1], 100 * (ids[0] / ids[1] - 1),
+              ids[2], o.focus_cells, ids[3], 100 * (ids[2] / ids[3] - 1));
     }
     /* ... and what they buy: at Lambda Pe = 1, Pe = 1000 the field's
      * variance sits in thin layers at the top and bottom of the flowing
@@ -256,7 +323,7 @@ int main(void)
     gs_params_default(&p);
     p.lambda = 10;
     p.pe = 10;
-    gs_params_auto(&p, NULL, 0);
+    gs_params_auto_steady(&p, NULL, 0);
     {
         gs_sim *a = NULL, *h = NULL, *q = NULL;
         gs_params ph, pq;

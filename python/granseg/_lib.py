@@ -107,6 +107,7 @@ _SIGS = [
     ("gs_params_default", None, [P(Params)]),
     ("gs_params_check", c_int, [P(Params), ctypes.c_char_p, c_size_t]),
     ("gs_params_auto", c_int, [P(Params), ctypes.c_char_p, c_size_t]),
+    ("gs_params_auto_steady", c_int, [P(Params), ctypes.c_char_p, c_size_t]),
     ("gs_sim_new", c_int, [P(Params), P(ctypes.c_void_p)]),
     ("gs_sim_free", None, [ctypes.c_void_p]),
     ("gs_sim_step", c_int, [ctypes.c_void_p]),

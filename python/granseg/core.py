@@ -96,8 +96,11 @@ def _int(name, v):
 def make_params(lambda_=1.0, pe=5.0, eps=0.1, mean=0.5, fill=0.5, auto=True, law=None,
                 **res):
     """A checked gs_params.  The resolution not given in **res is chosen from
-    the case as `granseg run` does (gs_params_auto) when auto is true, else
-    the library's defaults.  law: 1 to 4 coefficients of g(c) (the segregation
+    the case as `granseg run` does (gs_params_auto) when auto is true, as
+    `granseg steady` does (gs_params_auto_steady: cheaper where Lambda Pe >
+    20 and Pe > 10 or eps > 0.1, for a field that will only be solved for
+    its steady state) when auto is "steady", else the library's defaults.
+    law: 1 to 4 coefficients of g(c) (the segregation
     flux -Lambda eps c (1 - c) g(c); None: the size law g = 1), or a named
     law "size", "density", ("size-density", A, B) (docs/model.md s.12).  Raises
     ParameterError with the library's message."""
@@ -127,9 +130,12 @@ def make_params(lambda_=1.0, pe=5.0, eps=0.1, mean=0.5, fill=0.5, auto=True, law
     msg = ctypes.create_string_buffer(512)
     if lib.gs_params_check(ctypes.byref(p), msg, 512) != 0:
         raise ParameterError(msg.value.decode(), 1)
+    if auto not in (True, False, "steady"):
+        raise ParameterError("auto = %r: accepted True, False or \"steady\"" % (auto,), 1)
     if auto:
         a = Params.from_buffer_copy(p)
-        if lib.gs_params_auto(ctypes.byref(a), msg, 512) != 0:
+        choose = lib.gs_params_auto_steady if auto == "steady" else lib.gs_params_auto
+        if choose(ctypes.byref(a), msg, 512) != 0:
             raise ParameterError(msg.value.decode(), 1)
         for k in _AUTO:
             if k not in res:
@@ -198,7 +204,9 @@ class Simulation:
         sim.id, sim.c, sim.grid.plot(ax, sim.c)
 
     Resolution keywords (cells, columns, steps_per_rotation, ...) override the
-    automatic choice; auto=False starts from the library's defaults instead.
+    automatic choice; auto=False starts from the library's defaults instead,
+    and auto="steady" chooses it as `granseg steady` does, for a simulation
+    that is only solved for its steady state (steady()).
     The handle is freed when the object is garbage collected (or by close()).
     """
 
@@ -328,7 +336,10 @@ class Simulation:
         current field is the initial guess and its mass is kept).  Returns a
         dict with the solver's account: factorisations, iterations, stages,
         unknowns, residual (max |T(c) - c| for one time step), seconds,
-        fallback (True when Newton needed time stepping first)."""
+        fallback (True when Newton needed time stepping first).  A simulation
+        made for this alone takes auto="steady": the resolution `granseg
+        steady` uses, which where Lambda Pe > 20 and Pe > 10 is many times
+        cheaper to solve than the time stepping's (docs/method.md s.11)."""
         info = SteadyInfo()
         _check(lib.gs_sim_steady(self._handle(), _real("max_rotations", max_rotations),
                                  ctypes.byref(info)), "gs_sim_steady")

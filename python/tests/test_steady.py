@@ -4,6 +4,7 @@ import json
 import os
 
 import numpy as np
+import pytest
 
 import granseg
 
@@ -34,3 +35,21 @@ def test_steady_keeps_mass():
     sim = granseg.Simulation(lambda_=1, pe=5, fill=0.7, mean=1 / 3, **RES)
     sim.steady()
     assert abs(sim.mass_rel_err) < 1e-12
+
+
+def test_auto_steady_is_the_cli_steady_resolution(cli, tmp_path):
+    """auto="steady" chooses what `granseg steady` chooses: under the focus
+    (Lambda Pe > 20) 40 bands and 64 columns whatever Pe; the time stepping's
+    choice (auto=True) takes its base from Pe there."""
+    d = tmp_path / "s"
+    cli("steady", "--lambda", 0.1, "--pe", 1000, "--no-error-estimate", "--no-relaxation",
+        "--no-figures", "--quiet", "--out", d)
+    res = json.load(open(os.path.join(d, "run.json")))["parameters"]
+    st = granseg.make_params(lambda_=0.1, pe=1000, auto="steady")
+    tr = granseg.make_params(lambda_=0.1, pe=1000)
+    assert (st.cells, st.columns, st.focus_cells) == (res["cells"], res["columns"],
+                                                      res["focus_cells"])
+    assert (st.cells, st.columns) == (40, 64) and st.focus_cells > 0
+    assert (tr.cells, tr.columns) == (160, 256) and tr.focus_cells > 0
+    with pytest.raises(granseg.ParameterError, match="auto"):
+        granseg.make_params(auto="fast")

@@ -190,11 +190,13 @@ int cli_quantity(const char *flag, const char *text, int kind, double *out)
     return -1;
 }
 
-void cli_auto_resolution(gs_params *p, unsigned given, int modulated, char *why, size_t len)
+void cli_auto_resolution(gs_params *p, unsigned given, int modulated, int steady, char *why,
+                         size_t len)
 {
     gs_params a = *p;
     char w[512];
-    if (gs_params_auto(&a, w, sizeof w) != GS_OK) return; /* checked by the caller */
+    gs_status st = steady ? gs_params_auto_steady(&a, w, sizeof w) : gs_params_auto(&a, w, sizeof w);
+    if (st != GS_OK) return; /* checked by the caller */
     if (modulated) a.focus_cells = 0;
     if (!(given & RES_CELLS)) p->cells = a.cells;
     if (!(given & RES_COLUMNS)) p->columns = a.columns;

@@ -432,7 +432,7 @@ static void fig11_solve(f11_grid *g, int quick)
             p.steps_per_rotation = 100;
             p.max_substeps = 2;
         }
-        int ok = (quick || gs_params_auto(&p, NULL, 0) == GS_OK) && gs_sim_new(&p, &s) == GS_OK &&
+        int ok = (quick || gs_params_auto_steady(&p, NULL, 0) == GS_OK) && gs_sim_new(&p, &s) == GS_OK &&
                  gs_sim_steady(s, 200, NULL) == GS_OK;
         if (ok && !quick) ok = gs_sim_steady_error(s, 200, &ie) == GS_OK;
         else ie.err = NAN;

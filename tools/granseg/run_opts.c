@@ -715,8 +715,8 @@ int parse_run(int argc, char **argv, run_opts *o)
     if (species_setup(o, &seen, mean_given) != 0) return -1;
     if (run_physical(o, seen, model) != 0) return -1;
     cli_auto_resolution(&o->p, o->res_given,
-                        o->forcing || o->schedule || o->om_amp != 0 || o->om_table, o->res_why,
-                        sizeof o->res_why);
+                        o->forcing || o->schedule || o->om_amp != 0 || o->om_table,
+                        strcmp(o->cmd, "steady") == 0, o->res_why, sizeof o->res_why);
     if (setup_modulation(o) != 0) return -1;
     char msg[256];
     if (gs_params_check(&o->p, msg, sizeof msg) != GS_OK) {

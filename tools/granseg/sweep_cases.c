@@ -606,7 +606,7 @@ int sw_parse(int argc, char **argv, sw_opts *o)
     }
     for (size_t k = 0; k < o->ncases; k++) { /* resolution from each case */
         if (o->cases[k].shape.kind != GS_SHAPE_CIRCLE) continue; /* the drum's: --grid */
-        cli_auto_resolution(&o->cases[k].p, o->res_given, 0, NULL, 0);
+        cli_auto_resolution(&o->cases[k].p, o->res_given, 0, o->steady, NULL, 0);
         double b = cli_build_seconds(&o->cases[k].p);
         if (b > CLI_LIMIT_BUILD_S && !o->force) {
             cli_msg("case %zu: --steps-per-rotation = %d: building its grid would take about "

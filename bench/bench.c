@@ -111,7 +111,7 @@ static void advect(int cells, int cols, int steps, int m)
     gs_grid_free(&g);
 }
 
-/* gs_sim_steady at the automatic resolution (or cells x scale when scale >
+/* gs_sim_steady at the steady state's automatic resolution (or cells x scale when scale >
  * 0), solve time only (the least of three solves); with the Id of 8
  * rotations of time stepping beside. */
 static void steady(double lambda, double pe, double fill, double scale)
@@ -125,7 +125,7 @@ static void steady(double lambda, double pe, double fill, double scale)
         p.cells = (int)lround(20 * scale);
         p.columns = (int)lround(32 * scale);
         p.steps_per_rotation = (int)lround(100 * scale);
-    } else if (gs_params_auto(&p, NULL, 0) != GS_OK) {
+    } else if (gs_params_auto_steady(&p, NULL, 0) != GS_OK) { /* as granseg steady */
         return;
     }
     gs_sim *s;

@@ -37,7 +37,7 @@
  * Id after 2 rotations: 12% low on 40 + 10 bands and 64 columns, 0.65% on
  * 160 + 3 and 256; docs/method.md s.11, "The focus on the base from Pe").
  * The steady state has no such layers: there the base counts move Id by
- * at most 0.16% (Lambda Pe = 100 ... 1000, Pe = 10 ... 1000) for 100 to
+ * at most 0.16% (Lambda Pe = 100 ... 1000, Pe = 10 ... 1000) for 3 to
  * 1300 times the cost of the steady solve, and gs_params_auto_steady
  * keeps BASE_BANDS and COL_BASE under the focus.
  *

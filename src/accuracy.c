@@ -108,6 +108,7 @@ static int base_columns(double pe)
  * computed from the same sums in the same order, so the result is identical.
  */
 #define PROBE_MAX_BANDS 64
+_Static_assert(BASE_BANDS <= PROBE_MAX_BANDS, "the probe's bands (BASE_BANDS) must fit");
 #define PROBE_KEEP 8
 typedef struct {
     int valid, quad_nodes, advection, cells, nreg;
@@ -130,10 +131,6 @@ static gs_status probe_build(const gs_params *q, probe_bands *b)
     gs_grid g;
     gs_status st = gs_grid_build(&g, q, 2 * M_PI / q->steps_per_rotation);
     if (st != GS_OK) return st;
-    if (g.nreg > PROBE_MAX_BANDS) { /* not at BASE_BANDS */
-        gs_grid_free(&g);
-        return GS_EINVAL;
-    }
     b->eps = q->eps;
     b->fill = q->fill;
     b->cells = q->cells;
@@ -221,10 +218,11 @@ static gs_status auto_resolution(gs_params *p, char *why, size_t len, int steady
     }
     *p = q;
     char rule[160] = "", crule[96] = "";
-    if (why && len) {
-        if (fixed)
-            snprintf(rule, sizeof rule, "the steady state's, whatever Pe and eps");
-        else if (!(p->pe > BASE_PE) && !(p->eps > BASE_EPS))
+    if (why && len && fixed) {
+        snprintf(rule, sizeof rule, "the steady state's, whatever Pe and eps");
+        snprintf(crule, sizeof crule, "the steady state's");
+    } else if (why && len) {
+        if (!(p->pe > BASE_PE) && !(p->eps > BASE_EPS))
             snprintf(rule, sizeof rule, "Pe = %g <= %g, eps = %g <= %g", p->pe, BASE_PE, p->eps,
                      BASE_EPS);
         else
@@ -233,9 +231,7 @@ static gs_status auto_resolution(gs_params *p, char *why, size_t len, int steady
                      "eps/%g above %g%s",
                      p->pe, p->eps, BASE_BANDS, BASE_PE, BASE_EPS, BASE_EPS,
                      p->cells == BASE_MAX ? ", at most " GS_STR(BASE_MAX) : "");
-        if (fixed)
-            snprintf(crule, sizeof crule, "the steady state's");
-        else if (!(p->pe > COL_PE))
+        if (!(p->pe > COL_PE))
             snprintf(crule, sizeof crule, "Pe <= %g", COL_PE);
         else
             snprintf(crule, sizeof crule, "%d sqrt(Pe/%g) in multiples of 16%s", COL_BASE,

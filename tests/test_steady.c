@@ -45,6 +45,18 @@ static void coarse(gs_params *p)
     p->steps_per_rotation = 100;
 }
 
+/* *p with every resolution count doubled */
+static gs_params doubled(const gs_params *p)
+{
+    gs_params q = *p;
+    q.cells *= 2;
+    q.focus_cells *= 2;
+    q.columns *= 2;
+    q.steps_per_rotation *= 2;
+    q.max_substeps *= 2;
+    return q;
+}
+
 /* Steady state of *p; the fixed-point checks; the sim (caller frees). */
 static gs_sim *solve(const gs_params *p, const char *name, double *id)
 {
@@ -253,19 +265,9 @@ int main(void)
         p.lambda = 0.1;
         p.pe = 1000;
         gs_params_auto(&p, NULL, 0);
-        gs_params d = p, o = p, od;
-        d.cells *= 2;
-        d.focus_cells *= 2;
-        d.columns *= 2;
-        d.steps_per_rotation *= 2;
-        d.max_substeps *= 2;
+        gs_params o = p;
         gs_params_auto_steady(&o, NULL, 0); /* the focus on 40 bands, 64 columns */
-        od = o;
-        od.cells *= 2;
-        od.focus_cells *= 2;
-        od.columns *= 2;
-        od.steps_per_rotation *= 2;
-        od.max_substeps *= 2;
+        gs_params d = doubled(&p), od = doubled(&o);
         const gs_params *ps[4] = {&p, &d, &o, &od};
         double ids[4];
         for (int k = 0; k < 4; k++) {

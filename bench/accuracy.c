@@ -33,17 +33,6 @@ static double run(const gs_params *p, double t, gs_idest *ie, double *wall)
     return d.id;
 }
 
-static gs_params scaled(const gs_params *p, int f)
-{
-    gs_params q = *p;
-    q.cells *= f;
-    q.focus_cells *= f;
-    q.columns *= f;
-    q.steps_per_rotation *= f;
-    q.max_substeps *= f;
-    return q;
-}
-
 int main(int argc, char **argv)
 {
     double rot = argc > 1 ? atof(argv[1]) : 2;
@@ -71,7 +60,9 @@ int main(int argc, char **argv)
             gs_idest ie;
             double w1 = 0, w2, w4, t = rot * 2 * M_PI;
             double id1 = run(&p, t, &ie, &w1);
-            gs_params p2 = scaled(&p, 2), p4 = scaled(&p, 4);
+            gs_params p2, p4;
+            if (gs_params_refine(&p, 2, &p2) != GS_OK || gs_params_refine(&p, 4, &p4) != GS_OK)
+                continue;
             double id2 = run(&p2, t, NULL, &w2), id4 = run(&p4, t, NULL, &w4);
             double e4 = fabs(id1 - id4), eR = fabs(id1 - (2 * id4 - id2));
             printf("| %g | %g | %d+%d | %.6g | %.1e | %.6g | %.6g | %.2f%% | %.1f%% | %.1f | "

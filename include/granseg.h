@@ -180,6 +180,19 @@ gs_status gs_params_coarse(const gs_params *p, int level, int coarsen_steps,
                            gs_params *out);
 
 /*
+ * Every resolution count of *p (bands, focus bands, columns, steps per
+ * rotation and the cap on column sub-steps) times k, into *out (may be p):
+ * the run at k times the resolution, for a convergence check (granseg
+ * --refine K; the accuracy maps of docs/method.md s.11 are such runs at
+ * k = 2 and 4).  The focus keeps its place and width, so its bands are k
+ * times as dense.  GS_EINVAL, *out unchanged, for k outside
+ * 1 .. GS_REFINE_MAX or a count that would pass INT_MAX; the result is
+ * not checked against gs_params_check's limits (the caller checks it).
+ */
+#define GS_REFINE_MAX 16
+gs_status gs_params_refine(const gs_params *p, int k, gs_params *out);
+
+/*
  * Discretisation error of id1 from the same quantity at the resolutions
  * halved once (id2) and twice (id4): 3 |id2 - id1|, the two-grid grid
  * convergence index for the scheme's order 1 with the safety factor 3 of an

@@ -54,6 +54,7 @@
  * error in five of eight cases).  Where the differences change sign the bar
  * is Fs max(|Id_2 - Id_1|, |Id_4 - Id_2| / 2).
  */
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -296,6 +297,22 @@ gs_status gs_params_coarse(const gs_params *p, int level, int coarsen_steps,
             out->steps_per_rotation /= 2;
     }
     return gs_params_check(out, NULL, 0);
+}
+
+gs_status gs_params_refine(const gs_params *p, int k, gs_params *out)
+{
+    if (!p || !out || k < 1 || k > GS_REFINE_MAX) return GS_EINVAL;
+    const int n[5] = {p->cells, p->focus_cells, p->columns, p->steps_per_rotation,
+                      p->max_substeps};
+    for (int i = 0; i < 5; i++)
+        if (n[i] < 0 || n[i] > INT_MAX / k) return GS_EINVAL;
+    if (out != p) *out = *p;
+    out->cells = n[0] * k;
+    out->focus_cells = n[1] * k;
+    out->columns = n[2] * k;
+    out->steps_per_rotation = n[3] * k;
+    out->max_substeps = n[4] * k;
+    return GS_OK;
 }
 
 gs_status gs_id_error_split(double id1, double id2, double id4, double ids, double *err,

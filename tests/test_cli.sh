@@ -157,6 +157,21 @@ out="$tmp/given"
 grep -Eq '"cells":[[:space:]]*30,' "$out/run.json" && grep -Eq '"focus_cells":[[:space:]]*0,?$' "$out/run.json" \
   && [ "$(head -1 "$out/id.csv")" = "rotation,t,Id,mass_rel_err,c_min,c_max" ] \
   && ok "--cells 30 --focus-cells 0 win; --no-error-estimate drops Id_err" || bad "explicit resolution flags"
+# --refine K: every count the case chooses times K (Lambda = Pe = 10: 40 + 10
+# bands, 96 columns, 200 steps, 2 sub-steps), a count given stays
+out="$tmp/refine"
+"$bin" run --lambda 10 --pe 10 --refine 2 --columns 100 --rotations 0.1 --no-error-estimate \
+  --no-figures --quiet --out "$out"
+grep -Eq '"cells":[[:space:]]*80,' "$out/run.json" && grep -Eq '"focus_cells":[[:space:]]*20,' "$out/run.json" \
+  && grep -Eq '"columns":[[:space:]]*100,' "$out/run.json" \
+  && grep -Eq '"steps_per_rotation":[[:space:]]*400,' "$out/run.json" \
+  && grep -Eq '"max_substeps":[[:space:]]*4,' "$out/run.json" && grep -Eq '"refine":[[:space:]]*2' "$out/run.json" \
+  && grep -q 'every count times 2 (--refine 2)' "$out/run.json" \
+  && ok "--refine 2: 80 + 20 bands, 400 steps, 4 sub-steps; --columns 100 wins; run.json says so" \
+  || bad "--refine 2: $(grep -E '"(cells|focus_cells|columns|steps_per_rotation|max_substeps|refine)"' "$out/run.json" | tr -d '\n\t')"
+expect_usage refine_zero "--refine = 0 is out of range: accepted 1 .. 16" --refine 0
+expect_usage refine_big "--refine = 17 is out of range: accepted 1 .. 16" --refine 17
+expect_usage refine_word "'two'" --refine two
 
 # N species: a tridisperse run writes id.csv with per-species Id, cells.csv with the mean
 # diameter, a complete run.json; N = 2 gives the bidisperse run's Id (same Lambda, kappa = 1)

@@ -108,12 +108,8 @@ int main(int argc, char **argv)
         CHECK(gs_params_auto(&p, NULL, 0) == GS_OK, "case %d: automatic resolution", k);
         gs_idest ie;
         double id = run_id(&p, rot * 2 * GS_PI, &ie);
-        gs_params f = p;
-        f.cells *= 4;
-        f.focus_cells *= 4;
-        f.columns *= 4;
-        f.steps_per_rotation *= 4;
-        f.max_substeps *= 4;
+        gs_params f;
+        CHECK(gs_params_refine(&p, 4, &f) == GS_OK, "case %d: x4 resolution", k);
         double id4 = run_id(&f, rot * 2 * GS_PI, NULL);
         double tru = fabs(id - id4);
         printf("case %d: Lambda Pe = %g, eps %g, fill %g, mean %.3g: Id %.6f, x4 %.6f, "

@@ -23,6 +23,7 @@
  *     refused; the default case at the default resolution agrees with 60
  *     rotations of time stepping.
  */
+#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -49,11 +50,7 @@ static void coarse(gs_params *p)
 static gs_params doubled(const gs_params *p)
 {
     gs_params q = *p;
-    q.cells *= 2;
-    q.focus_cells *= 2;
-    q.columns *= 2;
-    q.steps_per_rotation *= 2;
-    q.max_substeps *= 2;
+    if (gs_params_refine(p, 2, &q) != GS_OK) q.cells = -1; /* gs_sim_new refuses it */
     return q;
 }
 
@@ -250,6 +247,34 @@ int main(void)
             }
         CHECK(same, "gs_params_auto_steady: gs_params_auto's counts at Lambda Pe = 1, 40 "
                     "bands and 64 columns under the same focus at Lambda Pe = 100");
+        /* gs_params_refine: every count times k, the focus in its place;
+         * out of range or overflowing, GS_EINVAL and *out untouched */
+        gs_params_default(&a);
+        a.lambda = 10;
+        a.pe = 10;
+        gs_params_auto(&a, NULL, 0);
+        gs_status r3 = gs_params_refine(&a, 3, &b);
+        CHECK(r3 == GS_OK && b.cells == 3 * a.cells && b.focus_cells == 3 * a.focus_cells &&
+                  b.columns == 3 * a.columns && b.steps_per_rotation == 3 * a.steps_per_rotation &&
+                  b.max_substeps == 3 * a.max_substeps && b.focus_x == a.focus_x &&
+                  b.focus_width == a.focus_width && b.lambda == a.lambda &&
+                  gs_params_check(&b, NULL, 0) == GS_OK,
+              "gs_params_refine x3: %d + %d bands, %d columns, %d steps, %d sub-steps from "
+              "%d + %d, %d, %d, %d",
+              b.cells, b.focus_cells, b.columns, b.steps_per_rotation, b.max_substeps, a.cells,
+              a.focus_cells, a.columns, a.steps_per_rotation, a.max_substeps);
+        gs_params c = a, big = a;
+        big.steps_per_rotation = INT_MAX / 2 + 1;
+        CHECK(gs_params_refine(&a, 0, &c) == GS_EINVAL &&
+                  gs_params_refine(&a, GS_REFINE_MAX + 1, &c) == GS_EINVAL &&
+                  gs_params_refine(&big, 2, &c) == GS_EINVAL && c.cells == a.cells &&
+                  gs_params_refine(&a, GS_REFINE_MAX, &c) == GS_OK &&
+                  c.cells == GS_REFINE_MAX * a.cells && gs_params_refine(&a, 1, &b) == GS_OK &&
+                  b.cells == a.cells && b.focus_cells == a.focus_cells && b.columns == a.columns &&
+                  b.steps_per_rotation == a.steps_per_rotation &&
+                  b.max_substeps == a.max_substeps,
+              "gs_params_refine: k = 0, %d and an overflowing count refused, k = 1 the same",
+              GS_REFINE_MAX + 1);
     }
     /* ... and what the base counts buy under the focus, in the transient:
      * Lambda Pe = 100, Pe = 1000, eps = 0.1, Id after 2 rotations.  Measured

@@ -38,6 +38,7 @@ expect_usage phys_range ":2: radius = -0.1" --cases "$(csv p1 'ds,dl,radius,omeg
 expect_usage no_file "cannot read" --cases "$tmp/nope.csv"
 expect_usage tol_range "--tol = 0" --lambda 1 --pe 5 --tol 0
 expect_usage min_gt_max "--min-rotations = 9" --lambda 1 --pe 5 --min-rotations 9 --max-rotations 8
+expect_usage refine_range "--refine = 0 is out of range: accepted 1 .. 16" --lambda 1 --pe 5 --refine 0
 
 # a CSV with other columns in any order, comments and CRLF
 f=$(csv good '# a comment\r\nname,eps,pe,lambda\r\na,0.1,5,1\r\nb,0.2,10,0.5\r\n')
@@ -56,6 +57,17 @@ head -1 "$tmp/good/summary.csv" | grep -q ',t_steady_s,Id_err$' \
   && awk -F, 'NR>1 && !($24 > 0 && $24 < 0.05) {b=1} END {exit b}' "$tmp/good/summary.csv" \
   && ok "Id_err column, 0 < Id_err < 0.05 for both cases" || bad "Id_err: $(cut -d, -f7,24 "$tmp/good/summary.csv")"
 ls -a "$tmp/good" | grep -q tmp && bad "temporary files left" || ok "no temporary files left"
+
+# --refine K: each case's chosen counts times K; a journal of another K is not reused
+"$bin" sweep --lambda 1 --pe 5 --steady --out "$tmp/rf" --quiet
+a=$(cut -d, -f7 "$tmp/rf/summary.csv" | tail -1)
+"$bin" sweep --lambda 1 --pe 5 --steady --refine 2 --out "$tmp/rf" --quiet 2>"$tmp/err"; rc=$?
+"$bin" sweep --lambda 1 --pe 5 --steady --refine 2 --out "$tmp/rf2" --quiet
+b=$(cut -d, -f7 "$tmp/rf2/summary.csv" | tail -1)
+[ $rc -eq 2 ] && grep -q "belongs to another case list or other settings" "$tmp/err" \
+  && awk -v a="$a" -v b="$b" 'BEGIN { exit !(a > 0.29 && b > 0.29 && a != b) }' \
+  && ok "--refine 2: Id_steady $b against $a; the journal of --refine 1 refused (exit 2)" \
+  || bad "--refine in a sweep: exit $rc, Id $a, $b, $(cat "$tmp/err")"
 
 # LambdaPe pairs and ranges
 "$bin" sweep --lambda-pe log:1:100:3 --pe 2,5 --out "$tmp/lpe" $R --max-rotations 4 --min-rotations 1 >/dev/null 2>&1

@@ -108,6 +108,7 @@ _SIGS = [
     ("gs_params_check", c_int, [P(Params), ctypes.c_char_p, c_size_t]),
     ("gs_params_auto", c_int, [P(Params), ctypes.c_char_p, c_size_t]),
     ("gs_params_auto_steady", c_int, [P(Params), ctypes.c_char_p, c_size_t]),
+    ("gs_params_refine", c_int, [P(Params), c_int, P(Params)]),
     ("gs_sim_new", c_int, [P(Params), P(ctypes.c_void_p)]),
     ("gs_sim_free", None, [ctypes.c_void_p]),
     ("gs_sim_step", c_int, [ctypes.c_void_p]),

@@ -94,12 +94,14 @@ def _int(name, v):
 
 
 def make_params(lambda_=1.0, pe=5.0, eps=0.1, mean=0.5, fill=0.5, auto=True, law=None,
-                **res):
+                refine=1, **res):
     """A checked gs_params.  The resolution not given in **res is chosen from
     the case as `granseg run` does (gs_params_auto) when auto is true, as
     `granseg steady` does (gs_params_auto_steady: cheaper where Lambda Pe >
     20 and Pe > 10 or eps > 0.1, for a field that will only be solved for
     its steady state) when auto is "steady", else the library's defaults.
+    refine: the chosen counts times 1 .. 16 (gs_params_refine, as
+    `--refine K`), for a convergence check; the counts given stay.
     law: 1 to 4 coefficients of g(c) (the segregation
     flux -Lambda eps c (1 - c) g(c); None: the size law g = 1), or a named
     law "size", "density", ("size-density", A, B) (docs/model.md s.12).  Raises
@@ -132,11 +134,18 @@ def make_params(lambda_=1.0, pe=5.0, eps=0.1, mean=0.5, fill=0.5, auto=True, law
         raise ParameterError(msg.value.decode(), 1)
     if auto not in (True, False, "steady"):
         raise ParameterError("auto = %r: accepted True, False or \"steady\"" % (auto,), 1)
+    if isinstance(refine, bool) or not isinstance(refine, int) or not 1 <= refine <= 16:  # GS_REFINE_MAX
+        raise ParameterError("refine = %r: accepted an integer 1 .. 16" % (refine,), 1)
+    if refine > 1 and not auto:
+        raise ParameterError("refine = %d multiplies the chosen counts: it needs auto=True "
+                             "or \"steady\"" % refine, 1)
     if auto:
         a = Params.from_buffer_copy(p)
         choose = lib.gs_params_auto_steady if auto == "steady" else lib.gs_params_auto
         if choose(ctypes.byref(a), msg, 512) != 0:
             raise ParameterError(msg.value.decode(), 1)
+        if refine > 1 and lib.gs_params_refine(ctypes.byref(a), refine, ctypes.byref(a)) != 0:
+            raise ParameterError("refine = %d: a count would overflow" % refine, 1)
         for k in _AUTO:
             if k not in res:
                 setattr(p, k, getattr(a, k))
@@ -206,7 +215,8 @@ class Simulation:
     Resolution keywords (cells, columns, steps_per_rotation, ...) override the
     automatic choice; auto=False starts from the library's defaults instead,
     and auto="steady" chooses it as `granseg steady` does, for a simulation
-    that is only solved for its steady state (steady()).
+    that is only solved for its steady state (steady()); refine=K multiplies
+    the chosen counts by K (`--refine K`), to check the Id's convergence.
     The handle is freed when the object is garbage collected (or by close()).
     """
 

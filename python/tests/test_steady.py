@@ -53,3 +53,25 @@ def test_auto_steady_is_the_cli_steady_resolution(cli, tmp_path):
     assert (tr.cells, tr.columns) == (160, 256) and tr.focus_cells > 0
     with pytest.raises(granseg.ParameterError, match="auto"):
         granseg.make_params(auto="fast")
+
+
+def test_refine_is_the_cli_refine(cli, tmp_path):
+    """refine=K multiplies the chosen counts as `--refine K` does (the focus
+    in its place); a count given stays; K outside 1 .. 16 is refused."""
+    d = tmp_path / "r"
+    cli("steady", "--lambda", 10, "--pe", 10, "--refine", 2, "--no-error-estimate",
+        "--no-relaxation", "--no-figures", "--quiet", "--out", d)
+    res = json.load(open(os.path.join(d, "run.json")))["parameters"]
+    names = ("cells", "focus_cells", "columns", "steps_per_rotation", "max_substeps")
+    r = granseg.make_params(lambda_=10, pe=10, auto="steady", refine=2)
+    a = granseg.make_params(lambda_=10, pe=10, auto="steady")
+    assert tuple(getattr(r, k) for k in names) == tuple(res[k] for k in names)
+    assert tuple(getattr(r, k) for k in names) == tuple(2 * getattr(a, k) for k in names)
+    assert (r.focus_x, r.focus_width) == (a.focus_x, a.focus_width)
+    g = granseg.make_params(lambda_=10, pe=10, refine=3, cells=50)
+    assert (g.cells, g.columns) == (50, 3 * granseg.make_params(lambda_=10, pe=10).columns)
+    for bad in (0, 17, 2.5, True):
+        with pytest.raises(granseg.ParameterError, match="refine"):
+            granseg.make_params(refine=bad)
+    with pytest.raises(granseg.ParameterError, match="auto"):
+        granseg.make_params(refine=2, auto=False)

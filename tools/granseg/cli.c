@@ -190,12 +190,24 @@ int cli_quantity(const char *flag, const char *text, int kind, double *out)
     return -1;
 }
 
-void cli_auto_resolution(gs_params *p, unsigned given, int modulated, int steady, char *why,
-                         size_t len)
+int cli_refine(const char *v, int *k)
+{
+    if (cli_int("--refine", v, k) != 0) return -1;
+    if (*k < 1 || *k > GS_REFINE_MAX) {
+        cli_msg("--refine = %d is out of range: accepted 1 .. %d (every count the case "
+                "chooses, times K)", *k, GS_REFINE_MAX);
+        return -1;
+    }
+    return 0;
+}
+
+void cli_auto_resolution(gs_params *p, unsigned given, int modulated, int steady, int refine,
+                         char *why, size_t len)
 {
     gs_params a = *p;
     char w[512];
     gs_status st = steady ? gs_params_auto_steady(&a, w, sizeof w) : gs_params_auto(&a, w, sizeof w);
+    if (st == GS_OK && refine > 1) st = gs_params_refine(&a, refine, &a);
     if (st != GS_OK) return; /* checked by the caller */
     if (modulated) a.focus_cells = 0;
     if (!(given & RES_CELLS)) p->cells = a.cells;
@@ -211,8 +223,11 @@ void cli_auto_resolution(gs_params *p, unsigned given, int modulated, int steady
         p->focus_x = a.focus_x;
         p->focus_width = a.focus_cells > 0 ? a.focus_width : k > 2 ? 2 / k : 1;
     }
+    char rf[96] = "";
+    if (refine > 1)
+        snprintf(rf, sizeof rf, "; every count times %d (--refine %d)", refine, refine);
     if (why && len)
-        snprintf(why, len, "%s%s%s", w, modulated ? "; modulated: no focus" : "",
+        snprintf(why, len, "%s%s%s%s", w, rf, modulated ? "; modulated: no focus" : "",
                  given ? "; flags given on the command line override these" : "");
 }
 

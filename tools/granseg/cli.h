@@ -134,13 +134,16 @@ double cli_build_seconds(const gs_params *p);
 /* ---- io_file.c: id.csv, rotation,t,Id,mass_rel_err,c_min,c_max[,time_s] ---- */
 /* Resolution counts given on the command line; the rest come from the case
  * (gs_params_auto, or gs_params_auto_steady where steady is set: granseg
- * steady, sweep --steady) by cli_auto_resolution, for run and sweep alike.
+ * steady, sweep --steady) by cli_auto_resolution, for run and sweep alike,
+ * times refine (--refine K, gs_params_refine: the counts given stay).
  * A modulated case gets no focus.  why: the account for run.json. */
 enum { RES_CELLS = 1u << 0, RES_COLUMNS = 1u << 1, RES_STEPS = 1u << 2,
        RES_SUBSTEPS = 1u << 3, RES_FOCUS = 1u << 4,
        RES_ALL = RES_CELLS | RES_COLUMNS | RES_STEPS | RES_SUBSTEPS | RES_FOCUS };
-void cli_auto_resolution(gs_params *p, unsigned given, int modulated, int steady, char *why,
-                         size_t len);
+void cli_auto_resolution(gs_params *p, unsigned given, int modulated, int steady, int refine,
+                         char *why, size_t len);
+/* --refine K: K in 1 .. GS_REFINE_MAX into *k; -1 after a message. */
+int cli_refine(const char *v, int *k);
 
 /* id.csv rows: rotation, t, Id, mass_rel_err, c_min, c_max, then time_s
  * (ID_TIME: physical runs) and Id_err (ID_ERR: with an error estimate). */

@@ -813,7 +813,7 @@ static double steady_id(double eps, double lambda, double pe, double mean)
     p.mean = mean;
     p.threads = 1;
     char why[512];
-    cli_auto_resolution(&p, 0, 0, 0, why, sizeof why);
+    cli_auto_resolution(&p, 0, 0, 0, 1, why, sizeof why);
     gs_sim *s;
     if (gs_sim_new(&p, &s) != GS_OK) return NAN;
     double sum = 0;

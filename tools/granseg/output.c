@@ -604,6 +604,7 @@ char *run_json(const run_opts *o, const gs_sim *s, const gs_diag *d, const gs_id
     cJSON *res = cJSON_CreateObject();
     cJSON_AddBoolToObject(res, "automatic", o->res_given != RES_ALL);
     cJSON_AddStringToObject(res, "why", o->res_why);
+    cli_json_add_number(res, "refine", o->refine);
     cJSON_AddItemToObject(j, "resolution", res);
     if (o->physical) cJSON_AddItemToObject(j, "physical", phys_json(&o->ph, &o->d));
     cJSON *g = cJSON_CreateObject();

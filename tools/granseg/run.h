@@ -31,6 +31,7 @@ typedef struct {
     /* resolution: the flags the user gave (RES_*), the account of the rest */
     unsigned res_given;
     int error_estimate;
+    int refine;           /* --refine K: the chosen counts times K    [1] */
     char res_why[640];
     const char *schedule;
     gs_phase *phases;

@@ -101,6 +101,8 @@ static const char *usage_text3 =
     "                      Lambda Pe > 20, nor the bands above 40 there)]\n"
     "  --steps-per-rotation M  time steps per rotation              [200]\n"
     "  --max-substeps K    column sub-steps per half step, cap      [2]\n"
+    "  --refine K          every count chosen from the case times K, 1..16, for\n"
+    "                      a convergence check (2: about 8 times the cost) [1]\n"
     "  --no-error-estimate skip the companion runs at 1/2 and 1/4 resolution\n"
     "                      that give Id its error bar (Id_err; ~20% of the cost)\n"
     "  --bed-cells-per-step K  bed cells moved per step             [1]\n"
@@ -333,6 +335,7 @@ static void run_defaults(run_opts *o)
     o->steps_given = 0;
     o->res_given = 0;
     o->error_estimate = 1;
+    o->refine = 1;
     o->res_why[0] = 0;
     o->schedule = NULL;
     o->phases = NULL;
@@ -575,6 +578,8 @@ static int resolution_flag(int argc, char **argv, int *i, run_opts *o)
     } else if (strcmp(argv[*i], "--no-error-estimate") == 0) {
         o->error_estimate = 0;
         return 1;
+    } else if ((v = cli_opt_value(argc, argv, i, "--refine"))) {
+        return cli_refine(v, &o->refine) ? -1 : 1;
     }
     else if ((v = cli_opt_value(argc, argv, i, "--quad-nodes"))) rc = cli_int("--quad-nodes", v, &p->quad_nodes);
     else if ((v = cli_opt_value(argc, argv, i, "--advection"))) rc = cli_int("--advection", v, &p->advection);
@@ -717,7 +722,7 @@ int parse_run(int argc, char **argv, run_opts *o)
     if (run_physical(o, seen, model) != 0) return -1;
     cli_auto_resolution(&o->p, o->res_given,
                         o->forcing || o->schedule || o->om_amp != 0 || o->om_table,
-                        strcmp(o->cmd, "steady") == 0, o->res_why, sizeof o->res_why);
+                        strcmp(o->cmd, "steady") == 0, o->refine, o->res_why, sizeof o->res_why);
     if (setup_modulation(o) != 0) return -1;
     char msg[256];
     if (gs_params_check(&o->p, msg, sizeof msg) != GS_OK) {

@@ -46,6 +46,7 @@ typedef struct {
     int retry_failed;      /* run failed cases of the journal again      */
     unsigned res_given;    /* RES_* counts given; the rest from each case */
     int error_estimate;    /* Id_err from companion runs                 [1] */
+    int refine;            /* --refine K: each case's chosen counts x K  [1] */
     int steady;            /* --steady: Id_steady solved directly (no t_steady) */
     int force;             /* --force: above the case-count and build-time limits */
     int law;               /* --law's kind (GS_LAW_*); its g(c) is in base.law */

@@ -367,6 +367,7 @@ static const char *sweep_help =
     "  --bed-cells-per-step K --quad-nodes K --max-substeps K\n"
     "                        resolution, as for granseg run: what is not given\n"
     "                        is chosen per case from Lambda Pe, eps, fill, mean\n"
+    "  --refine K            each case's chosen counts times K, 1..16   [1]\n"
     "  --no-error-estimate   no Id_err column (skips the companion runs)\n"
     "  --force               run above the limits: 1e6 cases, 600 s to build a\n"
     "                        case's grid (estimated; docs/robustness.md)\n"
@@ -451,6 +452,7 @@ static int parse_flag(int argc, char **argv, int *i, sw_opts *o, sets *s,
         return cli_int("--max-substeps", v, &p->max_substeps);
     }
     else if (strcmp(argv[*i], "--no-error-estimate") == 0) o->error_estimate = 0;
+    else if ((v = cli_opt_value(argc, argv, i, "--refine"))) return cli_refine(v, &o->refine);
     else if (strcmp(argv[*i], "--case-output") == 0) o->case_output = 1;
     else if (strcmp(argv[*i], "--steady") == 0) o->steady = 1;
     else if (strcmp(argv[*i], "--progress") == 0) o->progress = 1;
@@ -517,6 +519,10 @@ static uint64_t list_hash(const sw_opts *o)
              b->focus_cells, o->res_given, o->error_estimate);
     uint64_t h = fnv(1469598103934665603ULL, buf);
     if (o->steady) h = fnv(h, "steady\n");
+    if (o->refine > 1) { /* another list (a sweep without --refine: the hash unchanged) */
+        snprintf(buf, sizeof buf, "refine %d\n", o->refine);
+        h = fnv(h, buf);
+    }
     if (!gs_params_size_law(b)) { /* another law: another list (the size law's hash unchanged) */
         snprintf(buf, sizeof buf, "law %.17g,%.17g,%.17g,%.17g\n", b->law[0], b->law[1],
                  b->law[2], b->law[3]);
@@ -555,6 +561,7 @@ static void defaults(sw_opts *o)
     o->output_every = 0.05;
     o->share_plans = 1;
     o->error_estimate = 1;
+    o->refine = 1;
     o->drum_grid = 100;
 }
 
@@ -606,7 +613,7 @@ int sw_parse(int argc, char **argv, sw_opts *o)
     }
     for (size_t k = 0; k < o->ncases; k++) { /* resolution from each case */
         if (o->cases[k].shape.kind != GS_SHAPE_CIRCLE) continue; /* the drum's: --grid */
-        cli_auto_resolution(&o->cases[k].p, o->res_given, 0, o->steady, NULL, 0);
+        cli_auto_resolution(&o->cases[k].p, o->res_given, 0, o->steady, o->refine, NULL, 0);
         double b = cli_build_seconds(&o->cases[k].p);
         if (b > CLI_LIMIT_BUILD_S && !o->force) {
             cli_msg("case %zu: --steps-per-rotation = %d: building its grid would take about "

@@ -46,14 +46,6 @@ static void coarse(gs_params *p)
     p->steps_per_rotation = 100;
 }
 
-/* *p with every resolution count doubled */
-static gs_params doubled(const gs_params *p)
-{
-    gs_params q = *p;
-    if (gs_params_refine(p, 2, &q) != GS_OK) q.cells = -1; /* gs_sim_new refuses it */
-    return q;
-}
-
 /* Steady state of *p; the fixed-point checks; the sim (caller frees). */
 static gs_sim *solve(const gs_params *p, const char *name, double *id)
 {
@@ -292,7 +284,9 @@ int main(void)
         gs_params_auto(&p, NULL, 0);
         gs_params o = p;
         gs_params_auto_steady(&o, NULL, 0); /* the focus on 40 bands, 64 columns */
-        gs_params d = doubled(&p), od = doubled(&o);
+        gs_params d, od; /* every count doubled */
+        CHECK(gs_params_refine(&p, 2, &d) == GS_OK && gs_params_refine(&o, 2, &od) == GS_OK,
+              "Lambda Pe = 100, Pe = 1000: the doubled resolutions");
         const gs_params *ps[4] = {&p, &d, &o, &od};
         double ids[4];
         for (int k = 0; k < 4; k++) {

@@ -223,12 +223,13 @@ void cli_auto_resolution(gs_params *p, unsigned given, int modulated, int steady
         p->focus_x = a.focus_x;
         p->focus_width = a.focus_cells > 0 ? a.focus_width : k > 2 ? 2 / k : 1;
     }
-    char rf[96] = "";
-    if (refine > 1)
-        snprintf(rf, sizeof rf, "; every count times %d (--refine %d)", refine, refine);
-    if (why && len)
+    if (why && len) {
+        char rf[64] = "";
+        if (refine > 1)
+            snprintf(rf, sizeof rf, "; every count times %d (--refine %d)", refine, refine);
         snprintf(why, len, "%s%s%s%s", w, rf, modulated ? "; modulated: no focus" : "",
                  given ? "; flags given on the command line override these" : "");
+    }
 }
 
 /* ---- the progress line ---- */

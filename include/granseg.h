@@ -468,13 +468,19 @@ void gs_sim_stats(const gs_sim *s, gs_stats *st);
 long gs_sim_locate(const gs_sim *s, double x, double z);
 
 /*
- * Sample the field on an nx-by-nz raster covering [-1, 1] x [-1, 0]
- * (row-major, row 0 at z = 0, column 0 at x = -1); NaN outside the drum.
+ * Sample the field on an nx-by-nz raster covering [-1, 1] x [zb, 0],
+ * zb = gs_sim_raster_bottom(s) (row-major, row 0 at z = 0, column 0 at
+ * x = -1; pixel (r, q) is centred at x = -1 + 2 (q + 1/2)/nx,
+ * z = zb (r + 1/2)/nz); NaN outside the drum.
  * The pixels' cells are found once and kept in s for later calls of the
  * same size on the same grid (so, like the calls that change s, not for two
  * threads at once on one simulation).
  */
 void gs_sim_raster(const gs_sim *s, int nx, int nz, double *out);
+
+/* The lowest z of gs_sim_raster's raster: -1 up to half full, the drum's
+ * lowest point d - 1 (below -1) above half full. */
+double gs_sim_raster_bottom(const gs_sim *s);
 
 /* ---- Flow kinematics (eq. 2.1, dimensionless) ---------------------------- */
 

@@ -713,10 +713,22 @@ long gs_sim_locate(const gs_sim *s, double x, double z)
     return gs_grid_locate(base_grid(s), x, z);
 }
 
+/* The lowest z of the raster on grid g: -1 up to half full, the drum's
+ * lowest point d - 1 above (the centre at z = d < 0). */
+static double raster_bottom(const gs_grid *g)
+{
+    return g->flow.d < 0 ? g->flow.d - 1 : -1;
+}
+
+double gs_sim_raster_bottom(const gs_sim *s)
+{
+    return raster_bottom(s->g);
+}
+
 /* The cell of each pixel of an nx-by-nz raster on grid g (-1 outside). */
 static void raster_map(const gs_grid *g, int nx, int nz, long *map)
 {
-    double zlo = g->flow.d < 0 ? g->flow.d - 1 : -1;
+    double zlo = raster_bottom(g);
     for (int r = 0; r < nz; r++) {
         double z = zlo * (r + 0.5) / nz;
         for (int q = 0; q < nx; q++)
@@ -741,7 +753,7 @@ void gs_sim_raster(const gs_sim *s, int nx, int nz, double *out)
         }
     }
     if (!s->rmap) { /* out of memory: pixel by pixel */
-        double zlo = s->g->flow.d < 0 ? s->g->flow.d - 1 : -1;
+        double zlo = raster_bottom(s->g);
         for (int r = 0; r < nz; r++)
             for (int q = 0; q < nx; q++) {
                 long i = gs_grid_locate(s->g, -1 + 2 * (q + 0.5) / nx, zlo * (r + 0.5) / nz);

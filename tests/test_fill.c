@@ -151,6 +151,29 @@ int main(void)
         double az = 0, at = 0;
         for (size_t i = 0; i < n; i++) { az += A[i] * zc[i]; at += A[i]; }
         az /= at;
+
+        /* the raster reaches the drum's lowest point (d - 1 above half
+         * full): its pixels inside the drum cover the material's area, and
+         * the pixel on the axis just above the drum's lowest point is the
+         * cell at its centre */
+        {
+            enum { NX = 400, NZ = 200 };
+            static double r[NX * NZ];
+            double zb = gs_sim_raster_bottom(s), zb_want = f.d < 0 ? f.d - 1 : -1;
+            gs_sim_raster(s, NX, NZ, r);
+            long in = 0;
+            for (int k = 0; k < NX * NZ; k++) in += !isnan(r[k]);
+            double ar = in * (2.0 / NX) * (-zb / NZ);
+            int kb = (int)floor((f.d - 1 + 0.01) / zb * NZ);
+            double zr = zb * (kb + 0.5) / NZ, xr = -1 + 2 * (NX / 2 + 0.5) / NX;
+            long ib = gs_sim_locate(s, xr, zr);
+            double vb = r[(size_t)kb * NX + NX / 2];
+            CHECK(fabs(zb - zb_want) < 1e-15 && fabs(ar - at) < 0.01 * at && ib >= 0 &&
+                      vb == c[ib],
+                  "fill %.1f: raster down to z = %.4f covers %.4f of the area %.4f; the pixel "
+                  "at (%.4f, %.4f) = cell %ld",
+                  fl, zb, ar, at, xr, zr, ib);
+        }
         if (fl < 0.5) {
             long ic = gs_sim_locate(s, 0, az), iw = gs_sim_locate(s, 0, f.d - 0.97);
             CHECK(ic >= 0 && iw >= 0 && c[ic] > 0.75 && c[iw] < 0.25,

@@ -136,6 +136,29 @@ expect 1 "/snapshots/c is $ns x 10000000000, but the file does not hold that man
 fdamaged 20 shape /raster/c 1 1000000 3
 timeout 60 "$bin" plot "$tmp/fd" --quiet 2>"$tmp/err"; rc=$?
 [ $rc -eq 0 ] && ok "plot, /raster/c 1 x 1e6 x 3 ignored (the cells are drawn)" || bad "plot, raster reshaped: exit $rc"
+# above half full the raster reaches the drum's lowest point, d - 1 (was:
+# /raster/z written over [-1, 0] while the pixels spanned [d - 1, 0], and
+# plot's raster fallback drew them as [-1, 0], squeezed and cut off; the
+# bound 0.01 on the maps' mean RGB difference lies between the 0.0016
+# measured with the fix and the 0.077 without it)
+"$bin" run --fill 0.7 --rotations 0.5 --snapshots 0.5 --raster 100 --out "$tmp/f7" --quiet ||
+  bad "run --fill 0.7 --raster 100"
+cp "$tmp/f7/map-r0.5.png" "$tmp/f7-cells.png"
+"$poke" "$tmp/f7/fields.h5" attr / steps_per_rotation 1000000 || bad "h5poke fill 0.7"
+timeout 60 "$bin" plot "$tmp/f7" --quiet 2>"$tmp/err" || bad "plot from the fill 0.7 raster: $(head -1 "$tmp/err")"
+if r=$(/usr/bin/python3 - "$tmp/f7/fields.h5" "$tmp/f7-cells.png" "$tmp/f7/map-r0.5.png" <<'PY'
+import sys
+import h5py
+import numpy as np
+from matplotlib.image import imread
+z = h5py.File(sys.argv[1], "r")["raster/z"][:]
+a, b = imread(sys.argv[2])[..., :3], imread(sys.argv[3])[..., :3]
+d = float(np.abs(a - b).mean())
+print("%.4f %.4f" % (z[-1], d))
+sys.exit(0 if z[-1] < -1.3 and d < 0.01 else 1)
+PY
+); then ok "fill 0.7: /raster/z down to ${r% *} (d - 1 = -1.3197), the map from the raster as from the cells (mean |RGB difference| ${r#* })"
+else bad "fill 0.7 raster: z[-1], |RGB difference| = $r"; fi
 
 # ---- unclear messages (one line, exit 2, the value as given, the range)
 "$bin" sweep --cases "$tmp" --out "$tmp/sw" 2>"$tmp/err"; rc=$?

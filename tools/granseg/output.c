@@ -302,7 +302,8 @@ int write_fields_h5(const char *dir, const gs_sim *s, const snapshots *sn,
             if (!xs || !zs) bad = 1;
             else {
                 for (hsize_t q = 0; q < nx; q++) xs[q] = -1 + 2 * ((double)q + 0.5) / (double)nx;
-                for (hsize_t r = 0; r < nz; r++) zs[r] = -((double)r + 0.5) / (double)nz;
+                double zb = gs_sim_raster_bottom(s);
+                for (hsize_t r = 0; r < nz; r++) zs[r] = zb * ((double)r + 0.5) / (double)nz;
                 bad |= put(rg, "x", H5T_NATIVE_DOUBLE, 1, &nx, xs, "R0", "pixel centre x");
                 bad |= put(rg, "z", H5T_NATIVE_DOUBLE, 1, &nz, zs, "R0",
                            "pixel centre z (row 0 at the free surface)");

@@ -109,12 +109,13 @@ int field_profile(const field_ref *f, int n, double *z, double *c)
 typedef struct {
     const double *r;
     int nx, nz;
+    double zb; /* the raster's lowest z (/raster/z, docs/formats.md) */
 } raster_ref;
 
 static double raster_sample(const void *ctx, double x, double z)
 {
     const raster_ref *r = ctx;
-    int q = (int)floor((x + 1) / 2 * r->nx), k = (int)floor(-z * r->nz);
+    int q = (int)floor((x + 1) / 2 * r->nx), k = (int)floor(z / r->zb * r->nz);
     if (q < 0 || q >= r->nx || k < 0 || k >= r->nz) return NAN;
     return r->r[(size_t)k * (size_t)r->nx + (size_t)q];
 }
@@ -186,6 +187,7 @@ typedef struct {
     double *rot, *c;    /* nsnap; nsnap x ncells */
     double *raster;     /* nsnap x rz x rx, or NULL */
     int rx, rz;
+    double rzb;         /* its lowest z: -1, or below -1 above half full */
 } fields;
 
 static int fields_params(hid_t f, gs_params *p, const char *path)
@@ -271,6 +273,18 @@ static int fields_read(const char *path, fields *F)
         if (F->raster) {
             F->rz = (int)d3[1];
             F->rx = (int)d3[2];
+            /* the rows' depth from /raster/z (pixel centres zb (r + 1/2)/N);
+             * files without it, or with a z out of the drum's range, are
+             * taken as [-1, 0], the half-full raster */
+            F->rzb = -1;
+            hsize_t dz[1];
+            double *z = NULL;
+            if (h5_dims(f, "/raster/z", 1, dz) == 0 && dz[0] == d3[1] &&
+                (z = h5_read_doubles(f, "/raster/z", 1, dz))) {
+                double zb = z[dz[0] - 1] * (double)dz[0] / ((double)dz[0] - 0.5);
+                if (zb >= -2 && zb <= -1 + 1e-12) F->rzb = fmin(zb, -1);
+            }
+            free(z);
         }
     }
     H5Fclose(f);
@@ -343,6 +357,7 @@ static void view_snap(snap_view *v, int k, plot_map *m)
         v->rr.r = v->F->raster + (size_t)k * (size_t)v->F->rx * (size_t)v->F->rz;
         v->rr.nx = v->F->rx;
         v->rr.nz = v->F->rz;
+        v->rr.zb = v->F->rzb;
         m->sample = raster_sample;
         m->ctx = &v->rr;
     }

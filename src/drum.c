@@ -958,7 +958,10 @@ gs_status gs_drum_new(const gs_params *p, const gs_drum_opts *o, gs_drum **out, 
     }
     if (!d->mirror && o->method != 1) {
         gs_drum_free(d);
-        return gs_range_msg(msg, len, "drum method (this drum and fill)", o->method,
+        return gs_range_msg(msg, len,
+                            "drum method (this drum and fill; 0 is the drum-frame grid, "
+                            "--drum-method cartesian)",
+                            o->method,
                             "1, the layer-fitted grid (the drum-frame method needs a centrally "
                             "symmetric drum half full)");
     }

@@ -113,7 +113,7 @@ if "$G" run --shape "file:$tmp/kite.csv" --fill 0.4 --grid 16 --rotations 0.5 --
     --out "$tmp/kite" && grep -q '"fill":[[:space:]]*0.4' "$tmp/kite/run.json"; then
   ok "--shape file:KITE.csv --fill 0.4 runs (no central symmetry, the chord off the axis)"
 else bad "--shape file:KITE.csv --fill 0.4 did not run"; fi
-check_refused "drum method (this drum and fill) = 0 is out of range: accepted 1" \
+check_refused "drum method (this drum and fill; 0 is the drum-frame grid, --drum-method cartesian) = 0 is out of range: accepted 1" \
   --shape polygon:3 --drum-method cartesian
 # an eps whose time step would need more than 1e9 steps per rotation (the
 # count overflowed at 1e-300 and the run went on with a negative one)

@@ -43,10 +43,11 @@
  *
  * Error.  The run and two companions with every resolution halved once and
  * twice (bands, focus bands, columns, steps) give Id_1, Id_2, Id_4.  The
- * scheme is first order overall (the along-stream remap of layer cells and
- * theta > 1/2 in stiff columns; docs/method.md s.11), so the bar is Roache's
- * two-grid grid convergence index with that order and the safety factor
- * for an order that is assumed, not verified: Fs |Id_2 - Id_1| / (2^1 - 1),
+ * scheme is first order overall (the error made mostly where the bands
+ * leave the layer, and theta > 1/2 in stiff columns; docs/method.md s.11
+ * and s.13), so the bar is Roache's two-grid grid convergence index with
+ * that order and the safety factor for an order that is assumed, not
+ * verified: Fs |Id_2 - Id_1| / (2^1 - 1),
  * Fs = 3.  The observed order log2((Id_4 - Id_2)/(Id_2 - Id_1)) from the
  * coarse pair is reported, not used: companions at a quarter of the
  * resolution are often pre-asymptotic (observed orders 0.5 ... 3 at the

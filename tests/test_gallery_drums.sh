@@ -5,7 +5,7 @@
 # wide, the drum's colours in them) and one well-formed line per case with
 # its lobes.
 # About 10 s of CPU.  GALLERY_DRUMS_FULL=1 runs the page's resolution instead
-# (grid 100, 12 rotations, about 2 minutes wall) and checks that every line printed
+# (grid 100, 12 rotations, about 4.5 minutes wall) and checks that every line printed
 # is the one docs/gallery.md quotes.
 G=${1:?usage: test_gallery_drums.sh path/to/granseg}
 here=$(cd "$(dirname "$0")" && pwd)

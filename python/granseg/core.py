@@ -93,6 +93,22 @@ def _int(name, v):
     return v
 
 
+def _max_rotations(v):
+    """max_rotations of steady() and steady_error(): 0 .. 1e6 (gs_sim_steady)."""
+    v = _real("max_rotations", v)
+    if not 0 <= v <= 1e6:
+        raise ParameterError("max_rotations = %r is out of range: accepted 0 .. 1e6 (the "
+                             "rotations time-stepped when Newton fails; 0: none)" % (v,), 1)
+    return v
+
+
+def _steps_guard(t, dt):
+    """Refuse a t beyond 2^53 steps of dt (the library's step count would
+    overflow and the call do nothing)."""
+    if t / dt > 2**53:
+        raise ParameterError("t = %r is out of range: more than 2^53 steps" % t, 1)
+
+
 def make_params(lambda_=1.0, pe=5.0, eps=0.1, mean=0.5, fill=0.5, auto=True, law=None,
                 refine=1, **res):
     """A checked gs_params.  The resolution not given in **res is chosen from
@@ -134,8 +150,10 @@ def make_params(lambda_=1.0, pe=5.0, eps=0.1, mean=0.5, fill=0.5, auto=True, law
         raise ParameterError(msg.value.decode(), 1)
     if auto not in (True, False, "steady"):
         raise ParameterError("auto = %r: accepted True, False or \"steady\"" % (auto,), 1)
-    if isinstance(refine, bool) or not isinstance(refine, int) or not 1 <= refine <= 16:  # GS_REFINE_MAX
+    if (isinstance(refine, bool) or not isinstance(refine, (int, np.integer))
+            or not 1 <= refine <= 16):  # GS_REFINE_MAX
         raise ParameterError("refine = %r: accepted an integer 1 .. 16" % (refine,), 1)
+    refine = int(refine)
     if refine > 1 and not auto:
         raise ParameterError("refine = %d multiplies the chosen counts: it needs auto=True "
                              "or \"steady\"" % refine, 1)
@@ -149,12 +167,16 @@ def make_params(lambda_=1.0, pe=5.0, eps=0.1, mean=0.5, fill=0.5, auto=True, law
         for k in _AUTO:
             if k not in res:
                 setattr(p, k, getattr(a, k))
+        # the focus: what the case chooses, each of its three values given
+        # explicitly staying as given
         if "focus_cells" not in res:
-            p.focus_cells, p.focus_x, p.focus_width = a.focus_cells, a.focus_x, a.focus_width
-        elif p.focus_cells > 0:
+            p.focus_cells = a.focus_cells
+        if p.focus_cells > 0:
             k = p.lambda_ * p.pe
-            p.focus_x = a.focus_x
-            p.focus_width = a.focus_width if a.focus_cells > 0 else (2 / k if k > 2 else 1)
+            if "focus_x" not in res:
+                p.focus_x = a.focus_x
+            if "focus_width" not in res:
+                p.focus_width = a.focus_width if a.focus_cells > 0 else (2 / k if k > 2 else 1)
         if lib.gs_params_check(ctypes.byref(p), msg, 512) != 0:
             raise ParameterError(msg.value.decode(), 1)
     return p
@@ -228,6 +250,7 @@ class Simulation:
         self._fin = weakref.finalize(self, lib.gs_sim_free, h)
         self._n = lib.gs_sim_ncells(h)
         self._grid = None
+        self._steady = False  # the field is gs_sim_steady's (steady_error, relaxation)
 
     def close(self):
         """Free the library's handle now (the object is unusable afterwards)."""
@@ -285,22 +308,25 @@ class Simulation:
             raise ParameterError("c[%d] = %r is out of range: accepted 0 .. 1" % (i, a[i]), 1)
         _check(lib.gs_sim_set_conc(self._handle(), a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))),
                "gs_sim_set_conc")
+        self._steady = False
 
     # stepping
     def step(self, n=1):
         n = _int("n", n)
         for _ in range(n):
             _check(lib.gs_sim_step(self._handle()), "gs_sim_step")
+            self._steady = False
 
     def run_to(self, t):
         """Step to the time step nearest t (dimensionless, one rotation 2 pi)."""
         t = _real("t", t)
         if not (math.isfinite(t) and t >= 0):
             raise ParameterError("t = %r is out of range: accepted a finite t >= 0" % t, 1)
-        dt = self.stats().dt
-        if t / dt > 2**53:
-            raise ParameterError("t = %r is out of range: more than 2^53 steps" % t, 1)
+        _steps_guard(t, self.stats().dt)
+        t0 = self.t
         _check(lib.gs_sim_run_to(self._handle(), t), "gs_sim_run_to")
+        if self.t != t0:
+            self._steady = False
 
     def run_rotations(self, r):
         self.run_to(_real("rotations", r) * TWO_PI)
@@ -350,9 +376,13 @@ class Simulation:
         made for this alone takes auto="steady": the resolution `granseg
         steady` uses, which where Lambda Pe > 20 and Pe > 10 is many times
         cheaper to solve than the time stepping's (docs/method.md s.11)."""
+        mr = _max_rotations(max_rotations)
+        if self._p.advection != 1:
+            raise ParameterError("steady(): advection = %d: the steady solver takes "
+                                 "advection 1 only" % self._p.advection, 1)
         info = SteadyInfo()
-        _check(lib.gs_sim_steady(self._handle(), _real("max_rotations", max_rotations),
-                                 ctypes.byref(info)), "gs_sim_steady")
+        _check(lib.gs_sim_steady(self._handle(), mr, ctypes.byref(info)), "gs_sim_steady")
+        self._steady = True
         return {f: getattr(info, f) if f != "fallback" else bool(info.fallback)
                 for f, _ in SteadyInfo._fields_}
 
@@ -360,9 +390,12 @@ class Simulation:
         """The error bar of the steady Id (after steady()): the steady states at
         1/2 and 1/4 of the resolution and at 1/2 of the spatial resolution
         (gs_sim_steady_error)."""
+        mr = _max_rotations(max_rotations)
+        if not self._steady:
+            raise Error("steady_error(): the field is not a steady state: call steady() first")
         out = IdEst()
-        _check(lib.gs_sim_steady_error(self._handle(), _real("max_rotations", max_rotations),
-                                       ctypes.byref(out)), "gs_sim_steady_error")
+        _check(lib.gs_sim_steady_error(self._handle(), mr, ctypes.byref(out)),
+               "gs_sim_steady_error")
         return IdError(out.id, out.id_half, out.id_quarter, out.err, out.order, out.extrapolated,
                        out.id_space_half)
 
@@ -373,6 +406,8 @@ class Simulation:
         range efold_lo..efold_hi over the state perturbed by 1e-12 with
         ill_conditioned (the range spans more than 1e-4 of the value: the figure
         says little)."""
+        if not self._steady:
+            raise Error("relaxation(): the field is not a steady state: call steady() first")
         r = Relax()
         _check(lib.gs_sim_relaxation(self._handle(), ctypes.byref(r)), "gs_sim_relaxation")
         return {"efold_rotations": r.efold_rotations, "per_rotation": r.per_rotation,
@@ -391,10 +426,11 @@ class Simulation:
         return self._grid
 
     def __repr__(self):
-        p = self.params
-        return ("Simulation(lambda_=%g, pe=%g, eps=%g, mean=%g, fill=%g; %d cells, t=%g)"
-                % (p["lambda"], p["pe"], p["eps"], p["mean"], p["fill"], self._n,
-                   self.t if self._h is not None else float("nan")))
+        p = self._p  # kept by Python: a closed simulation has no library params
+        return ("Simulation(lambda_=%g, pe=%g, eps=%g, mean=%g, fill=%g; %d cells, t=%g%s)"
+                % (p.lambda_, p.pe, p.eps, p.mean, p.fill, self._n,
+                   self.t if self._h is not None else float("nan"),
+                   "" if self._h is not None else ", closed"))
 
 
 def run(lambda_=1.0, pe=5.0, eps=0.1, rotations=8, fill=0.5, mean=0.5, auto=True, shape=None,
@@ -443,6 +479,10 @@ def _shape(text):
     if not isinstance(text, str):
         raise TypeError("shape = %r is not a string (square, polygon:N, rectangle:A, "
                         "ellipse:B, file:PATH)" % (text,))
+    if text == "circle":
+        raise ParameterError("shape 'circle' is the streamline solver's: use Simulation (or "
+                             "run(), as `granseg run --shape circle`); a drum takes square, "
+                             "rectangle:A, polygon:N, ellipse:B, file:PATH", 1)
     s = Shape(0, 0, 1.0)
     kind, _, arg = text.partition(":")
     try:
@@ -462,8 +502,9 @@ def _shape(text):
         else:
             raise ValueError
     except ValueError:
-        raise ParameterError("shape %r is not known: accepted circle, square, rectangle:A, "
-                             "polygon:N, ellipse:B, file:PATH" % text, 1) from None
+        raise ParameterError("shape %r is not known: accepted square, rectangle:A, "
+                             "polygon:N, ellipse:B, file:PATH (and circle in run() and "
+                             "sweep())" % text, 1) from None
     msg = ctypes.create_string_buffer(256)
     if lib.gs_shape_check(ctypes.byref(s), msg, 256) != 0:
         raise ParameterError("shape %s: %s" % (text, msg.value.decode()), 1)
@@ -524,6 +565,7 @@ class DrumSimulation:
         t = _real("t", t)
         if not (math.isfinite(t) and t >= 0):
             raise ParameterError("t = %r is out of range: accepted a finite t >= 0" % t, 1)
+        _steps_guard(t, TWO_PI / self.steps_per_rotation)
         _check(lib.gs_drum_run_to(self._h, t), "gs_drum_run_to")
 
     def run_rotations(self, r):
@@ -655,6 +697,9 @@ class Grid:
         if nseg is None:
             nseg = 8
         nseg = _int("nseg", nseg)
+        if not 1 <= nseg <= 64:
+            raise ParameterError("nseg = %d is out of range: accepted 1 .. 64 chords per curved "
+                                 "edge" % nseg, 1)
         if nseg in self._poly:
             return self._poly[nseg]
         if self._sim is None:
@@ -734,6 +779,10 @@ class MultiSimulation:
                                  "sizes (%d, %d given)" % (MAX_SPECIES, n, len(f)), 1)
         if any(not 0 < x < 1 for x in f) or abs(sum(f) - 1) > 1e-12:
             raise ParameterError("fractions = %r: accepted each in (0, 1), summing to 1" % (f,), 1)
+        if res.get("law") not in (None, "size", [1.0], (1.0,)):
+            raise ParameterError("law = %r: N species take the size law only (every pair "
+                                 "percolating by the paper's law)" % (res["law"],), 1)
+        res.pop("law", None)
         self._p = make_params(lambda_, pe, eps, 0.5, fill, auto, **res)
         self._d = (ctypes.c_double * n)(*d)
         kap = (ctypes.c_double * (n * n))()
@@ -761,6 +810,7 @@ class MultiSimulation:
         t = _real("t", t)
         if not (math.isfinite(t) and t >= 0):
             raise ParameterError("t = %r is out of range: accepted a finite t >= 0" % t, 1)
+        _steps_guard(t, TWO_PI / self.steps_per_rotation)
         _check(lib.gs_msim_run_to(self._h, t), "gs_msim_run_to")
 
     def run_rotations(self, r):
@@ -772,7 +822,7 @@ class MultiSimulation:
 
     def c(self, i):
         """Species i's concentration per cell (a copy)."""
-        if not 0 <= i < self.nspecies:
+        if isinstance(i, bool) or not isinstance(i, (int, np.integer)) or not 0 <= i < self.nspecies:
             raise ParameterError("species %r: accepted 0 .. %d" % (i, self.nspecies - 1), 1)
         return np.ctypeslib.as_array(lib.gs_msim_conc(self._h, i), shape=(self.ncells,)).copy()
 

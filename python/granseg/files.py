@@ -151,6 +151,7 @@ class Run:
             res = {k: p[k] for k in ("cells", "columns", "steps_per_rotation",
                                      "bed_cells_per_step", "quad_nodes", "max_substeps",
                                      "focus_cells", "focus_x", "focus_width")}
+            res["advection"] = p.get("advection", 1)  # older run.json: order 1
             law = [p.get("law%d" % j, 1.0 if j == 0 else 0.0) for j in range(4)]
             return Simulation(p["lambda"], p["pe"], p["eps"], p["mean"], p.get("fill", 0.5),
                               auto=False, law=law, **res)

@@ -78,7 +78,6 @@ def _run_case(job):
                                case["mean"], grid=o["grid"])
             per = max(1, int(round(1 / o["output_every"])))
         elif o["sizes"] is not None:
-            res.pop("threads")  # the N-species solver has no threads of its own
             s = MultiSimulation(o["sizes"], o["fractions"], case["lambda_"], case["pe"],
                                 case["eps"], **res)
             m = s.steps_per_rotation
@@ -160,17 +159,21 @@ def sweep(cases, processes=1, tol=2e-4, window=2, min_rotations=4, max_rotations
     across the circumradius (`--grid`) in whole rotations with the same
     steady-state rule, Id sampled every output_every rotations for t_steady
     (`--output-every`), Id_err nan; they take the size law only, no sizes.
+    **res: the resolution keywords of Simulation; each case runs on one
+    thread (threads=1; with processes > 1 nothing else is accepted, as
+    OpenMP does not survive the workers' fork).
     Returns a numpy structured array with the columns of summary.csv
     (SUMMARY_COLUMNS), and, when any case is not a circle, a last column
     shape (as the CLI's summary.csv)."""
     if not (0 < tol < 1):
         raise ParameterError("tol = %r is out of range: accepted 0 < tol < 1" % (tol,), 1)
-    if not (isinstance(window, int) and 1 <= window <= 1000):
+    ints = (int, np.integer)
+    if not (isinstance(window, ints) and 1 <= window <= 1000):
         raise ParameterError("window = %r is out of range: accepted 1 to 1000" % (window,), 1)
-    if not (isinstance(max_rotations, int) and 1 <= max_rotations <= 100000):
+    if not (isinstance(max_rotations, ints) and 1 <= max_rotations <= 100000):
         raise ParameterError("max_rotations = %r is out of range: accepted 1 to 100000"
                              % (max_rotations,), 1)
-    if not (isinstance(min_rotations, int) and 1 <= min_rotations <= max_rotations):
+    if not (isinstance(min_rotations, ints) and 1 <= min_rotations <= max_rotations):
         raise ParameterError("min_rotations = %r is out of range: accepted 1 to max_rotations "
                              "= %d" % (min_rotations, max_rotations), 1)
     if (sizes is None) != (fractions is None):
@@ -178,12 +181,14 @@ def sweep(cases, processes=1, tol=2e-4, window=2, min_rotations=4, max_rotations
     if sizes is not None:
         if law is not None:
             raise ParameterError("law = %r: N-species cases take the size law only" % (law,), 1)
+        # checks sizes, fractions now; one thread, so that no OpenMP team
+        # exists in this process when the pool forks (libgomp hangs there)
         MultiSimulation(sizes, fractions, 1.0, 5.0, cells=4, columns=8,
-                        steps_per_rotation=8)  # checks sizes, fractions now
+                        steps_per_rotation=8, threads=1)
         sizes, fractions = list(sizes), list(fractions)
     elif law is not None:
         make_params(law=law)  # checks the law now, not in every worker
-    if not (isinstance(grid, int) and 8 <= grid <= 1000):
+    if not (isinstance(grid, ints) and 8 <= grid <= 1000):
         raise ParameterError("grid = %r is out of range: accepted 8 to 1000 cells across the "
                              "circumradius" % (grid,), 1)
     if not (isinstance(output_every, (int, float)) and 0 < output_every <= max_rotations):
@@ -222,6 +227,14 @@ def sweep(cases, processes=1, tol=2e-4, window=2, min_rotations=4, max_rotations
     if processes == 1 or len(jobs) <= 1:
         rows = [_run_case(j) for j in jobs]
     else:
+        # each worker is forked and builds its grids on one thread: OpenMP
+        # after fork deadlocks in libgomp when this process has run a team
+        # (any Simulation built here with threads other than 1)
+        if o["res"].get("threads", 1) != 1:
+            raise ParameterError("threads = %r with processes = %d: the cases run one per "
+                                 "process on one thread each (OpenMP does not survive "
+                                 "fork); give threads=1, or processes=1"
+                                 % (o["res"]["threads"], processes), 1)
         with multiprocessing.get_context("fork").Pool(processes) as pool:
             rows = pool.map(_run_case, jobs, chunksize=1)
     return np.array(rows, dtype=_DTYPE + ([("shape", "U256")] if shaped else []))

@@ -94,3 +94,57 @@ def test_fuzz_methods():
             except (granseg.Error, TypeError, ValueError):
                 pass
     assert 0 <= s.id < 1
+
+
+def test_audit_refusals():
+    """Values the wrapper used to pass on to a bare "invalid argument", a
+    silent no-op or a ctypes error now raise with the value and the range."""
+    s = granseg.Simulation(1, 5, cells=8, columns=16, steps_per_rotation=40)
+    for v in (-1, math.nan, 2e6):
+        with pytest.raises(granseg.ParameterError, match="max_rotations = .* accepted 0 .. 1e6"):
+            s.steady(v)
+    with pytest.raises(granseg.Error, match="call steady"):
+        s.steady_error()
+    with pytest.raises(granseg.Error, match="call steady"):
+        s.relaxation()
+    for n in (0, 65, -1):
+        with pytest.raises(granseg.ParameterError, match="nseg = %d is out of range" % n):
+            s.grid.polygons(n)
+    s.close()
+    assert repr(s).endswith("t=nan, closed)")
+    with pytest.raises(granseg.ParameterError, match="advection = 2"):
+        granseg.Simulation(1, 5, cells=8, columns=16, steps_per_rotation=40,
+                           advection=2).steady()
+    with pytest.raises(granseg.ParameterError, match="streamline solver"):
+        granseg.DrumSimulation("circle")
+    d = granseg.DrumSimulation("square", grid=10)
+    m = granseg.MultiSimulation([1, 2], [0.5, 0.5], cells=8, columns=16, steps_per_rotation=40)
+    for sim in (d, m):
+        for t in (1e22, 1e300):
+            with pytest.raises(granseg.ParameterError, match="2\\^53 steps"):
+                sim.run_to(t)
+        assert sim.t == 0
+    with pytest.raises(granseg.ParameterError, match="species 1.5"):
+        m.c(1.5)
+    with pytest.raises(granseg.ParameterError, match="size law only"):
+        granseg.MultiSimulation([1, 2], [0.5, 0.5], law=[1, 0.5])
+
+
+def test_steady_then_stepped():
+    """steady_error and relaxation follow steady(); a step or a new field
+    ends that."""
+    s = granseg.Simulation(1, 5, cells=8, columns=16, steps_per_rotation=40)
+    s.steady()
+    assert s.steady_error().err > 0 and s.relaxation()["efold_rotations"] > 0
+    s.step()
+    with pytest.raises(granseg.Error, match="call steady"):
+        s.steady_error()
+
+
+def test_focus_given_stays():
+    p = granseg.make_params(10, 10, focus_cells=20, focus_x=0.3, focus_width=0.05)
+    assert (p.focus_cells, p.focus_x, p.focus_width) == (20, 0.3, 0.05)
+    a = granseg.make_params(10, 10)
+    p = granseg.make_params(10, 10, focus_x=0.7)
+    assert p.focus_cells == a.focus_cells and p.focus_x == 0.7 and p.focus_width == a.focus_width
+    assert granseg.make_params(10, 10, refine=np.int64(2)).cells == 2 * a.cells

@@ -108,3 +108,16 @@ def test_load_drum_run(cli, tmp_path):
     assert abs(m[-1] / m[0] - 1) < 1e-12
     with pytest.raises(granseg.Error, match="no streamline grid"):
         r.grid
+
+
+def test_simulation_keeps_advection(cli, tmp_path):
+    """Run.simulation() rebuilds a run made with --advection 2 at order 2
+    (was: order 1, another Id)."""
+    d = tmp_path / "a2"
+    cli("run", "--advection", "2", "--rotations", "1", "--no-figures", "--no-error-estimate",
+        "--quiet", "--out", d)
+    r = granseg.load(str(d))
+    s = r.simulation()
+    assert s.params["advection"] == 2
+    s.run_rotations(1)
+    assert "%.12g" % s.id == "%.12g" % r.final["Id"]

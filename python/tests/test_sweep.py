@@ -130,3 +130,36 @@ def test_sweep_bad_shapes_refused():
         granseg.sweep([(1, 5)], shape="square", sizes=[1, 2], fractions=[0.5, 0.5])
     with pytest.raises(granseg.ParameterError, match="grid = 4"):
         granseg.sweep([(1, 5)], shape="square", grid=4)
+
+
+def test_sweep_processes_after_openmp():
+    """Two worker processes after this process has built grids on an OpenMP
+    team (was: the N-species sweep never finished; libgomp hangs in a forked
+    child whose parent ran a team).  Run in a child interpreter with a
+    timeout, so that a hang fails the test instead of stalling it; the rows
+    are those of one process."""
+    import os
+    import subprocess
+    import sys
+    code = ("import granseg, numpy as np\n"
+            "granseg.Simulation(1, 5, cells=8, columns=16, steps_per_rotation=40, threads=2)\n"
+            "res = dict(max_rotations=4, cells=16, columns=32, steps_per_rotation=80)\n"
+            "sp = dict(sizes=[1, 1.5, 2], fractions=[0.2, 0.3, 0.5])\n"
+            "for kw in (sp, {}):\n"
+            "    a = granseg.sweep([(1, 2), (1, 8)], processes=2, **kw, **res)\n"
+            "    b = granseg.sweep([(1, 2), (1, 8)], processes=1, **kw, **res)\n"
+            "    print(len(a), bool(np.all(a['Id_steady'] == b['Id_steady'])))\n")
+    env = dict(os.environ, PYTHONPATH=os.path.dirname(os.path.dirname(granseg.__file__)))
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                       env=env)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.split() == ["2", "True", "2", "True"], p.stdout
+    with pytest.raises(granseg.ParameterError, match="threads = 2 with processes = 2"):
+        granseg.sweep([(1, 2), (1, 8)], processes=2, threads=2)
+
+
+def test_sweep_numpy_integers():
+    a = granseg.sweep([(1, 5)], max_rotations=np.int64(8), window=np.int64(2),
+                      min_rotations=np.int32(4), **RES_KW)
+    b = granseg.sweep([(1, 5)], max_rotations=8, window=2, min_rotations=4, **RES_KW)
+    assert a["Id_steady"][0] == b["Id_steady"][0] and a["Id_steady"][0] > 0.1

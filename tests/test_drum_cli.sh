@@ -63,8 +63,11 @@ echo "$out" | grep -q "good to about 10%" && ok "cartesian, grid 60, eps 0.2 (12
 # grid 30 resolves the layer; 4 rotations, about 1 s)
 if "$G" run --shape square --eps 0.2 --rotations 4 --grid 30 --no-figures --quiet --out "$tmp/lob" &&
   out=$("$G" analyze "$tmp/lob" --json) &&
-  python3 -c "import json,sys; a=json.loads(sys.argv[1]); assert a['dominant_mode']==4, a" "$out"; then
-  ok "analyze: the square's pattern has 4 lobes ($out)"
+  python3 -c "import json,sys; a=json.loads(sys.argv[1]); l=json.load(open(sys.argv[2]))['lobes']
+assert a['dominant_mode']==4, a
+assert all(a[k]==l[k] for k in ('dominant_mode','mode_strength','peak_mode','rms')), (a, l)" \
+    "$out" "$tmp/lob/run.json"; then
+  ok "analyze: the square's pattern has 4 lobes, --json with run.json's digits ($out)"
 else bad "analyze on a square run: ${out:-failed}"; fi
 
 for s in "rectangle:1.5" "ellipse:2" "polygon:6"; do

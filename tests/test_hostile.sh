@@ -209,6 +209,20 @@ rc=$?
   grep -q 'cannot draw the figures' "$tmp/nodraw/run.json" &&
   ok "drawing fails: exit 1, run.json complete false ('cannot draw the figures')" ||
   bad "drawing fails: exit $rc, $(grep -o '"complete":[^,]*' "$tmp/nodraw/run.json" 2>/dev/null)"
+# the same for N species: cells.csv cannot be written (a directory of that
+# name), or a map cannot (was: exit 1 and run.json "complete": true)
+for f in cells.csv map-c1.png; do
+  rm -rf "$tmp/ms"; mkdir -p "$tmp/ms/$f"
+  fig=--no-figures; [ $f = map-c1.png ] && fig=
+  # shellcheck disable=SC2086
+  "$bin" run --sizes 1,1.5,2 --fractions 0.3,0.3,0.4 --rotations 0.2 --cells 10 --columns 16 \
+    --steps-per-rotation 50 $fig --quiet --out "$tmp/ms" 2>"$tmp/err"
+  rc=$?
+  [ $rc -eq 1 ] && grep -q '"complete":[[:space:]]*false' "$tmp/ms/run.json" &&
+    grep -q '"granseg_version"' "$tmp/ms/run.json" &&
+    ok "N species, $f unwritable: exit 1, run.json complete false ($(grep -o '"error":[^,}]*' "$tmp/ms/run.json"))" ||
+    bad "N species, $f unwritable: exit $rc, $(grep -o '"complete":[^,]*' "$tmp/ms/run.json" 2>/dev/null)"
+done
 
 # messages (issue 19): one line each, exit 2, naming the value
 hmsg() { # name, expected text, args...

@@ -162,6 +162,13 @@ else bad "sweep with shapes: exit $rc ($(head -2 "$tmp/err")), shapes '$shapes',
 "$bin" sweep --lambda 1 --pe 5,10 --shape square $D --out "$tmp/shp2" >/dev/null 2>&1 &&
   [ "$(awk -F, 'NR > 1 {printf "%s ", $25}' "$tmp/shp2/summary.csv")" = "square square " ] &&
   ok "sweep --shape square: every case a square" || bad "sweep --shape square"
+# a file drum's path of any length (was: 27 characters or more refused as
+# "not known"), kept in summary.csv's shape column
+lp="$tmp/a/path/longer/than/thirty/two/characters"
+mkdir -p "$lp" && printf 'x,z\n1,1\n-1,1\n-1,-1\n1,-1\n' >"$lp/sq.csv"
+"$bin" sweep --lambda 1 --pe 5 --shape "file:$lp/sq.csv" $D --out "$tmp/shp3" >/dev/null 2>"$tmp/err" &&
+  [ "$(awk -F, 'NR == 2 {print $25}' "$tmp/shp3/summary.csv")" = "file:$lp/sq.csv" ] &&
+  ok "sweep --shape file: with a path of ${#lp} characters" || bad "sweep --shape file:LONG: $(head -2 "$tmp/err")"
 # N species in a sweep (--sizes, --fractions for every case): the case's
 # Id_steady, mass drift and c_min those of `granseg run --sizes` over the same
 # rotations, sizes and fractions in sweep.json, the journal resumed; refusals

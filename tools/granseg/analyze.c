@@ -51,10 +51,21 @@ int cmd_analyze(int argc, char **argv)
     }
     if (quiet) {
         /* the analysis is there: nothing to print */
-    } else if (json)
-        printf("{\"dominant_mode\": %d, \"mode_strength\": %.4f, \"peak_mode\": %d, \"rms\": %.4f}\n",
-               dm->valueint, ms->valuedouble, pm->valueint, rm->valuedouble);
-    else
+    } else if (json) { /* the numbers as run.json holds them (docs/formats.md) */
+        cJSON *o = cJSON_CreateObject();
+        if (o) {
+            cli_json_add_number(o, "dominant_mode", dm->valuedouble);
+            cli_json_add_number(o, "mode_strength", ms->valuedouble);
+            cli_json_add_number(o, "peak_mode", pm->valuedouble);
+            cli_json_add_number(o, "rms", rm->valuedouble);
+        }
+        int bad = cli_json_print(o) != 0;
+        cJSON_Delete(o);
+        if (bad) {
+            cJSON_Delete(j);
+            return EXIT_RUNTIME;
+        }
+    } else
         printf("dominant mode %d (%s), strongest mode %d holds %.0f%% of the fluctuation power, "
                "RMS fluctuation %.3f\n", dm->valueint,
                dm->valueint ? "lobes" : "no mode stands out: radial core", pm->valueint,

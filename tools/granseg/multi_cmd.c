@@ -152,7 +152,7 @@ static char *multi_json(const run_opts *o, const gs_msim *m, const gs_mdiag *d, 
     const gs_params *p = gs_msim_params(m);
     cJSON *j = cJSON_CreateObject(), *sp = cJSON_CreateObject(), *pa = cJSON_CreateObject(),
           *fi = cJSON_CreateObject();
-    cJSON_AddStringToObject(j, "granseg", gs_version());
+    cJSON_AddStringToObject(j, "granseg_version", gs_version());
     cJSON_AddStringToObject(j, "command", "run --sizes");
     cJSON_AddBoolToObject(j, "complete", err == NULL);
     if (err) cJSON_AddStringToObject(j, "error", err);
@@ -352,10 +352,19 @@ int run_multi(const run_opts *o, int argc, char **argv, const char *resume, chec
         rc = EXIT_RUNTIME;
     if (write_id(o->out, s->rows, s->nrows, o->nsp) != 0) rc = EXIT_RUNTIME;
     if (write_cells(o->out, m, o->sizes) != 0) rc = EXIT_RUNTIME;
-    char *js = multi_json(o, m, &d, secs, err);
+    char *js = multi_json(o, m, &d, secs, err ? err : rc ? "cannot write the outputs" : NULL);
     if (!js || write_fields_h5_species(o->out, m, o->sizes, o->fracs, &s->sn, js) != 0)
         rc = EXIT_RUNTIME;
-    if (o->figures && !err && !rc && draw_maps(o, m) != 0) rc = EXIT_RUNTIME;
+    free(js);
+    const char *why = err;
+    if (!why && rc) why = "cannot write the outputs";
+    if (o->figures && !why && draw_maps(o, m) != 0) {
+        rc = EXIT_RUNTIME;
+        why = "cannot draw the figures";
+    }
+    /* run.json last, complete only when everything before it was written
+     * (docs/formats.md), as the circle's run_write */
+    js = multi_json(o, m, &d, secs, why);
     if (!js || write_run_json(o->out, js) != 0) rc = EXIT_RUNTIME;
     free(js);
     if (!err && !rc) {

@@ -22,7 +22,8 @@ typedef struct {
     int physical;
     gs_physical ph;
     gs_shape shape;        /* GS_SHAPE_CIRCLE: the circular solver */
-    char shape_text[32];   /* as given ("circle" by default) */
+    const char *shape_text; /* as given ("circle" by default); kept in the
+                             * sw_opts's texts, which the cases share */
 } sw_case;
 
 typedef struct {
@@ -59,6 +60,8 @@ typedef struct {
     double sizes[GS_MAX_SPECIES], fracs[GS_MAX_SPECIES];
     double kappa[GS_MAX_SPECIES * GS_MAX_SPECIES];
     const char *out;
+    char **texts;          /* the cases' shape texts, each once (sw_free) */
+    int ntexts;
 } sw_opts;
 
 /* The outcome of one case. */

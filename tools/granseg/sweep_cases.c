@@ -102,6 +102,18 @@ static int check_case(const gs_params *p, const char *where)
     return -1;
 }
 
+/* text kept once in o->texts (the cases point into them); NULL out of memory */
+static const char *keep_text(sw_opts *o, const char *text)
+{
+    for (int i = 0; i < o->ntexts; i++)
+        if (strcmp(o->texts[i], text) == 0) return o->texts[i];
+    char **t = realloc(o->texts, (size_t)(o->ntexts + 1) * sizeof *t);
+    if (!t) return NULL;
+    o->texts = t;
+    if (!(t[o->ntexts] = strdup(text))) return NULL;
+    return t[o->ntexts++];
+}
+
 /* The case's shape from text (circle or a drum's); where = "" or
  * "FILE:LINE: ", label the flag or column.  Drum cases take the size law
  * and not --steady (gs_drum_new). */
@@ -110,15 +122,19 @@ static int set_shape(sw_opts *o, sw_case *c, const char *text, const char *where
 {
     char msg[320];
     memset(&c->shape, 0, sizeof c->shape);
-    snprintf(c->shape_text, sizeof c->shape_text, "circle");
+    c->shape_text = "circle";
     if (!text || strcmp(text, "circle") == 0) return 0;
-    if (strlen(text) >= sizeof c->shape_text || strchr(text, ',')) {
+    if (strchr(text, ',')) {
         cli_msg("%s%s '%.40s' is not known: accepted circle, square, rectangle:A, polygon:N, "
                 "ellipse:B, file:PATH (no commas)", where, label, text);
         return -1;
     }
     if (drum_shape_text(label, text, &c->shape, msg, sizeof msg) != 0) {
         cli_msg("%s%s", where, msg);
+        return -1;
+    }
+    if (!(c->shape_text = keep_text(o, text))) {
+        cli_msg("out of memory for the shape %.40s", text);
         return -1;
     }
     if (o->nsp) {
@@ -131,7 +147,6 @@ static int set_shape(sw_opts *o, sw_case *c, const char *text, const char *where
                 "no --law)", where, label, text);
         return -1;
     }
-    snprintf(c->shape_text, sizeof c->shape_text, "%s", text);
     o->shaped = 1;
     return 0;
 }
@@ -631,4 +646,8 @@ void sw_free(sw_opts *o)
     free(o->cases);
     o->cases = NULL;
     o->ncases = 0;
+    for (int i = 0; i < o->ntexts; i++) free(o->texts[i]);
+    free(o->texts);
+    o->texts = NULL;
+    o->ntexts = 0;
 }

@@ -154,6 +154,22 @@ assert f["snapshots/c_1"].attrs["units"] in (b"1", "1")
 PYEOF
 then ok "species: fields.h5 c_1..c_3 sum to 1 (1e-12), dbar = sum d_i c_i, masses and Id as run.json"
 else bad "species: fields.h5 content"; fi
+# the sizes' unit: ratios "1", lengths with the physical inputs "m" (was
+# "as --sizes" for both, the lengths stored in m)
+"$G" run --sizes 1mm,1.5mm,2mm --fractions 0.3,0.3,0.4 --radius 140mm --omega 0.5 --delta0 10mm \
+  --rotations 0.1 --no-figures --quiet --out "$tmp/msp"
+if $PY - "$tmp/ms" "$tmp/msp" <<'PYEOF'
+import json, sys, h5py, numpy as np
+for d, unit, sizes in ((sys.argv[1], "1", [1, 1.5, 2]), (sys.argv[2], "m", [1e-3, 1.5e-3, 2e-3])):
+    f = h5py.File(d + "/fields.h5", "r")
+    j = json.load(open(d + "/run.json"))
+    u = [f[k].attrs["units"] for k in ("species/sizes", "snapshots/dbar")]
+    assert [x.decode() if isinstance(x, bytes) else x for x in u] == [unit, unit], (d, u)
+    assert j["species"]["sizes_unit"] == unit, j["species"]
+    assert np.allclose(f["species/sizes"][:], sizes, rtol=1e-12), f["species/sizes"][:]
+PYEOF
+then ok "species: /species/sizes and /snapshots/dbar in '1' (ratios) or 'm' (lengths), as run.json's sizes_unit"
+else bad "species: the sizes' unit"; fi
 # (0.5 s of about 3 s; 12 rotations took 1.5 s, as long as the old delay)
 resume_case species TERM 0.5 --sizes 1,1.5,2 --fractions 0.3,0.3,0.4 --rotations 24 --snapshots 0.5,3.3 --no-figures --quiet
 finish

@@ -157,6 +157,7 @@ static char *multi_json(const run_opts *o, const gs_msim *m, const gs_mdiag *d, 
     cJSON_AddBoolToObject(j, "complete", err == NULL);
     if (err) cJSON_AddStringToObject(j, "error", err);
     cJSON_AddItemToObject(sp, "sizes", cli_json_doubles(o->sizes, ns));
+    cJSON_AddStringToObject(sp, "sizes_unit", o->physical ? "m" : "1");
     cJSON_AddItemToObject(sp, "fractions", cli_json_doubles(o->fracs, ns));
     cJSON_AddItemToObject(sp, "kappa", cli_json_doubles(gs_msim_kappa(m), ns * ns));
     cJSON_AddItemToObject(j, "species", sp);
@@ -353,7 +354,8 @@ int run_multi(const run_opts *o, int argc, char **argv, const char *resume, chec
     if (write_id(o->out, s->rows, s->nrows, o->nsp) != 0) rc = EXIT_RUNTIME;
     if (write_cells(o->out, m, o->sizes) != 0) rc = EXIT_RUNTIME;
     char *js = multi_json(o, m, &d, secs, err ? err : rc ? "cannot write the outputs" : NULL);
-    if (!js || write_fields_h5_species(o->out, m, o->sizes, o->fracs, &s->sn, js) != 0)
+    if (!js || write_fields_h5_species(o->out, m, o->sizes, o->physical ? "m" : "1", o->fracs,
+                                        &s->sn, js) != 0)
         rc = EXIT_RUNTIME;
     free(js);
     const char *why = err;

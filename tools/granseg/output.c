@@ -323,7 +323,8 @@ int write_fields_h5(const char *dir, const gs_sim *s, const snapshots *sn,
 }
 
 int write_fields_h5_species(const char *dir, const gs_msim *m, const double *sizes,
-                            const double *fracs, const snapshots *sn, const char *extra_json)
+                            const char *size_unit, const double *fracs, const snapshots *sn,
+                            const char *extra_json)
 {
     polys pg;
     hsize_t n = gs_msim_ncells(m);
@@ -351,8 +352,9 @@ int write_fields_h5_species(const char *dir, const gs_msim *m, const double *siz
     bad |= spg < 0;
     if (spg >= 0) {
         hsize_t k1 = (hsize_t)ns, k2[2] = {k1, k1};
-        bad |= put(spg, "sizes", H5T_NATIVE_DOUBLE, 1, &k1, sizes, "as --sizes",
-                   "diameter of each species (the unit of --sizes)");
+        bad |= put(spg, "sizes", H5T_NATIVE_DOUBLE, 1, &k1, sizes, size_unit,
+                   "diameter of each species (in m from lengths with the physical inputs, "
+                   "else the ratios given)");
         bad |= put(spg, "fractions", H5T_NATIVE_DOUBLE, 1, &k1, fracs, "1",
                    "mean volume fraction of each species (the mixed start)");
         bad |= put(spg, "kappa", H5T_NATIVE_DOUBLE, 2, k2, gs_msim_kappa(m), "1",
@@ -377,7 +379,7 @@ int write_fields_h5_species(const char *dir, const gs_msim *m, const double *siz
             else
                 snprintf(desc, sizeof desc, "mean diameter sum_i c_i d_i per cell, one row "
                          "per snapshot");
-            bad |= put(sg, name, H5T_NATIVE_DOUBLE, 2, d2, buf, i < ns ? "1" : "as --sizes", desc);
+            bad |= put(sg, name, H5T_NATIVE_DOUBLE, 2, d2, buf, i < ns ? "1" : size_unit, desc);
         }
         free(buf);
         H5Gclose(sg);

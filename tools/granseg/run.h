@@ -103,10 +103,12 @@ char *run_json(const run_opts *o, const gs_sim *s, const gs_diag *d, const gs_id
 int write_fields_h5(const char *dir, const gs_sim *s, const snapshots *sn,
                     const char *extra_json, size_t *nvert, size_t *ntopo);
 /* fields.h5 of the other solvers (docs/formats.md): N species (snapshot
- * rows c_1 .. c_N, dbar; sizes and fractions as given) and the
+ * rows c_1 .. c_N, dbar; sizes and fractions as given, size_unit the
+ * sizes' unit: "m" from physical lengths, else "1", ratios) and the
  * non-circular drum (snapshot rows c on its drum-frame cells). */
 int write_fields_h5_species(const char *dir, const gs_msim *m, const double *sizes,
-                            const double *fracs, const snapshots *sn, const char *extra_json);
+                            const char *size_unit, const double *fracs, const snapshots *sn,
+                            const char *extra_json);
 int write_fields_h5_drum(const char *dir, const gs_drum *d, const gs_params *p,
                          const char *shape_text, const snapshots *sn, const char *extra_json);
 int write_run_json(const char *dir, const char *json);

@@ -126,6 +126,23 @@ resume_case drum INT 0.5 --shape square --rotations 60 --grid 20 --snapshots 0.5
 resume_case drumfill INT 0.5 --shape polygon:3 --fill 0.4 --rotations 12 --grid 20 --snapshots 0.5,3.3 \
   --no-figures --quiet
 
+# the frame's centre off half full: centre_z and surface_half_length as the
+# cells' own geometry (every centroid inside the circle about (0, centre_z),
+# the layer's within the chord)
+"$G" run --fill 0.7 --rotations 0.1 --no-figures --quiet --out "$tmp/f7"
+if $PY - "$tmp/f7" <<'PYEOF'
+import sys, h5py, numpy as np
+f = h5py.File(sys.argv[1] + "/fields.h5", "r")
+d, L = f.attrs["centre_z"], f.attrs["surface_half_length"]
+x, z, a = f["grid/x"][:], f["grid/z"][:], f["grid/area"][:]
+lay = f["grid/layer"][:] == 1
+assert -0.33 < d < -0.31 and abs(L * L + d * d - 1) < 1e-12, (d, L)
+assert z.min() > d - 1 and np.hypot(x, z - d).max() < 1 and abs(x[lay]).max() < L
+assert abs(a.sum() / np.pi - 0.7) < 1e-9
+PYEOF
+then ok "fill 0.7: fields.h5 centre_z, surface_half_length hold the cells (L^2 + d^2 = 1)"
+else bad "fill 0.7: centre_z, surface_half_length"; fi
+
 # --- N species -------------------------------------------------------------------
 "$G" run --sizes 1,1.5,2 --fractions 0.3,0.3,0.4 --rotations 1 --snapshots 0.5 --no-figures --quiet --out "$tmp/ms"
 if $PY - "$tmp/ms" <<'PYEOF'

@@ -199,6 +199,14 @@ static hid_t fields_begin(const gs_params *p, const char *description, const cha
     *bad |= h5_attr_write_str(f, "description", description);
     if (solver) *bad |= h5_attr_write_str(f, "solver", solver);
     *bad |= params_to_h5(f, p);
+    if (!solver || strcmp(solver, "species") == 0) {
+        /* the streamline grid's frame: origin at the middle of the surface
+         * chord, the drum centre at (0, centre_z) (docs/method.md s.9) */
+        double d, L, a;
+        gs_fill_chord(p->fill, &d, &L, &a);
+        *bad |= h5_attr_write(f, "centre_z", H5T_NATIVE_DOUBLE, &d);
+        *bad |= h5_attr_write(f, "surface_half_length", H5T_NATIVE_DOUBLE, &L);
+    }
     if (extra_json) *bad |= h5_attr_write_str(f, "run_json", extra_json);
     return f;
 }
@@ -214,7 +222,8 @@ static int grid_streamline(hid_t f, hsize_t n, const double *x, const double *z,
     bad |= put(g, "x", H5T_NATIVE_DOUBLE, 1, &n, x, "R0",
                "cell centroid x (downhill along the free surface)");
     bad |= put(g, "z", H5T_NATIVE_DOUBLE, 1, &n, z, "R0",
-               "cell centroid z (up; the free surface is z = 0 at fill 0.5)");
+               "cell centroid z (up; the free surface is z = 0, the drum centre at "
+               "z = centre_z)");
     bad |= put(g, "area", H5T_NATIVE_DOUBLE, 1, &n, area, "R0^2",
                "cell area (the areas sum to pi fill)");
     bad |= put(g, "layer", H5T_NATIVE_UCHAR, 1, &n, layer, "1",
@@ -275,7 +284,8 @@ int write_fields_h5(const char *dir, const gs_sim *s, const snapshots *sn,
                            "granseg run: small-particle concentration c on the cells of the "
                            "streamline grid (docs/formats.md); lengths in units of the drum "
                            "radius R0, x downhill along the free surface, z up, origin at "
-                           "the drum centre", NULL, extra_json, &bad);
+                           "the middle of the free surface (the drum centre at (0, "
+                           "centre_z); half full, the centre)", NULL, extra_json, &bad);
     if (f < 0) {
         polys_free(&pg);
         return -1;
@@ -338,7 +348,8 @@ int write_fields_h5_species(const char *dir, const gs_msim *m, const double *siz
                            "granseg run --sizes: the concentrations c_1 .. c_N of N species "
                            "and their mean diameter on the cells of the streamline grid "
                            "(docs/formats.md); lengths in units of the drum radius R0, x "
-                           "downhill along the free surface, z up, origin at the drum centre",
+                           "downhill along the free surface, z up, origin at the middle of "
+                           "the free surface (the drum centre at (0, centre_z))",
                            "species", extra_json, &bad);
     if (f < 0) {
         polys_free(&pg);

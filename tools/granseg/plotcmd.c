@@ -443,11 +443,15 @@ static void ramp(int k, int n, double rgb[3])
     cmap_rgb(CMAP_SEQ, n > 1 ? 0.8 * k / (n - 1) : 0, rgb);
 }
 
-/* c along x = 0 for every snapshot, with the layer bottom z = -eps. */
+/* c along x = 0, from the free surface to the drum's lowest point, for
+ * every snapshot, with the layer bottom z = -delta(0) (-eps half full). */
 static int run_profile_plot(const char *dir, snap_view *v, double png_px)
 {
     enum { NZ = 400 };
     int ns = v->F->nsnap;
+    double dc, L, area, eps = v->F->p.eps, fill = v->F->p.fill;
+    gs_fill_chord(fill, &dc, &L, &area);
+    double zlo = dc - 1, delta = gs_flow_layer_depth(eps, fill, 0);
     double *buf = malloc((size_t)(ns + 1) * NZ * sizeof(double));
     plot_series *se = calloc((size_t)ns, sizeof *se);
     char (*lab)[48] = calloc((size_t)ns, sizeof *lab);
@@ -457,7 +461,7 @@ static int run_profile_plot(const char *dir, snap_view *v, double png_px)
             plot_map m;
             view_snap(v, k, &m);
             for (int i = 0; i < NZ; i++) {
-                buf[i] = -(i + 0.5) / NZ;
+                buf[i] = zlo * (i + 0.5) / NZ;
                 buf[(size_t)(k + 1) * NZ + (size_t)i] = m.sample(m.ctx, 0, buf[i]);
             }
             if (m.rotation < 0) snprintf(lab[k], sizeof lab[k], "steady state");
@@ -465,13 +469,14 @@ static int run_profile_plot(const char *dir, snap_view *v, double png_px)
             se[k] = (plot_series){buf + (size_t)(k + 1) * NZ, buf, NZ, {0, 0, 0}, 0, 0, lab[k]};
             ramp(k, ns, se[k].rgb);
         }
-        plot_mark mk = {-v->F->p.eps, 0, {0, 0, 0}};
+        plot_mark mk = {-delta, 0, {0, 0, 0}};
         plot_chart c;
         plot_chart_init(&c);
-        c.title = "radial slice x = 0 (dashed: layer bottom z = -\u03b5)";
+        c.title = fill == 0.5 ? "radial slice x = 0 (dashed: layer bottom z = -\u03b5)"
+                              : "slice x = 0 (dashed: layer bottom z = -\u03b4\u2080)";
         c.xlabel = "c (small particles)";
         c.ylabel = "z/R\u2080";
-        c.xmin = 0; c.xmax = 1; c.ymin = -1; c.ymax = 0;
+        c.xmin = 0; c.xmax = 1; c.ymin = zlo; c.ymax = 0;
         c.s = se; c.ns = ns; c.marks = &mk; c.nmarks = 1; c.legend = 3;
         char path[4200];
         snprintf(path, sizeof path, "%s/profile.png", dir);

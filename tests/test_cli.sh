@@ -135,6 +135,16 @@ grep -q "size law ignores the densities" "$tmp/err" && ok "params: densities und
 e35=$("$bin" params $P --fill 0.35 --json | grep -o '"eps":[^,]*' | tr -d ' \t' | cut -d: -f2)
 awk -v e="$e35" 'BEGIN {exit !(e > 0.1575 && e < 0.17)}' && ok "params --fill 0.35: eps = delta0/L = $e35 > delta0/R0" \
   || bad "params --fill: eps $e35"
+# the printed formulas follow the fill (were the half-full ones beside
+# values of any fill)
+pf=$("$bin" params $P --fill 0.35)
+ph=$("$bin" params $P)
+echo "$pf" | grep -q 'fill = 0.35' && echo "$pf" | grep -q 'eps .*(delta0 / L)' &&
+  echo "$pf" | grep -q 'surface chord' && echo "$pf" | grep -q 'S gamma_dot / (omega delta0)' &&
+  echo "$pf" | grep -q 'omega ((L^2 - 2 d delta0)/delta0^2 - 1)' &&
+  echo "$ph" | grep -q 'eps .*(delta0 / R0)' && ! echo "$ph" | grep -q 'surface chord' &&
+  ok "params --fill 0.35 prints the formulas of that fill, half full the half-full ones" ||
+  bad "params --fill: formulas $(echo "$pf" | grep eps)"
 out="$tmp/phys"
 if "$bin" run $P --diffusivity 2.56mm2/s --rotations 0.5 --out "$out" --quiet; then
   head -1 "$out/id.csv" | grep -q ",time_s,Id_err$" && ok "physical run: id.csv has time_s" || bad "time_s column"

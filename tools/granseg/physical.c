@@ -348,8 +348,17 @@ int cmd_params(int argc, char **argv)
         return 0;
     }
     printf("inputs:  ds = %.4g mm, dl = %.4g mm, R0 = %.4g mm, omega = %.4g rad/s, "
-           "delta0 = %.4g mm, mean = %.4g\n", ph.ds * 1e3, ph.dl * 1e3, ph.radius * 1e3,
-           ph.omega, ph.delta0 * 1e3, ph.mean);
+           "delta0 = %.4g mm, mean = %.4g, fill = %.4g\n", ph.ds * 1e3, ph.dl * 1e3,
+           ph.radius * 1e3, ph.omega, ph.delta0 * 1e3, ph.mean, ph.fill);
+    /* the formulas of the half-full drum, or of any fill (L the surface
+     * half-chord, d the centre's height; docs/parameters.md) */
+    int half = ph.fill == 0.5;
+    double dc, L, area;
+    gs_fill_chord(ph.fill, &dc, &L, &area);
+    if (!half)
+        printf("surface chord          L         = %.4g mm   (half-length; the centre %.4g mm "
+               "%s it)\n", L * ph.radius * 1e3, fabs(dc) * ph.radius * 1e3,
+               dc > 0 ? "above" : "below");
     if (ph.law == GS_LAW_DENSITY)
         printf("density segregation    S_D       = %.4g mm   (%s), rho_s/rho_l = %.4g\n",
                d.S * 1e3, d.S_from_closure ? "C_D d |ln(rho_s/rho_l)|" : "given", ph.rho_s / ph.rho_l);
@@ -371,23 +380,34 @@ int cmd_params(int argc, char **argv)
         if (d.c_star == d.c_star)
             printf("no segregation at      c*        = %.6g   (g changes sign)\n", d.c_star);
     }
-    printf("shear rate             gamma_dot = %.4g 1/s  (omega (R0^2/delta0^2 - 1))\n", d.gamma_dot);
+    printf("shear rate             gamma_dot = %.4g 1/s  (%s)\n", d.gamma_dot,
+           half ? "omega (R0^2/delta0^2 - 1)" : "omega ((L^2 - 2 d delta0)/delta0^2 - 1)");
     printf("mean diameter          dbar      = %.4g mm   (c ds + (1 - c) dl)\n", d.dbar * 1e3);
     if (d.D_from_closure)
         printf("diffusion coefficient  D         = %.4g mm^2/s (C gamma_dot dbar^2, C = %g)\n",
                d.D * 1e6, ph.diffusion_constant);
     else
         printf("diffusion coefficient  D         = %.4g mm^2/s (given)\n", d.D * 1e6);
-    printf("layer depth            eps       = %.4g      (delta0 / R0)\n", d.eps);
-    printf("segregation/advection  Lambda    = %.4g      (%s (1 - eps^2) / (R0 eps^3))\n", d.lambda,
-           ph.law == GS_LAW_DENSITY ? "S_D" : ph.law == GS_LAW_SIZE_DENSITY ? "ds" : "S");
+    printf("layer depth            eps       = %.4g      (delta0 / %s)\n", d.eps, half ? "R0" : "L");
+    const char *sl = ph.law == GS_LAW_DENSITY ? "S_D" : ph.law == GS_LAW_SIZE_DENSITY ? "ds" : "S";
+    if (half)
+        printf("segregation/advection  Lambda    = %.4g      (%s (1 - eps^2) / (R0 eps^3))\n",
+               d.lambda, sl);
+    else
+        printf("segregation/advection  Lambda    = %.4g      (%s gamma_dot / (omega delta0))\n",
+               d.lambda, sl);
     printf("Peclet number          Pe        = %.4g      (omega delta0^2 / D)\n", d.pe);
     printf("segregation/diffusion  Lambda Pe = %.4g\n", d.lambda_pe);
     printf("Froude number          Fr        = %.4g      (omega^2 R0 / g): %s\n", d.froude,
            regime(d.froude));
-    printf("layer crossing time              = %.4g s    (pi eps / ((1 - eps^2) omega))\n", d.layer_time);
-    printf("surface speed at x = 0           = %.4g mm/s (omega (R0^2/delta0 - delta0))\n",
-           d.surface_speed * 1e3);
+    if (half)
+        printf("layer crossing time              = %.4g s    (pi eps / ((1 - eps^2) omega))\n",
+               d.layer_time);
+    else
+        printf("layer crossing time              = %.4g s    (the streamline touching the layer bottom at x = 0)\n",
+               d.layer_time);
+    printf("surface speed at x = 0           = %.4g mm/s (%s)\n", d.surface_speed * 1e3,
+           half ? "omega (R0^2/delta0 - delta0)" : "gamma_dot delta0");
     printf("rotation period                  = %.4g s\n", d.rotation_period);
     return 0;
 }

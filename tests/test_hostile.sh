@@ -63,6 +63,40 @@ rm -rf "$tmp/d"; cp -r "$tmp/ck" "$tmp/d"
 [ $rc -eq 0 ] && grep -q '"complete":[[:space:]]*true' "$tmp/d/run.json" && ok "the undamaged checkpoint resumes" \
   || bad "undamaged resume: exit $rc $(cat "$tmp/err")"
 
+# the files a run reads by path are read again by --resume: one changed since
+# the start, or not found from another directory, is refused (was: the
+# resumed run went on with the edited --schedule, Id 0.2870 against 0.2798);
+# restored, the run resumes to the uninterrupted one's Id.  The same for the
+# drum's --shape file:, stopped by SIGTERM (the N species take no file)
+mkdir -p "$tmp/in" && printf 'rotation,eps\n0,0.1\n0.5,0.05\n' >"$tmp/in/s.csv"
+printf 'x,z\n1,1\n-1,1\n-1,-1\n1,-1\n' >"$tmp/in/sq.csv"
+(cd "$tmp/in" && GRANSEG_INJECT_FAULT_STEP=250 "$bin" run --schedule s.csv --rotations 2 \
+   --checkpoint-every 0.25 --no-figures --quiet --out r 2>/dev/null
+ "$bin" run --schedule s.csv --rotations 2 --no-figures --quiet --out full)
+(cd "$tmp/in" || exit
+ "$bin" run --shape file:sq.csv --grid 12 --rotations 400 --checkpoint-every 0.25 \
+   --no-figures --quiet --out dr 2>/dev/null & p=$!
+ for _ in $(seq 300); do [ -e dr/checkpoint.h5 ] && break; sleep 0.1; done # the first one
+ kill -TERM $p; wait $p)
+for kind in schedule shape; do
+  case $kind in
+    schedule) d=r f=s.csv from=0.05 to=0.07 ;;
+    shape) d=dr f=sq.csv from=-1,-1 to=-1,-0.9 ;;
+  esac
+  [ -e "$tmp/in/$d/checkpoint.h5" ] || bad "$kind: no checkpoint"
+  sed -i "s/$from/$to/" "$tmp/in/$f"
+  (cd "$tmp/in" && "$bin" run --resume $d 2>"$tmp/err"); rc=$?
+  expect 2 "--$kind.* $f has changed since the run in $d started" "resume, the $kind file edited"
+  sed -i "s/$to/$from/" "$tmp/in/$f"
+  (cd "$tmp" && "$bin" run --resume in/$d 2>"$tmp/err"); rc=$?
+  expect 2 "read --$kind.*$f, which cannot be read now .*resume from the one the run started in" \
+    "resume of a $kind run from another directory"
+done
+(cd "$tmp/in" && "$bin" run --resume r 2>"$tmp/err"); rc=$?
+[ $rc -eq 0 ] && [ "$(tail -1 "$tmp/in/r/id.csv")" = "$(tail -1 "$tmp/in/full/id.csv")" ] &&
+  ok "schedule file restored: resumes to the uninterrupted run's last id.csv row" ||
+  bad "schedule restored: exit $rc $(head -1 "$tmp/err")"
+
 # ---- item 5: a checkpoint past the end of its run (was: the loop, testing
 # n == total, never stopped)
 damaged attr / nsteps 100000

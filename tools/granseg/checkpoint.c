@@ -10,6 +10,7 @@
  * command line, restores the state and continues; the solver is
  * deterministic, so the resumed run writes the same id.csv and fields.
  */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -20,6 +21,114 @@
 #include "run.h"
 
 #define CKPT_FORMAT 1
+
+/* ---- the input files a run reads by path ------------------------------------
+ * --resume parses the stored command line again, so it reads these files
+ * again: the checkpoint keeps a hash of each (attribute "inputs": per file
+ * option 0x1f path 0x1f hash 0x1e), and a resume whose file is gone or
+ * changed is refused instead of continuing another run. */
+static const char *const input_opts[] = {"--schedule", "--omega-table", "--calibration",
+                                         "--shape"};
+
+/* FNV-1a of a file's bytes: 0, or -1 when it cannot be read (errno). */
+static int file_hash(const char *path, unsigned long long *h)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp) return -1;
+    unsigned long long x = 1469598103934665603ULL;
+    unsigned char buf[65536];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, fp)) > 0)
+        for (size_t k = 0; k < n; k++) {
+            x ^= buf[k];
+            x *= 1099511628211ULL;
+        }
+    int bad = ferror(fp);
+    fclose(fp);
+    if (bad) return -1;
+    *h = x;
+    return 0;
+}
+
+/* The next input file named in argv from *i on (--opt PATH, --opt=PATH,
+ * --shape file:PATH): 1 with *opt and *path set, 0 when none is left. */
+static int next_input(int argc, char **argv, int *i, const char **opt, const char **path)
+{
+    for (; *i < argc; (*i)++)
+        for (size_t k = 0; k < sizeof input_opts / sizeof *input_opts; k++) {
+            const char *o = input_opts[k], *a = argv[*i], *v = NULL;
+            size_t n = strlen(o);
+            if (strcmp(a, o) == 0 && *i + 1 < argc) v = argv[*i + 1];
+            else if (strncmp(a, o, n) == 0 && a[n] == '=') v = a + n + 1;
+            if (!v) continue;
+            if (k == 3) { /* --shape: only a drum from a file */
+                if (strncmp(v, "file:", 5) != 0) continue;
+                v += 5;
+            }
+            *opt = o;
+            *path = v;
+            (*i)++;
+            return 1;
+        }
+    return 0;
+}
+
+/* The "inputs" text of argv (the hashes of the files as they are now), or
+ * NULL out of memory.  The first text made for an argv is kept, so that
+ * every checkpoint of a run records the files it started with. */
+static const char *inputs_text(int argc, char **argv)
+{
+    static char *kept;
+    static char **kept_argv;
+    if (kept && kept_argv == argv) return kept;
+    size_t len = 1;
+    for (int i = 0; i < argc; i++) len += strlen(argv[i]) + 24;
+    char *t = calloc(len, 1);
+    if (!t) return NULL;
+    const char *opt, *path;
+    int i = 0;
+    while (next_input(argc, argv, &i, &opt, &path)) {
+        unsigned long long h = 0;
+        if (file_hash(path, &h) != 0) continue; /* the run has already said so */
+        size_t a = strlen(t);
+        snprintf(t + a, len - a, "%s\x1f%s\x1f%016llx\x1e", opt, path, h);
+    }
+    free(kept);
+    kept = t;
+    kept_argv = argv;
+    return kept;
+}
+
+/* Each input file of a checkpoint's text as it was: 0, or -1 after a message. */
+static int inputs_check(const char *text, const char *dir)
+{
+    const char *p = text;
+    while (*p) {
+        const char *e = strchr(p, '\x1e');
+        if (!e) break;
+        char rec[4200];
+        size_t n = (size_t)(e - p) < sizeof rec - 1 ? (size_t)(e - p) : sizeof rec - 1;
+        memcpy(rec, p, n);
+        rec[n] = 0;
+        p = e + 1;
+        char *a = strchr(rec, '\x1f'), *b = a ? strchr(a + 1, '\x1f') : NULL;
+        if (!b) continue;
+        *a = *b = 0;
+        unsigned long long h = 0, want = strtoull(b + 1, NULL, 16);
+        if (file_hash(a + 1, &h) != 0) {
+            cli_msg("--resume: the run in %s read %s %s, which cannot be read now (%s); a relative "
+                    "path is taken from the directory granseg runs in: resume from the one the "
+                    "run started in", dir, rec, a + 1, strerror(errno));
+            return -1;
+        }
+        if (h != want) {
+            cli_msg("--resume: %s %s has changed since the run in %s started: restore it, or "
+                    "start the run again (without --resume)", rec, a + 1, dir);
+            return -1;
+        }
+    }
+    return 0;
+}
 
 int ckpt_check_run(const checkpoint *ck, const char *dir, long total, double rotations,
                    double mass0)
@@ -65,6 +174,8 @@ int ckpt_write(const char *dir, int argc, char **argv, const ckpt_state *cs, con
     }
     if (cmd) bad |= h5_attr_write_str(f, "argv", cmd) != 0;
     free(cmd);
+    const char *in = inputs_text(argc, argv);
+    bad |= !in || h5_attr_write_str(f, "inputs", in) != 0;
     int fmt = CKPT_FORMAT;
     long nst = cs->nsteps;
     double m0 = cs->mass0;
@@ -106,9 +217,17 @@ int ckpt_read(const char *dir, checkpoint *ck)
     bad |= h5_attr_read(f, "nsteps", H5T_NATIVE_LONG, &ck->nsteps) != 0;
     bad |= h5_attr_read(f, "mass0", H5T_NATIVE_DOUBLE, &ck->mass0) != 0;
     bad |= !(ck->cmd = h5_attr_read_str(f, "argv"));
+    char *in = bad ? NULL : h5_attr_read_str(f, "inputs"); /* absent before session 16 */
     H5Fclose(f);
     if (bad) {
         cli_msg("--resume: checkpoint %s is incomplete or of another version", path);
+        free(in);
+        ckpt_free(ck);
+        return -1;
+    }
+    int changed = in && inputs_check(in, dir) != 0;
+    free(in);
+    if (changed) {
         ckpt_free(ck);
         return -1;
     }

@@ -96,6 +96,19 @@ quick="$small --no-error-estimate --no-figures --rotations 0.5"
 quiet_json run "$bin" run $quick --out "$tmp/qj"
 python3 -c "import json,sys; j=json.load(sys.stdin); assert {'Id','Id_err','mass_rel_err','c_min','c_max','out'} <= set(j)" \
   <"$tmp/j.out" && ok "run --json: Id, Id_err, mass_rel_err, c_min, c_max, out" || bad "run --json keys: $(cat "$tmp/j.out")"
+# the other solvers' run --json has the circle's members (was: the drum
+# printed its whole run.json, N species lacked Id_err and mass_rel_err), and
+# their result line is on stdout as the circle's (the drum's went to stderr)
+keys="{'rotations','Id','Id_err','mass_rel_err','c_min','cells','seconds','out'}"
+quiet_json "run --shape" "$bin" run --shape square --grid 12 --no-figures --rotations 0.2 --out "$tmp/qjd"
+python3 -c "import json,sys; j=json.load(sys.stdin); assert $keys | {'c_max','shape'} <= set(j), j" \
+  <"$tmp/j.out" && ok "run --shape --json: the circle's members and shape" || bad "run --shape --json keys: $(cat "$tmp/j.out")"
+quiet_json "run --sizes" "$bin" run --sizes 1,2 --fractions 0.5,0.5 $quick --out "$tmp/qjs"
+python3 -c "import json,sys; j=json.load(sys.stdin); assert $keys | {'Id_species'} <= set(j), j" \
+  <"$tmp/j.out" && ok "run --sizes --json: the circle's members and Id_species" || bad "run --sizes --json keys: $(cat "$tmp/j.out")"
+"$bin" run --shape square --grid 12 --no-figures --rotations 0.2 --out "$tmp/qjd" >"$tmp/d.out" 2>"$tmp/d.err"
+grep -q 'Id = ' "$tmp/d.out" && [ ! -s "$tmp/d.err" ] && ok "run --shape: the result line on stdout" ||
+  bad "run --shape: stdout '$(head -c 200 "$tmp/d.out")', stderr '$(head -c 200 "$tmp/d.err")'"
 quiet_json sweep "$bin" sweep --lambda 1 --pe 5 $small --max-rotations 2 --min-rotations 1 --fresh --out "$tmp/sqj"
 quiet_json params "$bin" params --ds 1mm --dl 3mm --omega 0.4 --radius 140mm --delta0 21.98mm
 quiet_json "params --fit-delta0" "$bin" params --fit-delta0 0.2:15mm,0.4:18mm

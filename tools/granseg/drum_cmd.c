@@ -797,19 +797,32 @@ int cmd_run_drum(int argc, char **argv, const char *resume, checkpoint *ck)
         unlink(ckp); /* finished: nothing to resume */
     }
     if (rc == 0 && r->json) {
-        cJSON *j = cJSON_Parse(js);
-        cli_json_print(j);
+        /* the members of the circle's `run --json` (docs/formats.md), no
+         * error bar for a drum, and its shape */
+        cJSON *j = cJSON_CreateObject();
+        if (j) {
+            cli_json_add_number(j, "rotations", gs_drum_time(d) / TWO_PI);
+            cli_json_add_number(j, "Id", g.id);
+            cJSON_AddNullToObject(j, "Id_err");
+            cli_json_add_number(j, "mass_rel_err", g.mass_rel_err);
+            cli_json_add_number(j, "c_min", g.c_min);
+            cli_json_add_number(j, "c_max", g.c_max);
+            cli_json_add_number(j, "cells", (double)gs_drum_ncells(d));
+            cli_json_add_number(j, "seconds", secs);
+            cJSON_AddStringToObject(j, "out", r->out);
+            cJSON_AddStringToObject(j, "shape", r->shape_text);
+        }
+        if (cli_json_print(j) != 0) rc = EXIT_RUNTIME;
         cJSON_Delete(j);
-    } else if (rc == 0 && !r->quiet) {
+    } else if (rc == 0 && !r->quiet) { /* on stdout, as the circle's */
         char acc[256];
         drum_accuracy(&r->o, r->p.eps, acc, sizeof acc);
-        fprintf(stderr,
-                "granseg: %s drum, %zu cells, %ld steps/rotation: %g rotations in %.3g s: Id = %.4f "
-                "(%s), mass error %.1e, c in [%.6f, %.6f]\n",
-                r->shape_text, gs_drum_ncells(d), gs_drum_steps_per_rotation(d), r->rotations, secs,
-                g.id, acc, g.mass_rel_err, g.c_min, g.c_max);
-        fprintf(stderr, "granseg: wrote %s/{id.csv,fields.h5,run.json%s%s}\n", r->out,
-                r->figures ? "," : "", r->figures ? name : "");
+        printf("granseg: %s drum, %zu cells, %ld steps/rotation: %g rotations in %.3g s: Id = %.4f "
+               "(%s), mass error %.1e, c in [%.6f, %.6f]\n",
+               r->shape_text, gs_drum_ncells(d), gs_drum_steps_per_rotation(d), r->rotations, secs,
+               g.id, acc, g.mass_rel_err, g.c_min, g.c_max);
+        printf("granseg: wrote %s/{id.csv,fields.h5,run.json%s%s}\n", r->out,
+               r->figures ? "," : "", r->figures ? name : "");
     }
     free(js);
     free(s->rb.v);

@@ -387,7 +387,11 @@ int run_multi(const run_opts *o, int argc, char **argv, const char *resume, chec
         cli_json_add_number(j, "rotations", d.t / TWO_PI);
         cli_json_add_number(j, "species", o->nsp);
         cli_json_add_number(j, "Id", d.id);
+        cJSON_AddNullToObject(j, "Id_err"); /* no error bar for N species yet */
         cJSON_AddItemToObject(j, "Id_species", cli_json_doubles(d.id_species, o->nsp));
+        double mrel = 0;
+        for (int i = 0; i < o->nsp; i++) mrel = fmax(mrel, fabs(d.mass_rel_err[i]));
+        cli_json_add_number(j, "mass_rel_err", mrel); /* the largest species' drift */
         cli_json_add_number(j, "sum_err", d.sum_err);
         cli_json_add_number(j, "c_min", d.c_min);
         cli_json_add_number(j, "cells", (double)gs_msim_ncells(m));

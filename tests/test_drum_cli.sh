@@ -133,7 +133,12 @@ check_refused "polygon:N takes a side count N, an integer 3 to 4096" --shape pol
 check_refused "accepted 1 to 10" --shape ellipse:0.5
 check_refused "rectangle:A takes a number" --shape rectangle:wide
 check_refused "accepted circle, square" --shape hexagon
-check_refused "fill = 0.99 is out of range" --shape square --fill 0.99
+check_refused "^granseg: --fill = 0.99 is out of range" --shape square --fill 0.99
+check_refused "^granseg: --lambda = -1 is out of range" --shape square --lambda -1
+check_refused "^granseg: --columns = 0 is out of range: accepted 4 to 10000" --shape square --columns 0
+check_refused "^granseg: --levels = 1 is out of range" --shape square --levels 1
+check_refused "--checkpoint-every = 2 is out of range: accepted 0 .none. to rotations .1." \
+  --shape square --rotations 1 --checkpoint-every 2
 check_refused "--cells is not available with --shape square" --shape square --cells 40
 check_refused "grid = 2 is out of range: accepted 8 to 1000" --shape square --grid 2
 check_refused "lambda = -1 is out of range" --shape square --lambda -1

@@ -310,9 +310,9 @@ static int parse(int argc, char **argv, drum_run *r)
                 r->every, r->rotations);
         return -1;
     }
-    if (!(r->checkpoint_every >= 0 && r->checkpoint_every <= 1e4)) {
-        cli_msg("--checkpoint-every = %g is out of range: accepted 0 (never) to 1e4 rotations",
-                r->checkpoint_every);
+    if (!(r->checkpoint_every >= 0 && r->checkpoint_every <= r->rotations)) {
+        cli_msg("--checkpoint-every = %g is out of range: accepted 0 (none) to rotations (%g)",
+                r->checkpoint_every, r->rotations);
         return -1;
     }
     int k = 0;
@@ -335,8 +335,15 @@ static int parse(int argc, char **argv, drum_run *r)
     char msg[256];
     gs_drum *d = NULL;
     gs_params q = r->p;
-    if (gs_params_check(&q, msg, sizeof msg) != GS_OK || gs_drum_opts_check(&r->o, msg, sizeof msg) != GS_OK) {
-        cli_msg("%s", msg);
+    if (gs_params_check(&q, msg, sizeof msg) != GS_OK) {
+        cli_lib_msg("", msg); /* "fill = ..." as the flag, "--fill = ..." */
+        return -1;
+    }
+    if (gs_drum_opts_check(&r->o, msg, sizeof msg) != GS_OK) {
+        /* the options that come from flags, named as the flags */
+        if (strncmp(msg, "drum columns = ", 15) == 0 || strncmp(msg, "drum levels = ", 14) == 0)
+            cli_msg("--%s", msg + 5);
+        else cli_msg("%s", msg);
         return -1;
     }
     (void)d;

@@ -56,6 +56,10 @@ int species_sizes(const char *v, double *sizes, int *nsp);
 int species_fractions(const char *v, double *fracs, int *nfrac);
 int species_check(int nsp, int nfrac, double *fracs);
 void run_opts_free(run_opts *o);
+/* A library message on stderr after prefix; one that starts "NAME = " names
+ * a field, printed as the flag the user typed (omega_period ->
+ * --omega-period).  msg is changed in place. */
+void cli_lib_msg(const char *prefix, char *msg);
 /* The help text of `granseg run` (and of `granseg --help`). */
 void run_usage(FILE *fp);
 

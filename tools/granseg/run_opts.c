@@ -151,9 +151,8 @@ static gs_phase *phase_push(run_opts *o)
     return &o->phases[o->nph++];
 }
 
-/* A library message on stderr; one that starts "NAME = " names a field,
- * printed as the flag the user typed (omega_period -> --omega-period). */
-static void lib_msg(const char *prefix, char *msg)
+/* (run.h) */
+void cli_lib_msg(const char *prefix, char *msg)
 {
     char *sp = strchr(msg, ' ');
     if (sp && strncmp(sp, " = ", 3) == 0) {
@@ -227,7 +226,7 @@ static int read_omega_table(run_opts *o)
                                      msg, sizeof msg) != GS_OK) {
             char pre[300];
             snprintf(pre, sizeof pre, "--omega-table %s: ", o->om_table);
-            lib_msg(pre, msg);
+            cli_lib_msg(pre, msg);
             rc = -1;
         } else {
             o->nph = n;
@@ -254,7 +253,7 @@ static int setup_omega(run_opts *o)
     if (gs_schedule_sine(&o->ph, o->beta, o->om_amp, o->om_period, o->om_phases,
                          o->p.steps_per_rotation, o->phases, &o->nph, &o->sched_period, msg,
                          sizeof msg) != GS_OK) {
-        lib_msg("", msg);
+        cli_lib_msg("", msg);
         return -1;
     }
     return 0;
@@ -314,7 +313,7 @@ static int setup_modulation(run_opts *o)
     gs_phase none = {0, 0, 0, 0, 0};
     if (gs_schedule_check(&o->p, o->nph ? o->phases : &none, o->nph, o->sched_period, msg,
                           sizeof msg) != GS_OK) {
-        lib_msg(o->schedule ? "--schedule: " : "", msg);
+        cli_lib_msg(o->schedule ? "--schedule: " : "", msg);
         return -1;
     }
     o->p.eps = o->phases[0].eps;
@@ -726,7 +725,7 @@ int parse_run(int argc, char **argv, run_opts *o)
     if (setup_modulation(o) != 0) return -1;
     char msg[256];
     if (gs_params_check(&o->p, msg, sizeof msg) != GS_OK) {
-        lib_msg("", msg); /* names the flag as the user typed it */
+        cli_lib_msg("", msg); /* names the flag as the user typed it */
         return -1;
     }
     return run_check(o, snaps_given);

@@ -159,6 +159,11 @@ if [ $rc -eq 0 ] && head -1 "$tmp/shp/summary.csv" | grep -q ',Id_err,shape$' &&
 else bad "sweep with shapes: exit $rc ($(head -2 "$tmp/err")), shapes '$shapes', Id $got vs $want"; fi
 "$bin" sweep --cases "$tmp/s2.csv" $D --out "$tmp/shp" 2>/dev/null | grep -q "0 now, 4 from the journal" &&
   ok "sweep with shapes: the journal resumed (4 from the journal)" || bad "sweep with shapes: not resumed"
+# drum cases sample Id every --output-every for t_steady: a journal of
+# another interval is another case list (was: reused)
+"$bin" sweep --cases "$tmp/s2.csv" $D --output-every 0.1 --out "$tmp/shp" >/dev/null 2>"$tmp/err"
+[ $? -eq 2 ] && grep -q "another case list" "$tmp/err" &&
+  ok "sweep with shapes: --output-every 0.1 refuses the journal of 0.05" || bad "sweep with shapes, --output-every: $(head -1 "$tmp/err")"
 "$bin" sweep --lambda 1 --pe 5,10 --shape square $D --out "$tmp/shp2" >/dev/null 2>&1 &&
   [ "$(awk -F, 'NR > 1 {printf "%s ", $25}' "$tmp/shp2/summary.csv")" = "square square " ] &&
   ok "sweep --shape square: every case a square" || bad "sweep --shape square"

@@ -370,7 +370,8 @@ static const char *sweep_help =
     "  --max-rotations R     stop a case after R rotations           [60]\n"
     "  --threads K           cases in parallel (0 = all cores)       [0]\n"
     "  --case-output         also write DIR/cases/NNNNNN/id.csv\n"
-    "  --output-every R      id.csv interval of --case-output        [0.05]\n"
+    "  --output-every R      id.csv interval of --case-output, and the\n"
+    "                        drum cases' Id sampling for t_steady    [0.05]\n"
     "  --progress            progress line on stderr (default: on a terminal)\n"
     "  --no-progress         never a progress line\n"
     "  --quiet               no final line on stdout\n"
@@ -553,6 +554,12 @@ static uint64_t list_hash(const sw_opts *o)
     if (o->shaped) { /* drum cases: another list (a circular sweep's hash unchanged) */
         snprintf(buf, sizeof buf, "drum grid %d\n", o->drum_grid);
         h = fnv(h, buf);
+        /* their Id is sampled every --output-every for t_steady: another
+         * interval, another result (the default's hash unchanged) */
+        if (o->output_every != 0.05) {
+            snprintf(buf, sizeof buf, "drum output_every %.17g\n", o->output_every);
+            h = fnv(h, buf);
+        }
     }
     for (size_t k = 0; k < o->ncases; k++) {
         const gs_params *p = &o->cases[k].p;

@@ -96,6 +96,9 @@ done
 [ $rc -eq 0 ] && [ "$(tail -1 "$tmp/in/r/id.csv")" = "$(tail -1 "$tmp/in/full/id.csv")" ] &&
   ok "schedule file restored: resumes to the uninterrupted run's last id.csv row" ||
   bad "schedule restored: exit $rc $(head -1 "$tmp/err")"
+# a finished run says so (was: "was the run started with --checkpoint-every?")
+"$bin" run --resume "$tmp/in/r" 2>"$tmp/err"; rc=$?
+expect 2 "the run in .*/in/r is complete \\(run.json\\): nothing to resume" "resume of a finished run"
 
 # ---- item 5: a checkpoint past the end of its run (was: the loop, testing
 # n == total, never stopped)

@@ -17,6 +17,8 @@
 #include <string.h>
 #include <unistd.h>
 
+#include <cjson/cJSON.h>
+
 #include "io_h5.h"
 #include "run.h"
 
@@ -193,6 +195,27 @@ int ckpt_write(const char *dir, int argc, char **argv, const ckpt_state *cs, con
     return h5mem_commit(f, dir, "checkpoint.h5", bad);
 }
 
+/* 1 when DIR/run.json says the run is complete (read quietly: any failure
+ * is 0). */
+static int run_complete(const char *dir)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/run.json", dir);
+    FILE *fp = fopen(path, "r");
+    if (!fp) return 0;
+    enum { CAP = 1 << 20 };
+    char *buf = malloc(CAP + 1);
+    size_t n = buf ? fread(buf, 1, CAP, fp) : 0;
+    fclose(fp);
+    if (!buf) return 0;
+    buf[n] = 0;
+    cJSON *j = cJSON_Parse(buf);
+    free(buf);
+    int done = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(j, "complete"));
+    cJSON_Delete(j);
+    return done;
+}
+
 static void ckpt_path(const char *dir, char *path, size_t len)
 {
     snprintf(path, len, "%s/checkpoint.h5", dir);
@@ -204,7 +227,11 @@ int ckpt_read(const char *dir, checkpoint *ck)
     char path[4096];
     ckpt_path(dir, path, sizeof path);
     if (access(path, R_OK) != 0) {
-        cli_msg("--resume: no checkpoint in %s (was the run started with --checkpoint-every?)", dir);
+        if (run_complete(dir))
+            cli_msg("--resume: the run in %s is complete (run.json): nothing to resume", dir);
+        else
+            cli_msg("--resume: no checkpoint in %s (was the run started with --checkpoint-every?)",
+                    dir);
         return -1;
     }
     hid_t f = h5_open_read(path);

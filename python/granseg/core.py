@@ -439,6 +439,9 @@ def run(lambda_=1.0, pe=5.0, eps=0.1, rotations=8, fill=0.5, mean=0.5, auto=True
     Simulation; with shape (other than None or "circle", as `granseg run
     --shape`) a DrumSimulation, res then its resolution (grid, columns, ...)."""
     if shape is not None and shape != "circle":
+        if auto is not True:
+            raise ParameterError("auto = %r: a drum's resolution is its own (grid, columns, "
+                                 "levels), not chosen from the case" % (auto,), 1)
         s = DrumSimulation(shape, lambda_, pe, eps, mean, fill, **res)
     else:
         s = Simulation(lambda_, pe, eps, mean, fill, auto, **res)

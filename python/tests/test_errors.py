@@ -117,6 +117,8 @@ def test_audit_refusals():
                            advection=2).steady()
     with pytest.raises(granseg.ParameterError, match="streamline solver"):
         granseg.DrumSimulation("circle")
+    with pytest.raises(granseg.ParameterError, match="a drum's resolution is its own"):
+        granseg.run(shape="square", auto=False, grid=10, rotations=0.1)
     d = granseg.DrumSimulation("square", grid=10)
     m = granseg.MultiSimulation([1, 2], [0.5, 0.5], cells=8, columns=16, steps_per_rotation=40)
     for sim in (d, m):

@@ -1,6 +1,6 @@
 /*
  * granseg.h -- bidisperse size segregation in a half-full quasi-2D circular
- * tumbler (Schlick, Fan, Umbanhowar, Ottino & Lueptow, J. Fluid Mech. 765,
+ * tumbler (Schlick, Fan, Isner, Umbanhowar, Ottino & Lueptow, J. Fluid Mech. 765,
  * 2015; docs/model.md).  The one public header of libgranseg.
  *
  * The model (dimensionless: lengths by R0, time by 1/omega, one rotation is

@@ -291,7 +291,8 @@ void gs_sim_free(gs_sim *s);
 gs_status gs_sim_step(gs_sim *s);
 
 /*
- * Step until the time reaches the step nearest to t (t >= current time).
+ * Step until the time reaches the step nearest to t (t >= current time;
+ * GS_EINVAL for a negative or non-finite t, or one beyond 2^53 steps).
  * Returns GS_ENUMERIC if the field becomes invalid; the last valid field is
  * then kept in the handle.
  */
@@ -341,7 +342,10 @@ gs_status gs_sim_restore(gs_sim *s, const double *c, size_t n, long nsteps,
                          double mass0);
 double gs_sim_mass0(const gs_sim *s);
 
-/* Replace the field (length ncells, values in [0, 1]); resets t and mass. */
+/* Replace the field (length ncells, values in [0, 1]); resets t and mass.
+ * A field whose mean differs from the parameters' (by more than 1e-12, and
+ * in (0, 1)) makes it their mean: Id is then measured against it, as
+ * gs_sim_params shows. */
 gs_status gs_sim_set_conc(gs_sim *s, const double *c);
 
 /* Testing aid for fault injection: step number `step` produces a NaN, which
@@ -434,7 +438,8 @@ gs_status gs_sim_steady_error(const gs_sim *s, double max_rotations, gs_idest *o
 
 /*
  * How fast the steady state is approached (s must hold one, from
- * gs_sim_steady; GS_EINVAL otherwise): the eigenvalue mu of the time-step
+ * gs_sim_steady, of advection order 1 as the steady solver; GS_EINVAL
+ * otherwise): the eigenvalue mu of the time-step
  * map linearised there with the largest modulus below 1 among
  * perturbations of zero mass (ARPACK's implicitly restarted Arnoldi, 20
  * eigenvalues of the shift-invert operator (I - J_T)^{-1}, which are those
@@ -515,7 +520,9 @@ double gs_flow_layer_time_fill(double eps, double fill, double Xrel);
  * Advance a uniform column -1 < z' < 0 of n cells (z' = z / eps, cell 0 at
  * the bottom) by time t with the same scheme as the solver: conservative
  * finite volumes, theta-scheme (Crank-Nicolson where positivity allows),
- * Newton on the c(1 - c) flux, no-flux ends.
+ * Newton on the c(1 - c) flux, no-flux ends.  GS_EINVAL outside lambda in
+ * [0, 1e6], pe in [1e-6, 1e6] (gs_params' ranges) or a finite t >= 0;
+ * GS_ENUMERIC if the field becomes invalid.
  */
 gs_status gs_column_advance(int n, double lambda, double pe, double t,
                             int max_substeps, double *c);
@@ -562,7 +569,7 @@ gs_status gs_msim_new(const gs_params *p, int n, const double *kappa, const doub
                       gs_msim **out);
 void gs_msim_free(gs_msim *m); /* NULL is a no-op */
 gs_status gs_msim_step(gs_msim *m);
-gs_status gs_msim_run_to(gs_msim *m, double t);
+gs_status gs_msim_run_to(gs_msim *m, double t); /* t as for gs_sim_run_to */
 int gs_msim_nspecies(const gs_msim *m);
 size_t gs_msim_ncells(const gs_msim *m);
 double gs_msim_time(const gs_msim *m);
@@ -614,9 +621,9 @@ typedef struct {
     double radius;             /* drum radius R0 [m]                        */
     double omega;              /* rotation rate [rad/s]                     */
     double delta0;             /* maximum flowing-layer depth [m]           */
-    double diffusivity;        /* D [m^2/s]; <= 0: from the closure          */
+    double diffusivity;        /* D [m^2/s]; 0: from the closure (< 0 refused) */
     double diffusion_constant; /* C of D = C gamma_dot dbar^2          [0.042] */
-    double percolation_length; /* S [m]; <= 0: from 0.26 ds ln(dl/ds)        */
+    double percolation_length; /* S [m]; 0: from 0.26 ds ln(dl/ds) (< 0 refused) */
     double mean;               /* small-particle volume fraction c     [0.5] */
     double gravity;            /* g [m/s^2]                           [9.81] */
     double fill;               /* fill fraction of the drum           [0.5]  */
@@ -694,7 +701,8 @@ gs_status gs_physical_derive(const gs_physical *ph, gs_derived *out, char *msg,
                              size_t len);
 
 /* Fit delta0 = delta_ref (omega/omega_ref)^beta to n measurements (least
- * squares on the logarithms, GSL); beta_err: standard error of beta. */
+ * squares on the logarithms, GSL); beta_err: standard error of beta.
+ * GS_EINVAL unless 2 .. 1000 positive pairs with two speeds at least. */
 gs_status gs_fit_power_law(const double *omega, const double *delta0, int n, double omega_ref,
                            double *beta, double *delta_ref, double *beta_err);
 

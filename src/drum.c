@@ -188,6 +188,20 @@ static gs_status vertices_check(const gs_shape *s, char *msg, size_t len)
                                 "polygon, no three vertices in a line)");
         sign = sg;
     }
+    /* every corner turning the same way is not enough: a star polygon
+     * ({5/2}) does too, winding about its centre more than once.  A convex
+     * polygon's exterior angles sum to 2 pi. */
+    double turn = 0;
+    for (int k = 0; k < n; k++) {
+        int k1 = (k + 1) % n, k2 = (k + 2) % n;
+        double ax = s->vx[k1] - s->vx[k], az = s->vz[k1] - s->vz[k];
+        double bx = s->vx[k2] - s->vx[k1], bz = s->vz[k2] - s->vz[k1];
+        turn += atan2(ax * bz - az * bx, ax * bx + az * bz);
+    }
+    if (!(fabs(fabs(turn) - 2 * M_PI) < 1e-6))
+        return gs_range_msg(msg, len, "vertex winding (turns about the centre)",
+                            fabs(turn) / (2 * M_PI),
+                            "1 (a convex polygon: a star's edges cross)");
     return GS_OK;
 }
 
@@ -1442,7 +1456,9 @@ gs_status gs_drum_step(gs_drum *d)
 
 gs_status gs_drum_run_to(gs_drum *d, double t)
 {
-    if (!d) return GS_EINVAL;
+    /* a negative, non-finite or beyond-2^53-steps t: refused (the step
+     * count would overflow) */
+    if (!d || !(t >= 0) || !(t / d->dt <= 9007199254740992.0)) return GS_EINVAL;
     long target = (long)floor(t / d->dt + 0.5);
     while (d->nsteps < target) {
         if (gs_cancelled()) return GS_ECANCEL; /* gs_set_cancel, polled per step */
@@ -1505,6 +1521,7 @@ const double *gs_drum_state(gs_drum *d, size_t *n)
         *n = (size_t)d->nfv;
         return d->c;
     }
+    gs__dl_absorb(d); /* a field written into gs_drum_conc's array first */
     *n = gs__dl_state_size(d);
     return gs__dl_state(d);
 }

@@ -311,7 +311,8 @@ GS_INLINE gs_status msubstep_k(int n, int ns, const double *h, const double *gp,
             for (int i = 0; i < mm; i++) {
                 double v = ck[i] + dx[k * mm + i];
                 if (v < -1e-10 || v > 1 + 1e-10) v = v < 0 ? 0 : 1; /* as segdiff.c */
-                if (fabs(v - ck[i]) > dmax) dmax = fabs(v - ck[i]);
+                double dv = fabs(v - ck[i]);
+                if (!(dv <= dmax)) dmax = dv; /* a NaN too, for the check after */
                 ck[i] = v;
                 rest -= v;
             }
@@ -358,9 +359,9 @@ static gs_status check_kappa(int ns, const double *kappa)
 gs_status gs_column_advance_multi(int n, int ns, const double *kappa, double lambda, double pe,
                                   double t, int max_substeps, double *c)
 {
-    if (n < 1 || check_kappa(ns, kappa) != GS_OK || !(lambda >= 0) || !(pe > 0) || !(t >= 0) ||
-        max_substeps < 1 || !c)
-        return GS_EINVAL;
+    if (n < 1 || check_kappa(ns, kappa) != GS_OK || !(lambda >= 0 && lambda <= 1e6) ||
+        !(pe >= 1e-6 && pe <= 1e6) || !(t >= 0 && t < HUGE_VAL) || max_substeps < 1 || !c)
+        return GS_EINVAL; /* the ranges of gs_params, a finite t */
     if (n < 2 || t == 0) return GS_OK;
     int np = ns * (ns - 1) / 2;
     double *h = malloc((size_t)n * sizeof *h);
@@ -590,7 +591,7 @@ gs_status gs_msim_step(gs_msim *m)
 
 gs_status gs_msim_run_to(gs_msim *m, double t)
 {
-    if (!m || !(t >= 0)) return GS_EINVAL;
+    if (!m || !(t >= 0) || !(t / m->dt <= 9007199254740992.0)) return GS_EINVAL; /* < 2^53 steps */
     long target = (long)floor(t / m->dt + 0.5);
     while (m->nsteps < target) {
         if (gs_cancelled()) return GS_ECANCEL; /* gs_set_cancel, polled per step */

@@ -154,9 +154,11 @@ gs_status gs_physical_derive(const gs_physical *ph, gs_derived *o, char *msg,
     if (!(ph->delta0 > 0 && ph->delta0 < 0.5 * ph->radius))
         return bad(msg, len, "delta0", ph->delta0, "0 < delta0 < R0/2");
     if (!(ph->diffusivity >= 0 && ph->diffusivity < 1))
-        return bad(msg, len, "diffusivity", ph->diffusivity, "0 < D < 1 m^2/s");
+        return bad(msg, len, "diffusivity", ph->diffusivity,
+                   "0 (from the closure) or 0 < D < 1 m^2/s");
     if (!(ph->percolation_length >= 0 && ph->percolation_length < 1))
-        return bad(msg, len, "percolation_length", ph->percolation_length, "0 < S < 1 m");
+        return bad(msg, len, "percolation_length", ph->percolation_length,
+                   "0 (from the closure) or 0 < S < 1 m");
     if (!(ph->diffusion_constant > 0 && ph->diffusion_constant < 10))
         return bad(msg, len, "diffusion_constant", ph->diffusion_constant, "0 < C < 10");
     if (!(ph->mean > 0 && ph->mean < 1)) return bad(msg, len, "mean", ph->mean, "0 < mean < 1");
@@ -260,6 +262,9 @@ gs_status gs_fit_power_law(const double *omega, const double *delta0, int n, dou
         x[i] = log(omega[i] / omega_ref);
         y[i] = log(delta0[i]);
     }
+    int spread = 0; /* a slope needs two speeds at least */
+    for (int i = 1; i < n; i++) spread |= omega[i] != omega[0];
+    if (!spread) return GS_EINVAL;
     double c0, c1, cov00, cov01, cov11, sumsq;
     if (gsl_fit_linear(x, 1, y, 1, (size_t)n, &c0, &c1, &cov00, &cov01, &cov11, &sumsq))
         return GS_EINVAL;
@@ -320,6 +325,13 @@ gs_status gs_fit_surface_velocity(const double *x, const double *u, size_t n, do
         return GS_EINVAL;
     }
     double R = radius, sg = 0, sug = 0;
+    for (size_t i = 0; i < n; i++)
+        if (!(fabs(x[i]) < R)) {
+            if (msg)
+                snprintf(msg, len, "surface point x = %g is outside the drum: accepted |x| < R0 "
+                         "= %g", x[i], R);
+            return GS_EINVAL;
+        }
     for (size_t i = 0; i < n; i++) {
         double g = sqrt(1 - x[i] * x[i] / (R * R));
         sg += g * g;

@@ -320,7 +320,8 @@ static inline void lane_update(lane *L, int k, double x)
 {
     double v = L->c[k] + x;
     if (v < -1e-10 || v > 1 + 1e-10) v = v < 0 ? 0 : 1;
-    if (fabs(v - L->c[k]) > L->dmax) L->dmax = fabs(v - L->c[k]);
+    double dv = fabs(v - L->c[k]);
+    if (!(dv <= L->dmax)) L->dmax = dv; /* a NaN too: lane_done's check sees it */
     L->c[k] = v;
 }
 
@@ -445,7 +446,8 @@ gs_status gs_column_substep(int n, const gs_colflux *f, double tau, double theta
             /* the root lies in [0, 1]; outside it c(1 - c) has spurious
              * roots, so iterates are kept inside */
             if (v < -1e-10 || v > 1 + 1e-10) v = v < 0 ? 0 : 1;
-            if (fabs(v - c[k]) > dmax) dmax = fabs(v - c[k]);
+            double dv = fabs(v - c[k]);
+            if (!(dv <= dmax)) dmax = dv; /* a NaN too: the check below sees it */
             c[k] = v;
         }
         if (!(dmax == dmax)) return GS_ENUMERIC;
@@ -475,8 +477,9 @@ gs_status gs_segdiff_column(int n, const double *h, double seg, double dif,
 gs_status gs_column_advance(int n, double lambda, double pe, double t,
                             int max_substeps, double *c)
 {
-    if (n < 1 || !(lambda >= 0) || !(pe > 0) || !(t >= 0) || max_substeps < 1 ||
-        !c)
+    /* the ranges of gs_params (lambda, pe) and a finite t */
+    if (n < 1 || !(lambda >= 0 && lambda <= 1e6) || !(pe >= 1e-6 && pe <= 1e6) ||
+        !(t >= 0 && t < HUGE_VAL) || max_substeps < 1 || !c)
         return GS_EINVAL;
     double *h = malloc((size_t)n * sizeof *h);
     double *work = malloc((size_t)8 * (size_t)n * sizeof *work);

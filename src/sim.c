@@ -118,7 +118,7 @@ int gs_plan_matches(const gs_plan *pl, const gs_params *p)
            k->steps_per_rotation == p->steps_per_rotation &&
            pl->dt == 2 * M_PI / p->steps_per_rotation &&
            k->bed_cells_per_step == p->bed_cells_per_step && k->quad_nodes == p->quad_nodes &&
-           k->focus_cells == p->focus_cells &&
+           k->focus_cells == p->focus_cells && k->advection == p->advection &&
            (p->focus_cells == 0 ||
             (k->focus_x == p->focus_x && k->focus_width == p->focus_width));
 }
@@ -353,7 +353,8 @@ gs_status gs_sim_step(gs_sim *s)
 
 gs_status gs_sim_run_to(gs_sim *s, double t)
 {
-    if (!s || !(t >= 0)) return GS_EINVAL;
+    /* a t beyond 2^53 steps would overflow the step count (lround) */
+    if (!s || !(t >= 0) || !(t / s->dt <= 9007199254740992.0)) return GS_EINVAL;
     long target = lround(t / s->dt);
     while (s->nsteps < target) {
         if (gs_cancelled()) return GS_ECANCEL;
@@ -499,7 +500,8 @@ static gs_status steady_from(gs_sim *s, double max_rotations, const double *gues
     if (!c) return GS_ENOMEM;
     gs_steady_info r;
     gs_status st;
-    double done = 0;
+    double done = 0, t0 = s->t;
+    long n0 = s->nsteps;
     for (;;) {
         memcpy(c, s->c, n * sizeof *c);
         st = gs_steady_solve(s->g, &s->sd, c, guess, 100, &r);
@@ -516,7 +518,11 @@ static gs_status steady_from(gs_sim *s, double max_rotations, const double *gues
         if (st != GS_OK) break;
         done += chunk;
     }
-    if (st == GS_OK) memcpy(s->c, c, n * sizeof *c);
+    if (st == GS_OK) { /* the steady state: t and the step count as they were */
+        memcpy(s->c, c, n * sizeof *c);
+        s->t = t0;
+        s->nsteps = n0;
+    }
     free(c);
     int fb = info->fallback;
     *info = r;
@@ -571,6 +577,7 @@ gs_status gs_sim_steady_error(const gs_sim *s, double max_rotations, gs_idest *o
 gs_status gs_sim_relaxation(const gs_sim *s, gs_relax *out)
 {
     if (!s || !out || s->nph) return GS_EINVAL;
+    if (s->g->order != 1) return GS_EINVAL; /* the linearised map is order 1's, as the steady state */
     memset(out, 0, sizeof *out);
     size_t n = (size_t)s->g->ncells;
     double *c = malloc(n * sizeof *c);
@@ -643,15 +650,15 @@ const double *gs_sim_state(const gs_sim *s, size_t *n)
 gs_status gs_sim_restore(gs_sim *s, const double *c, size_t n, long nsteps, double mass0)
 {
     if (!s || !c || nsteps < 0 || !(mass0 >= 0)) return GS_EINVAL;
-    if (s->nph) {
-        int b = s->ph_plan[nsteps > 0 ? phase_of_step(s, nsteps - 1) : 0];
-        if ((size_t)s->pl[b]->g.ncells != n) return GS_EINVAL;
-        s->cur = b;
-        s->g = &s->pl[b]->g;
-    }
-    if (n != (size_t)s->g->ncells) return GS_EINVAL;
-    for (long i = 0; i < s->g->ncells; i++)
+    /* everything checked before the handle changes (a refused state leaves
+     * it as it was, on its own grid) */
+    int b = s->nph ? s->ph_plan[nsteps > 0 ? phase_of_step(s, nsteps - 1) : 0] : s->cur;
+    const gs_grid *g = s->nph ? &s->pl[b]->g : s->g;
+    if (n != (size_t)g->ncells) return GS_EINVAL;
+    for (long i = 0; i < g->ncells; i++)
         if (!(c[i] >= -1e-9 && c[i] <= 1 + 1e-9)) return GS_EINVAL;
+    s->cur = b;
+    s->g = g;
     memcpy(s->c, c, (size_t)s->g->ncells * sizeof(double));
     s->steady = 0;
     s->nsteps = nsteps;
@@ -665,17 +672,27 @@ double gs_sim_mass0(const gs_sim *s) { return s->mass0; }
 gs_status gs_sim_set_conc(gs_sim *s, const double *c)
 {
     if (!s || !c) return GS_EINVAL;
-    if (s->nph) { /* the new field is given on the base grid */
-        s->cur = 0;
-        s->g = &s->pl[0]->g;
-    }
-    for (long i = 0; i < s->g->ncells; i++)
+    /* the new field is given on the base grid; checked before the handle
+     * moves to it */
+    const gs_grid *g = s->nph ? &s->pl[0]->g : s->g;
+    for (long i = 0; i < g->ncells; i++)
         if (!(c[i] >= 0 && c[i] <= 1)) return GS_EINVAL;
+    if (s->nph) {
+        s->cur = 0;
+        s->g = g;
+    }
     memcpy(s->c, c, (size_t)s->g->ncells * sizeof(double));
     s->steady = 0;
     s->t = 0;
     s->nsteps = 0;
     s->mass0 = total_mass(s);
+    /* the field's mean is the mixture's from now on (Id is measured
+     * against it, the error bars' companions start from it); a field of
+     * the parameters' mean keeps it bit for bit */
+    double a = 0;
+    for (long i = 0; i < s->g->ncells; i++) a += s->g->area[i];
+    double m = s->mass0 / a;
+    if (m > 0 && m < 1 && fabs(m - s->p.mean) > 1e-12) s->p.mean = m;
     return GS_OK;
 }
 
@@ -849,6 +866,8 @@ static gs_status companion_id(gs_errest *e, int l, double t, double *id)
 gs_status gs_errest_run_to(gs_errest *e, double t)
 {
     if (!e || !(t >= 0)) return GS_EINVAL;
+    for (int l = 0; l < NCOMP; l++) /* finite, within 2^53 of each companion's steps */
+        if (!(t / e->c[l]->dt <= 9007199254740992.0)) return GS_EINVAL;
     for (int l = 0; l < NCOMP; l++) {
         gs_status st = companion_id(e, l, t, &e->id[l]);
         if (st != GS_OK) return st;

@@ -2,7 +2,7 @@
 # non-zero on any failure.
 set(GS_TESTS test_column test_flow test_advection test_sim test_paper test_errbar
              test_physics test_modulated test_fill test_schedule test_steady test_polygon test_law test_law_named test_multi
-             test_drum test_drum_symmetry test_drumlayer test_drumchord)
+             test_drum test_drum_symmetry test_drumlayer test_drumchord test_api_contracts)
 foreach(t ${GS_TESTS})
   add_executable(${t} ${t}.c)
   target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -112,7 +112,7 @@ expect_params not_number "'abc'" $P --omega abc
 "$bin" params $P --omega 0.01 2>"$tmp/err" >/dev/null
 grep -q "warning: Froude number below" "$tmp/err" && ok "slow drum warns of slumping" || bad "no Froude warning"
 expect_usage mixed_sets "not both" --lambda 1 $P
-"$bin" params --fit-delta0 0.25:7.17mm,0.5:8.47mm,0.75:9.54mm --omega 0.5 --json | grep -Eq '"beta": 0\.25[78]' \
+"$bin" params --fit-delta0 0.25:7.17mm,0.5:8.47mm,0.75:9.54mm --omega 0.5 --json | grep -Eq '"beta":[[:space:]]*0\.25[78]' \
   && ok "params --fit-delta0: beta = 0.258 from figure 2" || bad "fit-delta0"
 expect_params fit_bad "not OMEGA:DELTA0" --fit-delta0 0.25
 # named laws in params: the density law's Lambda from S_D = C_D d ln(rho_s/rho_l) (checked

@@ -290,14 +290,24 @@ static int fit_delta0(const char *list, double w0, int json)
     if (!(w0 > 0)) w0 = w[0];
     double beta, dref, berr;
     if (n < 2 || gs_fit_power_law(w, d, n, w0, &beta, &dref, &berr) != GS_OK) {
-        cli_msg("--fit-delta0: need at least two points with omega > 0 and delta0 > 0");
+        cli_msg("--fit-delta0: need at least two points with omega > 0 and delta0 > 0, at two "
+                "speeds at least");
         return EXIT_USAGE;
     }
     if (json < 0) return 0;
-    if (json)
-        printf("{\"beta\": %.6g, \"beta_err\": %.3g, \"delta0_ref\": %.6g, \"omega_ref\": %.6g, \"n\": %d}\n",
-               beta, berr, dref, w0, n);
-    else
+    if (json) { /* every number round-trips (docs/formats.md) */
+        cJSON *j = cJSON_CreateObject();
+        if (j) {
+            cli_json_add_number(j, "beta", beta);
+            cli_json_add_number(j, "beta_err", berr);
+            cli_json_add_number(j, "delta0_ref", dref);
+            cli_json_add_number(j, "omega_ref", w0);
+            cli_json_add_number(j, "n", n);
+        }
+        int bad = cli_json_print(j) != 0;
+        cJSON_Delete(j);
+        return bad ? EXIT_RUNTIME : 0;
+    } else
         printf("delta0 = %.4g mm (omega / %.4g rad/s)^%.4f, beta +- %.4f (%d points, least squares "
                "on the logarithms)\n", dref * 1e3, w0, beta, berr, n);
     return 0;

@@ -297,7 +297,9 @@ class Simulation:
         self.set_c(value)
 
     def set_c(self, c):
-        """Replace the field (ncells values in [0, 1]); resets t and the mass."""
+        """Replace the field (ncells values in [0, 1]); resets t and the mass.
+        A field of another mean makes it the mixture's mean (params["mean"];
+        Id is measured against it, gs_sim_set_conc)."""
         a = np.ascontiguousarray(c, dtype=np.float64)
         if a.shape != (self._n,):
             raise ParameterError("c has shape %s: accepted (%d,) (one value per cell)"
@@ -426,7 +428,7 @@ class Simulation:
         return self._grid
 
     def __repr__(self):
-        p = self._p  # kept by Python: a closed simulation has no library params
+        p = self._p if self._h is None else lib.gs_sim_params(self._h).contents
         return ("Simulation(lambda_=%g, pe=%g, eps=%g, mean=%g, fill=%g; %d cells, t=%g%s)"
                 % (p.lambda_, p.pe, p.eps, p.mean, p.fill, self._n,
                    self.t if self._h is not None else float("nan"),

@@ -44,6 +44,10 @@ def test_run_and_simulation_api():
     c0 = np.where(g.z < -0.5, 1.0, 0.0)
     s.set_c(c0)
     assert s.t == 0 and np.array_equal(s.c, c0)
+    # that field's mean is the mixture's now: Id measured against it
+    m = np.sum(g.area * c0) / np.sum(g.area)
+    idc = np.sum(g.area * (c0 - m) ** 2) / (np.sum(g.area) * m * (1 - m))
+    assert abs(s.params["mean"] - m) < 1e-15 and abs(s.id - idc) < 1e-12 * idc
     s.run_to(granseg.TWO_PI / 4)
     mass = np.sum(g.area * s.c)
     assert abs(mass - np.sum(g.area * c0)) < 1e-12 * mass

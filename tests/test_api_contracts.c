@@ -21,6 +21,20 @@ static void small(gs_params *p)
     p->threads = 1;
 }
 
+/* A square drum at the default parameters, `cells` across the circumradius. */
+static gs_drum *square(int cells)
+{
+    gs_params p;
+    gs_params_default(&p);
+    gs_drum_opts o;
+    gs_drum_opts_default(&o);
+    o.shape.kind = GS_SHAPE_POLYGON;
+    o.shape.sides = 4;
+    o.cells = cells;
+    gs_drum *d = NULL;
+    return gs_drum_new(&p, &o, &d, NULL, 0) == GS_OK ? d : NULL;
+}
+
 int main(void)
 {
     /* 1. a refused gs_sim_set_conc / gs_sim_restore leaves a modulated run
@@ -65,16 +79,8 @@ int main(void)
     /* 3. gs_drum_state after a field written into gs_drum_conc's array
      *    (layer-fitted method): it is the state, as for a step */
     {
-        gs_params p;
-        gs_params_default(&p);
-        gs_drum_opts o;
-        gs_drum_opts_default(&o);
-        o.shape.kind = GS_SHAPE_POLYGON;
-        o.shape.sides = 4;
-        o.cells = 16;
-        gs_drum *d = NULL, *e = NULL;
-        CHECK(gs_drum_new(&p, &o, &d, NULL, 0) == GS_OK && gs_drum_new(&p, &o, &e, NULL, 0) == GS_OK,
-              "square drums built");
+        gs_drum *d = square(16), *e = square(16);
+        CHECK(d && e, "square drums built");
         size_t n = gs_drum_ncells(d);
         double *c = gs_drum_conc(d);
         const double *x = gs_drum_xc(d);
@@ -148,15 +154,8 @@ int main(void)
         int ms = gs_msim_new(&p, 2, kap, fr, &m) == GS_OK && gs_msim_run_to(m, INFINITY) == GS_EINVAL &&
                  gs_msim_run_to(m, 1e300) == GS_EINVAL;
         gs_msim_free(m);
-        gs_params q;
-        gs_params_default(&q);
-        gs_drum_opts o;
-        gs_drum_opts_default(&o);
-        o.shape.kind = GS_SHAPE_POLYGON;
-        o.shape.sides = 4;
-        o.cells = 10;
-        gs_drum *d = NULL;
-        int dr = gs_drum_new(&q, &o, &d, NULL, 0) == GS_OK && gs_drum_run_to(d, NAN) == GS_EINVAL &&
+        gs_drum *d = square(10);
+        int dr = d && gs_drum_run_to(d, NAN) == GS_EINVAL &&
                  gs_drum_run_to(d, INFINITY) == GS_EINVAL && gs_drum_run_to(d, -1) == GS_EINVAL;
         gs_drum_free(d);
         CHECK(sim && est && ms && dr && gs_sim_steps(s) == 0,

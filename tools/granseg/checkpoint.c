@@ -201,16 +201,8 @@ static int run_complete(const char *dir)
 {
     char path[4200];
     snprintf(path, sizeof path, "%s/run.json", dir);
-    FILE *fp = fopen(path, "r");
-    if (!fp) return 0;
-    enum { CAP = 1 << 20 };
-    char *buf = malloc(CAP + 1);
-    size_t n = buf ? fread(buf, 1, CAP, fp) : 0;
-    fclose(fp);
-    if (!buf) return 0;
-    buf[n] = 0;
-    cJSON *j = cJSON_Parse(buf);
-    free(buf);
+    cJSON *j;
+    if (cli_read_json(path, NULL, &j) != 0) return 0;
     int done = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(j, "complete"));
     cJSON_Delete(j);
     return done;

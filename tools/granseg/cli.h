@@ -64,7 +64,7 @@ struct cJSON;
 /* Parse a JSON file (up to 1 MiB, one object, nothing after it but white
  * space) into *out; on failure a message ("cannot read PATH" + hint, "PATH
  * is not valid JSON (at line N)", text after the document, over 1 MiB, not
- * an object) and -1. */
+ * an object) and -1; hint NULL: quietly, -1 alone. */
 int cli_read_json(const char *path, const char *hint, struct cJSON **out);
 /* Members of an object read from path: 1 when key is absent, 0 with *v, -1
  * after a message naming the key, its type and the expected one (a wrong

@@ -15,16 +15,21 @@
  * and nothing after it but white space. */
 int cli_read_json(const char *path, const char *hint, cJSON **out)
 {
+/* the messages, unless quiet (hint NULL) */
+#define SAY(...)                                                                               \
+    do {                                                                                       \
+        if (hint) cli_msg(__VA_ARGS__);                                                        \
+    } while (0)
     *out = NULL;
     struct stat sb;
     FILE *fp = fopen(path, "r");
     if (!fp) {
-        cli_msg("cannot read %s%s", path, hint);
+        SAY("cannot read %s%s", path, hint);
         return -1;
     }
     if (fstat(fileno(fp), &sb) == 0 && S_ISDIR(sb.st_mode)) {
         fclose(fp);
-        cli_msg("cannot read %s: it is a directory%s", path, hint);
+        SAY("cannot read %s: it is a directory%s", path, hint);
         return -1;
     }
     enum { CAP = 1 << 20 };
@@ -32,18 +37,18 @@ int cli_read_json(const char *path, const char *hint, cJSON **out)
     size_t n = buf ? fread(buf, 1, CAP + 1, fp) : 0;
     fclose(fp);
     if (!buf) {
-        cli_msg("out of memory");
+        SAY("out of memory");
         return -1;
     }
     if (n > CAP) {
         free(buf);
-        cli_msg("%s is over 1 MiB: not a JSON file granseg reads (at most 1 MiB)", path);
+        SAY("%s is over 1 MiB: not a JSON file granseg reads (at most 1 MiB)", path);
         return -1;
     }
     buf[n] = 0;
     if (memchr(buf, 0, n)) {
         free(buf);
-        cli_msg("%s is not valid JSON (it holds a NUL byte)", path);
+        SAY("%s is not valid JSON (it holds a NUL byte)", path);
         return -1;
     }
     const char *end = NULL;
@@ -52,7 +57,7 @@ int cli_read_json(const char *path, const char *hint, cJSON **out)
     int line = 1;
     for (size_t i = 0; i < at && i < n; i++) line += buf[i] == '\n';
     if (!*out) {
-        cli_msg("%s is not valid JSON (at line %d)", path, line);
+        SAY("%s is not valid JSON (at line %d)", path, line);
     } else {
         while (*end == ' ' || *end == '\t' || *end == '\n' || *end == '\r') {
             line += *end == '\n';
@@ -60,10 +65,10 @@ int cli_read_json(const char *path, const char *hint, cJSON **out)
         }
         if (*end) {
             size_t show = strcspn(end, "\r\n");
-            cli_msg("%s: text after the JSON document at line %d ('%.*s'): one object only",
+            SAY("%s: text after the JSON document at line %d ('%.*s'): one object only",
                     path, line, (int)(show < 20 ? show : 20), end);
         } else if (!cJSON_IsObject(*out)) {
-            cli_msg("%s: the document is %s, expected an object", path, cli_json_type(*out));
+            SAY("%s: the document is %s, expected an object", path, cli_json_type(*out));
         } else {
             free(buf);
             return 0;
@@ -73,6 +78,7 @@ int cli_read_json(const char *path, const char *hint, cJSON **out)
     }
     free(buf);
     return -1;
+#undef SAY
 }
 
 const char *cli_json_type(const cJSON *v)

@@ -27,11 +27,18 @@
  * rotation, t, Id, Id_1 .. Id_N, mass_rel_err_max, sum_err, c_min. */
 #define MROW_LEN(ns) ((ns) + 6)
 
-static void multi_row(double *r, const gs_mdiag *d)
+/* The largest species' relative mass drift. */
+static double mass_err_max(const gs_mdiag *d)
 {
     double mrel = 0;
+    for (int i = 0; i < d->nspecies; i++) mrel = fmax(mrel, fabs(d->mass_rel_err[i]));
+    return mrel;
+}
+
+static void multi_row(double *r, const gs_mdiag *d)
+{
+    double mrel = mass_err_max(d);
     int ns = d->nspecies;
-    for (int i = 0; i < ns; i++) mrel = fmax(mrel, fabs(d->mass_rel_err[i]));
     r[0] = d->t / TWO_PI;
     r[1] = d->t;
     r[2] = d->id;
@@ -353,13 +360,15 @@ int run_multi(const run_opts *o, int argc, char **argv, const char *resume, chec
         rc = EXIT_RUNTIME;
     if (write_id(o->out, s->rows, s->nrows, o->nsp) != 0) rc = EXIT_RUNTIME;
     if (write_cells(o->out, m, o->sizes) != 0) rc = EXIT_RUNTIME;
-    char *js = multi_json(o, m, &d, secs, err ? err : rc ? "cannot write the outputs" : NULL);
+    /* why the run is incomplete (NULL: it is not), for fields.h5's copy of
+     * run.json and then run.json itself */
+    const char *unwritten = "cannot write the outputs", *why = err ? err : rc ? unwritten : NULL;
+    char *js = multi_json(o, m, &d, secs, why);
     if (!js || write_fields_h5_species(o->out, m, o->sizes, o->physical ? "m" : "1", o->fracs,
                                         &s->sn, js) != 0)
         rc = EXIT_RUNTIME;
     free(js);
-    const char *why = err;
-    if (!why && rc) why = "cannot write the outputs";
+    if (!why && rc) why = unwritten;
     if (o->figures && !why && draw_maps(o, m) != 0) {
         rc = EXIT_RUNTIME;
         why = "cannot draw the figures";
@@ -389,9 +398,7 @@ int run_multi(const run_opts *o, int argc, char **argv, const char *resume, chec
         cli_json_add_number(j, "Id", d.id);
         cJSON_AddNullToObject(j, "Id_err"); /* no error bar for N species yet */
         cJSON_AddItemToObject(j, "Id_species", cli_json_doubles(d.id_species, o->nsp));
-        double mrel = 0;
-        for (int i = 0; i < o->nsp; i++) mrel = fmax(mrel, fabs(d.mass_rel_err[i]));
-        cli_json_add_number(j, "mass_rel_err", mrel); /* the largest species' drift */
+        cli_json_add_number(j, "mass_rel_err", mass_err_max(&d)); /* the largest species' */
         cli_json_add_number(j, "sum_err", d.sum_err);
         cli_json_add_number(j, "c_min", d.c_min);
         cli_json_add_number(j, "cells", (double)gs_msim_ncells(m));

@@ -400,22 +400,14 @@ int cmd_params(int argc, char **argv)
         printf("diffusion coefficient  D         = %.4g mm^2/s (given)\n", d.D * 1e6);
     printf("layer depth            eps       = %.4g      (delta0 / %s)\n", d.eps, half ? "R0" : "L");
     const char *sl = ph.law == GS_LAW_DENSITY ? "S_D" : ph.law == GS_LAW_SIZE_DENSITY ? "ds" : "S";
-    if (half)
-        printf("segregation/advection  Lambda    = %.4g      (%s (1 - eps^2) / (R0 eps^3))\n",
-               d.lambda, sl);
-    else
-        printf("segregation/advection  Lambda    = %.4g      (%s gamma_dot / (omega delta0))\n",
-               d.lambda, sl);
+    printf("segregation/advection  Lambda    = %.4g      (%s %s)\n", d.lambda, sl,
+           half ? "(1 - eps^2) / (R0 eps^3)" : "gamma_dot / (omega delta0)");
     printf("Peclet number          Pe        = %.4g      (omega delta0^2 / D)\n", d.pe);
     printf("segregation/diffusion  Lambda Pe = %.4g\n", d.lambda_pe);
     printf("Froude number          Fr        = %.4g      (omega^2 R0 / g): %s\n", d.froude,
            regime(d.froude));
-    if (half)
-        printf("layer crossing time              = %.4g s    (pi eps / ((1 - eps^2) omega))\n",
-               d.layer_time);
-    else
-        printf("layer crossing time              = %.4g s    (the streamline touching the layer bottom at x = 0)\n",
-               d.layer_time);
+    printf("layer crossing time              = %.4g s    (%s)\n", d.layer_time,
+           half ? "pi eps / ((1 - eps^2) omega)" : "the streamline touching the layer bottom at x = 0");
     printf("surface speed at x = 0           = %.4g mm/s (%s)\n", d.surface_speed * 1e3,
            half ? "omega (R0^2/delta0 - delta0)" : "gamma_dot delta0");
     printf("rotation period                  = %.4g s\n", d.rotation_period);
